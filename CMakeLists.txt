@@ -1,0 +1,59 @@
+# teleop: bilateral teleoperation of soft robots over DDS (RTSBT).
+cmake_minimum_required(VERSION 3.25)
+project(teleop VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(TELEOP_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(TELEOP_BUILD_BENCH "Build the benchmark programs" ON)
+option(TELEOP_WARNINGS_AS_ERRORS "Treat warnings as errors" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(TeleopHelpers)
+
+# Every dependency is a Debian package (deploy/install-deps.sh installs them all).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(CycloneDDS REQUIRED)
+if(TELEOP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+endif()
+
+# Layers, in dependency order (see README "Architecture"). A component is added
+# once its folder has a CMakeLists.txt, so the tree builds at every step.
+set(TELEOP_COMPONENTS
+  idl
+  core/model
+  core/control
+  core/delay
+  core/monitor
+  transport
+  sim
+  bridge
+  leader
+  follower
+  delay_emulator
+  tools
+)
+foreach(component IN LISTS TELEOP_COMPONENTS)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()
+
+if(TELEOP_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,52 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "teleop/model/pseudo_inverse.hpp"
+
+using namespace teleop::model;
+
+namespace {
+MatQX pinv_at(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt) {
+  MatQX p, pd;
+  (void)damped_pinv(j, jdot, opt, p, pd);
+  return p;
+}
+}  // namespace
+
+TEST(PseudoInverse, ExactAwayFromSingularity) {
+  MatXQ j(3, 4), jd(3, 4);
+  j << 1, 0.2, 0.1, 0.3, 0.0, 1.1, 0.4, 0.2, 0.3, 0.1, 0.9, 0.5;
+  jd.setZero();
+  MatQX p, pd;
+  const auto r = damped_pinv(j, jd, PinvOptions{}, p, pd);
+  EXPECT_FALSE(r.damped);
+  EXPECT_LT((j * p - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+}
+
+TEST(PseudoInverse, DerivativeMatchesFiniteDifferenceWhileDamped) {
+  MatXQ j(3, 4), jd(3, 4);
+  j << 1, 0.2, 0.1, 0.3, 0.0, 1.1, 0.4, 0.2, 0.3, 0.1, 0.9, 0.5;
+  jd << 0.3, -0.1, 0.2, 0.0, 0.5, 0.1, -0.2, 0.3, 0.0, 0.2, 0.1, -0.4;
+  PinvOptions opt;
+  opt.det_threshold = 10.0;  // force the damped branch
+  opt.mu_max = 0.5;
+  MatQX p, pd;
+  const auto r = damped_pinv(j, jd, opt, p, pd);
+  ASSERT_TRUE(r.damped);
+  const double h = 1e-6;
+  const MatQX fd = (pinv_at(j + h * jd, jd, opt) - pinv_at(j - h * jd, jd, opt)) / (2 * h);
+  EXPECT_LT((fd - pd).norm(), 1e-6 * (1.0 + pd.norm()));
+}
+
+TEST(PseudoInverse, BoundedAtExactSingularity) {
+  MatXQ j(2, 2), jd(2, 2);
+  j << 1, 1, 2, 2;  // rank 1
+  jd << 0.1, 0.0, 0.0, 0.1;
+  MatQX p, pd;
+  const auto r = damped_pinv(j, jd, PinvOptions{}, p, pd);
+  EXPECT_TRUE(r.damped);
+  EXPECT_TRUE(p.allFinite());
+  EXPECT_TRUE(pd.allFinite());
+  EXPECT_LT(p.norm(), 1.0 / PinvOptions{}.mu_max);
+}
