@@ -15,6 +15,14 @@ PACKAGES=(
   clang libclang-rt-14-dev
   openssl
 )
+# Components may list extra packages, one per line, in deploy/packages/*.txt.
+for f in "$(dirname "$0")"/packages/*.txt; do
+  [ -f "$f" ] || continue
+  while read -r p _; do
+    case "$p" in ""|\#*) continue ;; esac
+    PACKAGES+=("$p")
+  done < "$f"
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do
