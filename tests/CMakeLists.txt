@@ -1,3 +1,5 @@
+add_subdirectory(support)
+
 # Test suites, one folder per component in each kind:
 #   unit/<c>/         GoogleTest, fast, one process
 #   integration/<c>/  real processes, DDS, namespaces, ptys

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <vector>
 
 #include "teleop/model/pseudo_inverse.hpp"
 
@@ -49,4 +50,25 @@ TEST(PseudoInverse, BoundedAtExactSingularity) {
   EXPECT_TRUE(p.allFinite());
   EXPECT_TRUE(pd.allFinite());
   EXPECT_LT(p.norm(), 1.0 / PinvOptions{}.mu_max);
+}
+
+#include "teleop/testing/alloc_counter.hpp"
+
+TEST(PseudoInverse, AllocatesNothing) {
+  MatXQ j(3, 4), jd(3, 4);
+  j.setRandom();
+  jd.setRandom();
+  MatQX p, pd;
+  PinvOptions opt;
+  opt.det_threshold = 10.0;
+  teleop::testing::AllocationScope scope;
+  for (int i = 0; i < 100; ++i) (void)damped_pinv(j, jd, opt, p, pd);
+  EXPECT_EQ(scope.count(), 0u);
+}
+
+TEST(AllocationCounter, SeesAHeapAllocation) {
+  teleop::testing::AllocationScope scope;
+  auto* v = new std::vector<int>(100);
+  delete v;
+  EXPECT_GE(scope.count(), 2u);
 }
