@@ -68,7 +68,8 @@ TEST(PseudoInverse, AllocatesNothing) {
 
 TEST(AllocationCounter, SeesAHeapAllocation) {
   teleop::testing::AllocationScope scope;
-  auto* v = new std::vector<int>(100);
-  delete v;
-  EXPECT_GE(scope.count(), 2u);
+  std::vector<int> v(100);
+  v[7] = 1;
+  EXPECT_GE(scope.count(), 1u);
+  EXPECT_EQ(v[7], 1);
 }
