@@ -40,6 +40,7 @@ set(TELEOP_COMPONENTS
   core/control
   core/delay
   core/monitor
+  runtime
   transport
   sim
   bridge
