@@ -1,5 +1,13 @@
 # core/model: robot models (h, J, Jdot, M, C, G, K, B, regressor Y). Pure computation.
-add_library(teleop_model INTERFACE)
+add_library(teleop_model STATIC
+  src/quadrature.cpp
+  src/basis_model.cpp
+  src/elbow2.cpp
+  src/spatial_pcc.cpp
+  src/elbow3.cpp
+  src/presets.cpp
+)
 add_library(teleop::model ALIAS teleop_model)
-target_include_directories(teleop_model INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(teleop_model INTERFACE Eigen3::Eigen)
+target_include_directories(teleop_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(teleop_model PUBLIC Eigen3::Eigen)
+teleop_warnings(teleop_model)

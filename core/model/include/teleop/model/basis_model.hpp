@@ -1,0 +1,59 @@
+// Shared machinery for models whose dynamics are linear in Theta: each model fills the
+// unit-parameter terms of every Theta entry (M_j, C_j, G_j for a mass, K_j q for a
+// stiffness, B_j for a damping) and this class sums them and builds the regressor
+// column by column, so Y Theta = M a + (C + B) v + K q + G holds by construction.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "teleop/model/model.hpp"
+
+namespace teleop::model {
+
+enum class ParamKind {
+  Inertial,   // M, C, G linear in it (a mass, an inertia, a Theta_i of A.3)
+  Stiffness,  // K q linear in it
+  Damping,    // B(q) linear in it (B diagonal)
+};
+
+// Unit-parameter terms, one entry per Theta component.
+struct BasisScratch : Data::Scratch {
+  std::vector<MatQ> M, C;  // inertial entries only (others left empty)
+  std::vector<VecQ> G;
+  std::vector<VecQ> Kq;    // stiffness entries: K_j q
+  std::vector<VecQ> Bd;    // damping entries: diagonal of B_j(q)
+};
+
+class BasisModel : public Model {
+ public:
+  [[nodiscard]] std::string_view name() const override { return name_; }
+  [[nodiscard]] int dof() const override { return dof_; }
+  [[nodiscard]] int task_dim() const override { return task_; }
+  [[nodiscard]] int num_bodies() const override { return bodies_; }
+  [[nodiscard]] int num_params() const override { return static_cast<int>(kinds_.size()); }
+  [[nodiscard]] std::span<const std::string> param_names() const override { return names_; }
+  [[nodiscard]] VecP params() const override { return theta_; }
+  [[nodiscard]] Data make_data() const override;
+  void compute_dynamics(Data& d, const VecQ& q, const VecQ& qdot) const final;
+  // Also fills everything compute_dynamics fills (one pass for a full evaluation).
+  void compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, const VecQ& v,
+                         const VecQ& a) const final;
+  [[nodiscard]] ParamKind param_kind(int j) const { return kinds_[static_cast<std::size_t>(j)]; }
+
+ protected:
+  BasisModel(std::string name, int dof, int task_dim, int bodies, std::vector<std::string> names,
+             std::vector<ParamKind> kinds, VecP theta);
+  // Writes h, J, Jdot into d and every entry's unit-parameter terms into s.
+  virtual void compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& qdot) const = 0;
+  void set_name(std::string name) { name_ = std::move(name); }
+
+ private:
+  std::string name_;
+  int dof_, task_, bodies_;
+  std::vector<std::string> names_;
+  std::vector<ParamKind> kinds_;
+  VecP theta_;
+};
+
+}  // namespace teleop::model
