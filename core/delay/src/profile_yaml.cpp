@@ -1,0 +1,223 @@
+// Link-profile YAML parsing (start-up only).
+#include "teleop/delay/profile_yaml.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <initializer_list>
+#include <optional>
+#include <stdexcept>
+
+#include "teleop/delay/trace.hpp"
+
+namespace teleop::delay {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& file, const std::string& field, const std::string& why) {
+  throw std::runtime_error(file + ": " + field + ": " + why);
+}
+
+struct Ctx {
+  const std::string& file;
+  std::string field;
+  Ctx sub(const std::string& key) const { return Ctx{file, field.empty() ? key : field + "." + key}; }
+  [[noreturn]] void error(const std::string& why) const { fail(file, field, why); }
+};
+
+void check_keys(const YAML::Node& n, const Ctx& c, std::initializer_list<const char*> allowed) {
+  if (!n.IsMap()) c.error("expected a map");
+  for (const auto& kv : n) {
+    const auto key = kv.first.as<std::string>();
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || key == a;
+    if (!ok) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      c.sub(key).error("unknown field (allowed: " + list + ")");
+    }
+  }
+}
+
+double as_double(const YAML::Node& n, const Ctx& c) {
+  try {
+    const double v = n.as<double>();
+    if (!std::isfinite(v)) c.error("must be finite");
+    return v;
+  } catch (const YAML::Exception&) {
+    c.error("expected a number");
+  }
+}
+
+std::optional<double> opt_double(const YAML::Node& m, const Ctx& c, const char* key) {
+  if (const auto n = m[key]) return as_double(n, c.sub(key));
+  return std::nullopt;
+}
+
+// A time given as `<key>_s` or `<key>_ms`; returns seconds.
+std::optional<double> opt_time(const YAML::Node& m, const Ctx& c, const std::string& key) {
+  const auto ns = m[key + "_s"];
+  const auto nms = m[key + "_ms"];
+  if (ns && nms) c.sub(key + "_s").error("give either " + key + "_s or " + key + "_ms, not both");
+  if (ns) return as_double(ns, c.sub(key + "_s"));
+  if (nms) return as_double(nms, c.sub(key + "_ms")) * 1e-3;
+  return std::nullopt;
+}
+
+double nonneg(double v, const Ctx& c) {
+  if (v < 0.0) c.error("must be >= 0");
+  return v;
+}
+
+double prob(const YAML::Node& m, const Ctx& c, const char* key, double def) {
+  const auto v = opt_double(m, c, key);
+  if (!v) return def;
+  if (*v < 0.0 || *v > 1.0) c.sub(key).error("probability must be in [0, 1]");
+  return *v;
+}
+
+bool as_bool(const YAML::Node& n, const Ctx& c) {
+  try {
+    return n.as<bool>();
+  } catch (const YAML::Exception&) {
+    c.error("expected true or false");
+  }
+}
+
+JitterConfig parse_jitter(const YAML::Node& n, const Ctx& c) {
+  check_keys(n, c, {"kind", "min_s", "min_ms", "max_s", "max_ms", "sigma_s", "sigma_ms", "scale_s", "scale_ms",
+                    "shape", "correlation", "clip_s", "clip_ms"});
+  JitterConfig j;
+  if (!n["kind"]) c.sub("kind").error("missing (none, uniform, normal, pareto)");
+  const auto kind = n["kind"].as<std::string>();
+  if (kind == "none") j.kind = JitterKind::kNone;
+  else if (kind == "uniform") j.kind = JitterKind::kUniform;
+  else if (kind == "normal") j.kind = JitterKind::kNormal;
+  else if (kind == "pareto") j.kind = JitterKind::kPareto;
+  else c.sub("kind").error("unknown jitter kind '" + kind + "' (none, uniform, normal, pareto)");
+  j.min_s = opt_time(n, c, "min").value_or(0.0);
+  j.max_s = opt_time(n, c, "max").value_or(0.0);
+  j.sigma_s = nonneg(opt_time(n, c, "sigma").value_or(0.0), c.sub("sigma_s"));
+  j.scale_s = nonneg(opt_time(n, c, "scale").value_or(0.0), c.sub("scale_s"));
+  j.shape = opt_double(n, c, "shape").value_or(3.0);
+  j.correlation = opt_double(n, c, "correlation").value_or(0.0);
+  j.clip_s = nonneg(opt_time(n, c, "clip").value_or(0.0), c.sub("clip_s"));
+  if (j.kind == JitterKind::kUniform && !(j.max_s >= j.min_s)) c.sub("max_s").error("uniform jitter needs max >= min");
+  if (j.kind == JitterKind::kPareto && j.shape <= 0.0) c.sub("shape").error("Pareto shape must be > 0");
+  if (j.correlation < 0.0 || j.correlation >= 1.0) c.sub("correlation").error("must be in [0, 1)");
+  return j;
+}
+
+LossConfig parse_loss(const YAML::Node& n, const Ctx& c) {
+  check_keys(n, c, {"kind", "p", "p_good_bad", "p_bad_good", "loss_good", "loss_bad"});
+  LossConfig l;
+  if (!n["kind"]) c.sub("kind").error("missing (none, iid, gilbert_elliott)");
+  const auto kind = n["kind"].as<std::string>();
+  if (kind == "none") l.kind = LossKind::kNone;
+  else if (kind == "iid") l.kind = LossKind::kIid;
+  else if (kind == "gilbert_elliott") l.kind = LossKind::kGilbertElliott;
+  else c.sub("kind").error("unknown loss kind '" + kind + "' (none, iid, gilbert_elliott)");
+  l.p = prob(n, c, "p", 0.0);
+  l.p_good_bad = prob(n, c, "p_good_bad", 0.0);
+  l.p_bad_good = prob(n, c, "p_bad_good", 1.0);
+  l.loss_good = prob(n, c, "loss_good", 0.0);
+  l.loss_bad = prob(n, c, "loss_bad", 1.0);
+  return l;
+}
+
+}  // namespace
+
+LinkProfile parse_link_profile(const YAML::Node& node, const std::string& file, const std::string& field,
+                               std::uint64_t default_seed) {
+  const Ctx c{file, field};
+  LinkProfile p;
+  p.seed = default_seed;
+  if (!node || node.IsNull()) return p;
+  check_keys(node, c, {"delay_s", "delay_ms", "jitter", "loss", "duplicate", "reorder", "bandwidth", "trace", "seed"});
+  p.delay_s = nonneg(opt_time(node, c, "delay").value_or(0.0), c.sub("delay_s"));
+  if (const auto j = node["jitter"]) p.jitter = parse_jitter(j, c.sub("jitter"));
+  if (const auto l = node["loss"]) p.loss = parse_loss(l, c.sub("loss"));
+  if (const auto d = node["duplicate"]) {
+    const auto cd = c.sub("duplicate");
+    check_keys(d, cd, {"p", "gap_s", "gap_ms"});
+    p.duplicate_p = prob(d, cd, "p", 0.0);
+    p.duplicate_gap_s = nonneg(opt_time(d, cd, "gap").value_or(0.0), cd.sub("gap_s"));
+  }
+  if (const auto r = node["reorder"]) p.allow_reorder = as_bool(r, c.sub("reorder"));
+  if (const auto b = node["bandwidth"]) {
+    const auto cb = c.sub("bandwidth");
+    check_keys(b, cb, {"rate_bytes_per_s", "rate_kbit_per_s", "bucket_bytes", "queue_limit_s", "queue_limit_ms"});
+    const auto bps = opt_double(b, cb, "rate_bytes_per_s");
+    const auto kbit = opt_double(b, cb, "rate_kbit_per_s");
+    if (bps && kbit) cb.error("give either rate_bytes_per_s or rate_kbit_per_s, not both");
+    p.bandwidth.rate_bytes_per_s = nonneg(bps ? *bps : kbit.value_or(0.0) * 125.0, cb.sub("rate"));
+    p.bandwidth.bucket_bytes = nonneg(opt_double(b, cb, "bucket_bytes").value_or(1500.0), cb.sub("bucket_bytes"));
+    p.bandwidth.queue_limit_s = nonneg(opt_time(b, cb, "queue_limit").value_or(1.0), cb.sub("queue_limit_s"));
+  }
+  if (const auto t = node["trace"]) {
+    const auto ct = c.sub("trace");
+    std::string rel;
+    bool loop = true;
+    if (t.IsScalar()) {
+      rel = t.as<std::string>();
+    } else {
+      check_keys(t, ct, {"file", "loop"});
+      if (!t["file"]) ct.sub("file").error("missing trace file");
+      rel = t["file"].as<std::string>();
+      if (const auto l = t["loop"]) loop = as_bool(l, ct.sub("loop"));
+    }
+    std::filesystem::path path(rel);
+    if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
+    p.trace.path = path.string();
+    p.trace.loop = loop;
+    try {
+      p.trace.delay_s = load_trace(p.trace.path);
+    } catch (const std::runtime_error& e) {
+      ct.error(e.what());
+    }
+  }
+  if (const auto s = node["seed"]) {
+    try {
+      p.seed = s.as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      c.sub("seed").error("expected a non-negative integer");
+    }
+  }
+  return p;
+}
+
+LinkProfiles parse_link_profiles(const YAML::Node& section, const std::string& file, const std::string& field) {
+  LinkProfiles out;
+  out.leader_to_follower.seed = 1;
+  out.follower_to_leader.seed = 2;
+  if (!section || section.IsNull()) return out;
+  const Ctx c{file, field};
+  check_keys(section, c, {"leader_to_follower", "follower_to_leader"});
+  out.leader_to_follower = parse_link_profile(section["leader_to_follower"], file, c.sub("leader_to_follower").field, 1);
+  out.follower_to_leader = parse_link_profile(section["follower_to_leader"], file, c.sub("follower_to_leader").field, 2);
+  return out;
+}
+
+LinkProfiles load_link_profiles(const std::string& file, const std::string& section) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error(file + ": cannot open");
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(file + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  YAML::Node n = root;
+  std::size_t start = 0;
+  while (start <= section.size() && !section.empty()) {
+    const auto dot = section.find('.', start);
+    const auto key = section.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const YAML::Node& cn = n;
+    if (!cn.IsMap() || !cn[key]) fail(file, section, "section not found");
+    n.reset(cn[key]);  // reset: operator= would overwrite the parent node's content
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return parse_link_profiles(n, file, section);
+}
+
+}  // namespace teleop::delay

@@ -1,0 +1,158 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "teleop/delay/delay_line.hpp"
+#include "teleop/delay/playout_buffer.hpp"
+#include "teleop/model/types.hpp"
+#include "teleop/testing/alloc_counter.hpp"
+
+using namespace teleop::delay;
+
+namespace {
+constexpr std::int64_t kMs = 1'000'000;
+
+// Sender at 1 kHz over a jittery link into a playout buffer read by a 1 kHz receiver
+// whose tick phase and clock differ from the sender's. Returns the buffer after `n` ticks.
+struct Rig {
+  PlayoutConfig pc;
+  LinkProfile link;
+  std::int64_t offset_ns = 123'456'789;  // receiver clock - sender clock
+  std::int64_t phase_ns = 370'000;       // receiver ticks between sender ticks
+};
+}  // namespace
+
+TEST(PlayoutBuffer, EffectiveDelayWithinOnePeriodOfTbarUnderBoundedJitter) {
+  Rig rig;
+  rig.link.delay_s = 0.2;
+  rig.link.jitter.kind = JitterKind::kNormal;
+  rig.link.jitter.sigma_s = 0.03;
+  rig.link.jitter.clip_s = 0.09;  // delay never above 0.29 s
+  rig.link.allow_reorder = true;
+  rig.pc.delay_s = 0.3;           // Tbar above the worst delay
+  DelayLine<double> line(rig.link, 1024);
+  PlayoutBuffer<double> buf(rig.pc);
+  buf.set_offset_ns(rig.offset_ns);
+  double out = 0;
+  int checked = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const std::int64_t send = k * kMs;                   // sender clock
+    (void)line.push(send, std::sin(1e-3 * k));
+    const std::int64_t now_sender = send + rig.phase_ns;  // same instant on the sender clock
+    while (auto r = line.pop(now_sender)) (void)buf.push(r->send_ns, r->release_ns + rig.offset_ns, r->sample);
+    const PlayoutOutput o = buf.output(now_sender + rig.offset_ns, out);
+    if (k < 400) continue;
+    ASSERT_EQ(o.status, PlayoutStatus::kFresh) << k;
+    EXPECT_GE(o.effective_delay_s, 0.3 - 1e-9);
+    EXPECT_LT(o.effective_delay_s, 0.3 + 1e-3);
+    ++checked;
+  }
+  EXPECT_GT(checked, 19000);
+  EXPECT_EQ(buf.counters().late, 0u);
+  EXPECT_LT(buf.excess_delay_histogram().max(), 1e-3);
+}
+
+TEST(PlayoutBuffer, LateSamplesCountedAndBridgedByHold) {
+  PlayoutConfig pc;
+  pc.delay_s = 0.01;
+  PlayoutBuffer<double> buf(pc);
+  double out = -1;
+  // Samples 0..9 on time, 10..19 arrive 30 ms late, then on time again.
+  for (int k = 0; k < 40; ++k) {
+    const std::int64_t t = k * kMs;
+    if (k < 10 || k >= 20) (void)buf.push(t, t + 2 * kMs, k);
+    if (k == 35) {
+      for (int j = 10; j < 20; ++j) (void)buf.push(j * kMs, t, j);  // all ten arrive now
+    }
+    (void)buf.output(t + 10 * kMs, out);
+  }
+  EXPECT_EQ(buf.counters().late, 10u);
+    // The late batch is older than what was already released: discarded, not replayed.
+  EXPECT_EQ(buf.counters().discarded_late, 10u);
+  EXPECT_EQ(buf.counters().held, 9u);
+}
+
+TEST(PlayoutBuffer, ExtrapolationBridgesARampExactly) {
+  PlayoutConfig pc;
+  pc.delay_s = 0.005;
+  pc.bridge = BridgeMode::kExtrapolate;
+  pc.max_extrapolation_s = 0.01;
+  PlayoutBuffer<double> buf(pc);
+  double out = 0;
+  for (int k = 0; k < 30; ++k) {
+    const std::int64_t t = k * kMs;
+    if (k < 10) (void)buf.push(t, t, 2.0 * k);  // ramp 2 per ms; stops after k = 9
+    const PlayoutOutput o = buf.output(t, out);
+    if (k >= 17 && k < 25) {  // the slot of sample k-5 >= 12 is missing
+      ASSERT_EQ(o.status, PlayoutStatus::kExtrapolated);
+      EXPECT_NEAR(out, 2.0 * (k - 5), 1e-9);
+    }
+    if (k >= 26) {
+      EXPECT_EQ(o.status, PlayoutStatus::kHeld);  // gap beyond max_extrapolation
+    }
+  }
+  EXPECT_GT(buf.counters().extrapolated, 0u);
+}
+
+TEST(PlayoutBuffer, InterpolationGivesExactlyTbar) {
+  PlayoutConfig pc;
+  pc.delay_s = 0.0105;  // half a period off the sample grid
+  pc.interpolate = true;
+  PlayoutBuffer<double> buf(pc);
+  double out = 0;
+  for (int k = 0; k < 50; ++k) {
+    const std::int64_t t = k * kMs;
+    (void)buf.push(t, t, 3.0 * k);
+    const PlayoutOutput o = buf.output(t, out);
+    if (k > 15) {
+      EXPECT_EQ(o.status, PlayoutStatus::kFresh);
+      EXPECT_NEAR(out, 3.0 * (k - 10.5), 1e-9);
+      EXPECT_DOUBLE_EQ(o.effective_delay_s, 0.0105);
+    }
+  }
+}
+
+TEST(PlayoutBuffer, DuplicatesAndReorderedSamplesHandled) {
+  PlayoutConfig pc;
+  pc.delay_s = 0.01;
+  PlayoutBuffer<double> buf(pc);
+  EXPECT_EQ(buf.push(2 * kMs, 2 * kMs, 2.0), PlayoutPush::kAccepted);
+  EXPECT_EQ(buf.push(1 * kMs, 2 * kMs, 1.0), PlayoutPush::kAccepted);  // out of order, still in time
+  EXPECT_EQ(buf.push(2 * kMs, 3 * kMs, 2.0), PlayoutPush::kDuplicate);
+  double out = 0;
+  (void)buf.output(11 * kMs, out);
+  EXPECT_EQ(out, 1.0);
+  (void)buf.output(12 * kMs, out);
+  EXPECT_EQ(out, 2.0);
+  EXPECT_EQ(buf.counters().duplicates, 1u);
+}
+
+TEST(PlayoutBuffer, TargetDelayChangesAtTheSlewRate) {
+  PlayoutConfig pc;
+  pc.delay_s = 0.1;
+  pc.delay_slew = 0.1;  // 0.1 s per s
+  PlayoutBuffer<double> buf(pc);
+  double out = 0;
+  (void)buf.output(0, out);
+  buf.set_target_delay_s(0.2);
+  (void)buf.output(500 * kMs, out);
+  EXPECT_NEAR(buf.delay_s(), 0.15, 1e-9);
+  (void)buf.output(2000 * kMs, out);
+  EXPECT_NEAR(buf.delay_s(), 0.2, 1e-12);
+}
+
+TEST(PlayoutBuffer, PushAndOutputAllocateNothing) {
+  PlayoutConfig pc;
+  pc.delay_s = 0.05;
+  pc.bridge = BridgeMode::kExtrapolate;
+  PlayoutBuffer<teleop::model::VecX> buf(pc);
+  teleop::model::VecX x(3), out(3);
+  x << 1, 2, 3;
+  teleop::testing::AllocationScope scope;
+  for (int k = 0; k < 2000; ++k) {
+    if (k % 7 != 0) (void)buf.push(k * kMs, k * kMs, x * k);
+    (void)buf.output(k * kMs, out);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_GT(out(2), 0.0);
+}
