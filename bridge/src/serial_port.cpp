@@ -144,6 +144,8 @@ IoResult SerialPort::write_all(std::span<const std::uint8_t> bytes, Clock::time_
 
 IoResult SerialPort::read_some(std::span<std::uint8_t> buf, Clock::time_point deadline) noexcept {
   if (fd_ < 0) return {IoStatus::kClosed, 0};
+  short last_revents = 0;
+  int empty_wakeups = 0;
   for (;;) {
     const ssize_t n = ::read(fd_, buf.data(), buf.size());
     if (n > 0) return {IoStatus::kOk, static_cast<std::size_t>(n)};
@@ -152,6 +154,9 @@ IoResult SerialPort::read_some(std::span<std::uint8_t> buf, Clock::time_point de
       errno_ = errno;
       return {is_unplug_errno(errno) ? IoStatus::kUnplugged : IoStatus::kError, 0};
     }
+    // Nothing read although poll() said readable: with a hang-up that is end of file.
+    if (last_revents & (POLLHUP | POLLERR | POLLNVAL)) return {IoStatus::kUnplugged, 0};
+    if ((last_revents & POLLIN) && ++empty_wakeups > 16) return {IoStatus::kUnplugged, 0};
     pollfd p{fd_, POLLIN, 0};
     const int r = ::poll(&p, 1, ms_until(deadline));
     if (r < 0 && errno == EINTR) continue;
@@ -160,8 +165,7 @@ IoResult SerialPort::read_some(std::span<std::uint8_t> buf, Clock::time_point de
       return {IoStatus::kError, 0};
     }
     if (r == 0) return {IoStatus::kTimeout, 0};
-    if (p.revents & POLLIN) continue;  // data first: a hang-up may leave bytes to drain
-    if (p.revents & (POLLHUP | POLLERR | POLLNVAL)) return {IoStatus::kUnplugged, 0};
+    last_revents = p.revents;  // read first: a hang-up may leave bytes to drain
   }
 }
 

@@ -22,3 +22,10 @@ if(TARGET teleop_pneumatic_firmware)
             -DAVR_SIZE=${TELEOP_AVR_SIZE_EXE} -P ${PROJECT_SOURCE_DIR}/bridge/firmware/check_firmware.cmake)
   set_tests_properties(BridgeFirmware.HexBuiltAndFitsAtmega2560 PROPERTIES LABELS unit TIMEOUT 30)
 endif()
+
+# Emulator code is tested from here until sim/CMakeLists.txt adds sim/emulators.
+if(NOT TARGET teleop_sim_emulators)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/sim/emulators ${PROJECT_BINARY_DIR}/sim_emulators_from_tests)
+endif()
+teleop_add_gtest(test_bridge_pneumatic_link SOURCES test_pneumatic_link.cpp
+  LIBS teleop::bridge teleop::sim_emulators TIMEOUT 60)
