@@ -1,0 +1,80 @@
+// One side of the task-space bilateral teleoperator: RTSBT (Ch. 4.3, corrected per
+// SEED_NOTES 3) or ATSBT (Ch. 2.4). The same class drives the rigid leader (square J,
+// no sub-tasks) and the redundant soft follower (null-space sub-tasks), and a reference
+// tracker (Ch. 3.3) when the "remote" is a desired trajectory.
+//
+// Built once from the controller's model (its geometry; parameters enter only through
+// Theta_hat) with a Data workspace; step() is noexcept and allocation-free.
+#pragma once
+
+#include <memory>
+
+// pseudo_inverse.hpp uses determinant()/inverse() but includes only Eigen/Core.
+#include <Eigen/LU>
+
+#include "teleop/control/params.hpp"
+#include "teleop/control/robust_terms.hpp"
+#include "teleop/control/subtasks.hpp"
+#include "teleop/control/torque_limits.hpp"
+#include "teleop/model/model.hpp"
+
+namespace teleop::control {
+
+// The remote side's delayed task-space state, X_j(t - T_j) and Xdot_j(t - T_j).
+// Xddot is used only with velocity_feedforward (reference tracking); otherwise zero/empty.
+struct RemoteState {
+  model::VecX X;
+  model::VecX Xdot;
+  model::VecX Xddot;
+};
+
+// Everything one tick computed, for the torque and for logs/monitors.
+struct LawOutput {
+  model::VecQ tau;        // torque after limits
+  model::VecQ tau_raw;    // (4.6)/(4.19) before limits
+  model::VecX X, Xdot;    // own tip position and velocity
+  model::VecX e, edot;    // e_i = X_remote(t - T) - X_i, edot_i = Xdot_remote(t - T) - Xdot_i
+  model::VecQ s, v, a;    // sliding signal (4.3 corrected), v = qdot - s, a = dv/dt
+  model::VecX Js;         // r_i = J_i s_i (Def. 4.1)
+  model::VecX taubar;     // coordinating force (4.7)
+  model::VecP theta_hat;  // parameter estimate used this tick
+  model::VecP u;          // robust parameter term (4.10); zero for ATSBT
+  model::VecX delta;      // disturbance term (4.20); zero when off
+  model::VecQ psi;        // null-space sub-task velocity
+  LayerResult robust_layer;
+  LayerResult disturbance_layer;
+  SubtaskStatus subtask;
+  LimitStatus limits;
+  model::PinvResult pinv;
+};
+
+class TaskSpaceLaw {
+ public:
+  // model: the controller's model (kept by reference: it must outlive the law).
+  // Throws std::invalid_argument on inconsistent parameters (start-up only).
+  TaskSpaceLaw(const model::Model& model, LawParams params, SubtaskParams subtasks = {});
+
+  // One control tick. dt is the control period (integrates ATSBT and rate limits).
+  const LawOutput& step(const model::VecQ& q, const model::VecQ& qdot, const RemoteState& remote,
+                        double dt) noexcept;
+
+  // Restart the adaptive estimate and the rate limiter (e.g. on re-activation).
+  void reset() noexcept;
+
+  [[nodiscard]] const LawParams& params() const noexcept { return params_; }
+  [[nodiscard]] const LawOutput& output() const noexcept { return out_; }
+  [[nodiscard]] const model::Model& model() const noexcept { return model_; }
+  [[nodiscard]] const NullSpaceSubtasks& subtasks() const noexcept { return subtasks_; }
+
+ private:
+  const model::Model& model_;
+  LawParams params_;
+  NullSpaceSubtasks subtasks_;
+  model::Data data_;
+  model::VecP theta_adaptive_;
+  model::VecQ tau_prev_;
+  bool has_prev_ = false;
+  LawOutput out_;
+};
+
+}  // namespace teleop::control

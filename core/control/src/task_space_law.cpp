@@ -1,0 +1,158 @@
+#include "teleop/control/task_space_law.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace teleop::control {
+
+using model::MatQ;
+using model::MatQX;
+using model::MatX;
+using model::MatXQ;
+using model::VecP;
+using model::VecQ;
+using model::VecX;
+
+namespace {
+[[noreturn]] void bad(const std::string& field, const std::string& why) {
+  throw std::invalid_argument("control." + field + ": " + why);
+}
+std::string size_msg(Eigen::Index expected, Eigen::Index got) {
+  return "wrong size: expected " + std::to_string(expected) + ", got " + std::to_string(got);
+}
+}  // namespace
+
+void validate(const LawParams& p, int dof, int task_dim, int num_params) {
+  if (!(p.lambda > 0)) bad("lambda", "must be > 0");
+  if (p.k_r < 0) bad("k_r", "must be >= 0");
+  if (p.k_J < 0) bad("k_J", "must be >= 0");
+  if (p.K.size() != dof) bad("K", size_msg(dof, p.K.size()));
+  if ((p.K.array() <= 0).any()) bad("K", "every entry must be > 0");
+  if (p.theta0.size() != num_params) bad("theta0", size_msg(num_params, p.theta0.size()));
+  if (p.robust.gamma < 0) bad("robust.gamma", "must be >= 0");
+  if (!(p.robust.epsilon > 0)) bad("robust.epsilon", "must be > 0");
+  if (p.disturbance.enabled) {
+    if (p.disturbance.eta < 0) bad("disturbance.eta", "must be >= 0");
+    if (!(p.disturbance.varepsilon > 0)) bad("disturbance.varepsilon", "must be > 0");
+    if (p.disturbance.w0.size() != 0 && p.disturbance.w0.size() != task_dim)
+      bad("disturbance.w0", size_msg(task_dim, p.disturbance.w0.size()));
+  }
+  if (p.kind == LawKind::kAdaptive) {
+    if (p.adaptive.gamma_diag.size() != num_params)
+      bad("adaptive.Gamma", size_msg(num_params, p.adaptive.gamma_diag.size()));
+    if ((p.adaptive.gamma_diag.array() < 0).any()) bad("adaptive.Gamma", "entries must be >= 0");
+  }
+  if (!(p.limits.tau_max > 0)) bad("limits.tau_max", "must be > 0");
+  if (!(p.limits.rate_max_per_s > 0)) bad("limits.rate_max_per_s", "must be > 0");
+  if (!(p.pinv.det_threshold > 0) || p.pinv.mu_max < 0) bad("pinv", "need det_threshold > 0, mu_max >= 0");
+}
+
+TaskSpaceLaw::TaskSpaceLaw(const model::Model& m, LawParams params, SubtaskParams subtasks)
+    : model_(m), params_(std::move(params)), data_(m.make_data()) {
+  validate(params_, m.dof(), m.task_dim(), m.num_params());
+  if (subtasks.any()) {
+    if (m.dof() <= m.task_dim()) bad("subtasks", "null-space sub-tasks need a redundant robot (dof > task_dim)");
+    subtasks_ = NullSpaceSubtasks(m, std::move(subtasks));
+  }
+  const int n = m.dof(), x = m.task_dim(), p = m.num_params();
+  if (params_.disturbance.w0.size() == 0) params_.disturbance.w0 = VecX::Zero(x);
+  out_.tau = VecQ::Zero(n);
+  out_.tau_raw = VecQ::Zero(n);
+  out_.s = out_.v = out_.a = out_.psi = VecQ::Zero(n);
+  out_.X = out_.Xdot = out_.e = out_.edot = out_.Js = out_.taubar = out_.delta = VecX::Zero(x);
+  out_.theta_hat = params_.theta0;
+  out_.u = VecP::Zero(p);
+  reset();
+}
+
+void TaskSpaceLaw::reset() noexcept {
+  theta_adaptive_ = params_.theta0;
+  has_prev_ = false;
+  tau_prev_ = VecQ::Zero(model_.dof());
+}
+
+const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const RemoteState& remote,
+                                    double dt) noexcept {
+  const int n = model_.dof();
+  const LawParams& P = params_;
+  LawOutput& o = out_;
+
+  model_.compute_kinematics(data_, q, qdot);
+  const MatXQ& J = data_.J;
+  const MatXQ& Jdot = data_.Jdot;
+  o.X = data_.h;
+  o.Xdot.noalias() = J * qdot;
+  o.e = remote.X - o.X;          // e_i = X_j(t - T_j) - X_i(t)
+  o.edot = remote.Xdot - o.Xdot;  // uses the delayed remote velocity (SEED_NOTES 3)
+
+  MatQX Jp, Jpdot;
+  o.pinv = model::damped_pinv(J, Jdot, P.pinv, Jp, Jpdot);
+
+  // r = lambda e (+ Xdot_ref when tracking); v = J^+ r + (I - J^+J) psi  (4.3 corrected)
+  VecX r = P.lambda * o.e;
+  VecX rdot = P.lambda * o.edot;
+  if (P.velocity_feedforward) {
+    r += remote.Xdot;
+    if (remote.Xddot.size() == r.size()) rdot += remote.Xddot;
+  }
+  o.v.noalias() = Jp * r;
+  o.a.noalias() = Jpdot * r;
+  o.a.noalias() += Jp * rdot;
+  if (subtasks_.active()) {
+    VecQ psi_dot;
+    o.subtask = subtasks_.evaluate(model_, q, qdot, o.psi, psi_dot);
+    // N = I - J^+ J, Ndot = -(d/dt J^+ J + J^+ Jdot)
+    MatQ N = MatQ::Identity(n, n);
+    N.noalias() -= Jp * J;
+    VecX jpsi, jdpsi;
+    jpsi.noalias() = J * o.psi;      // task_dim entries
+    jdpsi.noalias() = Jdot * o.psi;
+    o.v.noalias() += N * o.psi;
+    o.a.noalias() += N * psi_dot;
+    o.a.noalias() -= Jpdot * jpsi;
+    o.a.noalias() -= Jp * jdpsi;
+  }
+  o.s = qdot - o.v;
+
+  model_.compute_regressor(data_, q, qdot, o.v, o.a);
+  const VecP yts = data_.Y.transpose() * o.s;
+  if (P.kind == LawKind::kRobust) {
+    if (P.robust.gamma > 0) {
+      o.robust_layer = robust_parameter_term(yts, P.robust.gamma, P.robust.epsilon, o.u);
+    } else {
+      o.u.setZero(yts.size());
+      o.robust_layer = LayerResult{true, yts.norm()};
+    }
+    o.theta_hat = P.theta0 + o.u;  // (4.5)
+  } else {
+    o.theta_hat = theta_adaptive_;
+    o.u.setZero(yts.size());
+    // (2.15) explicit Euler: the estimate used at tick k+1 integrates tick k's Y^T s.
+    theta_adaptive_.array() -= dt * P.adaptive.gamma_diag.array() * yts.array();
+  }
+
+  o.Js.noalias() = J * o.s;
+  // (4.7) taubar = k_r(-lambda e + Xdot) - k_J edot   (feed-forward: -r instead of -lambda e)
+  o.taubar = P.k_r * (o.Xdot - r) - P.k_J * o.edot;
+
+  // (4.6) tau = Y Theta_hat - K s - J^T taubar
+  o.tau_raw.noalias() = data_.Y * o.theta_hat;
+  o.tau_raw.array() -= P.K.array() * o.s.array();
+  o.tau_raw.noalias() -= J.transpose() * o.taubar;
+  if (P.disturbance.enabled) {
+    // (4.19) corrected: + J^T (-w^0 + delta), delta from (4.20), closing the loop as (4.21).
+    o.disturbance_layer = disturbance_term(o.Js, P.disturbance.eta, P.disturbance.varepsilon, o.delta);
+    const VecX w = o.delta - P.disturbance.w0;
+    o.tau_raw.noalias() += J.transpose() * w;
+  } else {
+    o.delta.setZero(o.Js.size());
+  }
+
+  o.tau = o.tau_raw;
+  o.limits = apply_torque_limits(P.limits, dt, has_prev_, tau_prev_, o.tau);
+  has_prev_ = true;
+  return o;
+}
+
+}  // namespace teleop::control
