@@ -1,0 +1,27 @@
+# sim/: plants, operator, environment, delay lines, the scenario runner and teleop_sim.
+add_library(teleop_sim STATIC
+  src/actuator.cpp
+  src/delay_line.cpp
+  src/environment.cpp
+  src/log_writer.cpp
+  src/model_factory.cpp
+  src/operator.cpp
+  src/plant.cpp
+  src/plots.cpp
+  src/runner.cpp
+  src/scenario.cpp
+  src/summary.cpp
+)
+add_library(teleop::sim ALIAS teleop_sim)
+target_include_directories(teleop_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(teleop_sim PUBLIC teleop::control teleop::model yaml-cpp nlohmann_json::nlohmann_json)
+teleop_warnings(teleop_sim)
+
+add_executable(teleop_sim_app app/teleop_sim.cpp)
+set_target_properties(teleop_sim_app PROPERTIES OUTPUT_NAME teleop_sim)
+target_link_libraries(teleop_sim_app PRIVATE teleop::sim CLI11::CLI11)
+teleop_warnings(teleop_sim_app)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/emulators/CMakeLists.txt)
+  add_subdirectory(emulators)
+endif()

@@ -1,0 +1,49 @@
+// summary.json: the figures a run is judged by (issue 4): sync error rms/max/final, per
+// phase the error at its end, max torque, obstacle clearance, wall penetration, plus
+// per-phase transients (leader drift after let-go, Remark 4.3) and contact forces.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "teleop/sim/operator.hpp"
+#include "teleop/sim/records.hpp"
+
+namespace teleop::sim {
+
+struct PhaseStats {
+  Phase phase;
+  double start_sync_error_m = 0.0;
+  double max_sync_error_m = 0.0;
+  double final_sync_error_m = 0.0;
+  double leader_drift_m = 0.0;  // max ||X_r(t) - X_r(start)|| inside the phase
+  double max_abs_Fh_N = 0.0;    // max ||F_h|| inside the phase
+  bool seen = false;
+};
+
+class SummaryBuilder {
+ public:
+  SummaryBuilder(std::string scenario, std::vector<Phase> full_schedule, bool has_obstacles, bool has_walls);
+  void add(const TickRecord& r);
+
+  // Fills the timing fields and returns the JSON document.
+  [[nodiscard]] nlohmann::json finish(double sim_time_s, double wall_s, bool diverged, const std::string& reason);
+
+  [[nodiscard]] const std::vector<PhaseStats>& phases() const { return phases_; }
+
+ private:
+  std::string scenario_;
+  std::vector<PhaseStats> phases_;
+  bool has_obstacles_, has_walls_;
+  std::size_t steps_ = 0;
+  double sum_sq_ = 0.0, max_err_ = 0.0, final_err_ = 0.0;
+  double max_tau_ = 0.0, min_clear_ = 1e300, max_pen_ = 0.0;
+  double contact_time_s_ = 0.0, contact_Fh_sum_ = 0.0, contact_Fe_max_ = 0.0, last_t_ = 0.0;
+  std::size_t contact_ticks_ = 0, robust_in_r_ = 0, robust_in_s_ = 0, dist_in_s_ = 0;
+  model::VecX leader_at_phase_start_;
+  std::size_t current_ = 0;
+};
+
+}  // namespace teleop::sim

@@ -1,0 +1,243 @@
+#include "teleop/sim/runner.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "teleop/control/sides.hpp"
+#include "teleop/sim/actuator.hpp"
+#include "teleop/sim/delay_line.hpp"
+#include "teleop/sim/log_writer.hpp"
+#include "teleop/sim/model_factory.hpp"
+#include "teleop/sim/plant.hpp"
+#include "teleop/sim/plots.hpp"
+#include "teleop/sim/reference.hpp"
+
+namespace teleop::sim {
+
+using model::VecQ;
+using model::VecX;
+
+namespace {
+
+VecQ to_vecq(const std::vector<double>& v, Eigen::Index n) {
+  VecQ q = VecQ::Zero(n);
+  for (std::size_t i = 0; i < v.size() && static_cast<Eigen::Index>(i) < n; ++i) q[static_cast<Eigen::Index>(i)] = v[i];
+  return q;
+}
+
+struct Robot {
+  std::unique_ptr<model::Model> controller_model;  // geometry for the law (Theta enters via Theta_hat)
+  std::unique_ptr<Plant> plant;
+  std::unique_ptr<Actuator> actuator;
+};
+
+Robot build_robot(const SideSpec& s, const std::string& where, const Scenario& sc, double dt) {
+  Robot r;
+  auto truth = make_model(s.model, sc.file + ": " + where + ".model");
+  ModelSpec geo = s.model;
+  geo.params.clear();
+  r.controller_model = make_model(geo, sc.file + ": " + where + ".model");
+  const int n = truth->dof();
+  if (static_cast<int>(s.q0.size()) != n)
+    throw ScenarioError(sc.file + ": " + where + ".q0: expected " + std::to_string(n) + " entries for " +
+                        std::string(truth->name()) + ", got " + std::to_string(s.q0.size()));
+  r.plant = std::make_unique<Plant>(std::move(truth), to_vecq(s.q0, n), to_vecq(s.qdot0, n), sc.integrator);
+  r.actuator = std::make_unique<Actuator>(s.actuator, n, dt);
+  return r;
+}
+
+
+double clearance(const model::Model& m, const VecQ& q, const std::vector<control::BodyPoint>& pts,
+                 const std::vector<VecX>& obstacles) {
+  double d = std::numeric_limits<double>::infinity();
+  VecX p;
+  model::MatXQ jp;
+  for (const auto& bp : pts) {
+    m.body_point(q, bp.body, bp.s, p, jp);
+    for (const auto& o : obstacles) d = std::min(d, (p - o).norm());
+  }
+  return d;
+}
+
+bool out_of_bounds(const Plant& p, double limit) {
+  return !p.finite() || p.q().cwiseAbs().maxCoeff() > limit || p.qdot().cwiseAbs().maxCoeff() > limit ||
+         !p.X().allFinite() || p.X().norm() > limit;
+}
+
+}  // namespace
+
+RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
+  const double dt = 1.0 / sc.control_rate_hz;
+  const int sub = static_cast<int>(std::lround(sc.plant_rate_hz / sc.control_rate_hz));
+  const double h = dt / sub;
+  const auto steps = static_cast<std::size_t>(std::llround(sc.duration_s / dt));
+  const bool teleop = sc.mode == Mode::kTeleoperation;
+
+  auto wrap = [&](const std::string& where, auto&& fn) {
+    try {
+      return fn();
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(sc.file + ": " + where + ": " + e.what());
+    }
+  };
+
+  Robot fol = build_robot(sc.follower, "follower", sc, dt);
+  control::LawParams fp = sc.follower.law;
+  if (!teleop) fp.velocity_feedforward = true;
+  auto fside = wrap("follower", [&] {
+    return std::make_unique<control::FollowerSide>(*fol.controller_model, fp, sc.follower.subtasks);
+  });
+  std::optional<Robot> lead;
+  std::unique_ptr<control::LeaderSide> lside;
+  if (teleop) {
+    lead = build_robot(*sc.leader, "leader", sc, dt);
+    lside = wrap("leader", [&] { return std::make_unique<control::LeaderSide>(*lead->controller_model, sc.leader->law); });
+    if (lead->plant->model().task_dim() != fol.plant->model().task_dim())
+      throw ScenarioError(sc.file + ": leader and follower task dimensions differ");
+  }
+  const int nx = fol.plant->model().task_dim();
+  for (const auto& o : sc.obstacles)
+    if (o.size() != nx) throw ScenarioError(sc.file + ": environment.obstacles: need " + std::to_string(nx) + " coordinates");
+  for (const auto& bp : sc.clearance_points)
+    if (bp.body < 0 || bp.body >= fol.plant->model().num_bodies())
+      throw ScenarioError(sc.file + ": environment.clearance_points: body " + std::to_string(bp.body) + " out of range");
+
+  Operator op(sc.op);
+  FollowerTipForce ftf(sc.walls, sc.follower.disturbance);
+
+  // Initial messages: each side's initial state, held until the first real one arrives.
+  control::StateMsg init_l, init_f;
+  init_f.X = fol.plant->X();
+  init_f.Xdot = VecX::Zero(nx);
+  if (teleop) {
+    init_l.X = lead->plant->X();
+    init_l.Xdot = VecX::Zero(nx);
+  }
+  DelayLine l2f(std::make_unique<ConstantDelay>(sc.delay_leader_to_follower_s), dt, init_l);
+  DelayLine f2l(std::make_unique<ConstantDelay>(sc.delay_follower_to_leader_s), dt, init_f);
+
+  std::unique_ptr<CsvLog> log;
+  if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
+  if (!opt.out_dir.empty() && opt.write_log)
+    log = std::make_unique<CsvLog>(opt.out_dir + "/log.csv", teleop ? lead->plant->model().dof() : 0,
+                                   fol.plant->model().dof(), nx);
+  const auto log_every = static_cast<std::size_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
+
+  SummaryBuilder summary(sc.name, full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(),
+                         !sc.walls.empty());
+  RunResult res;
+  TickRecord rec;
+  control::StateMsg msg_l, msg_f;
+  double law_time_s = 0.0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::size_t k = 0;
+  const std::size_t progress_every = std::max<std::size_t>(1, steps / 200);
+  for (; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    Plant& pf = *fol.plant;
+    pf.update_kinematics();
+    msg_f.stamp_s = t;
+    msg_f.seq = k;
+    msg_f.X = pf.X();
+    msg_f.Xdot = pf.Xdot();
+    f2l.send(msg_f);
+    const auto c0 = std::chrono::steady_clock::now();
+    const control::LawOutput* ol = nullptr;
+    const control::LawOutput* of = nullptr;
+    if (teleop) {
+      Plant& pl = *lead->plant;
+      pl.update_kinematics();
+      msg_l.stamp_s = t;
+      msg_l.seq = k;
+      msg_l.X = pl.X();
+      msg_l.Xdot = pl.Xdot();
+      l2f.send(msg_l);
+      ol = &lside->step(t, pl.q(), pl.qdot(), f2l.receive(t), dt);
+      of = &fside->step(t, pf.q(), pf.qdot(), l2f.receive(t), dt);
+      rec.reference = pl.X();
+    } else {
+      const control::RemoteState ref = reference_at(sc.reference, t);
+      of = &fside->law().step(pf.q(), pf.qdot(), ref, dt);
+      rec.reference = ref.X;
+    }
+    law_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+
+    fol.actuator->command(of->tau);
+    if (teleop) lead->actuator->command(ol->tau);
+
+    rec.t_s = t;
+    rec.follower.present = true;
+    rec.follower.q = pf.q();
+    rec.follower.qdot = pf.qdot();
+    rec.follower.tau = of->tau;
+    rec.follower.X = pf.X();
+    rec.follower.Xdot = pf.Xdot();
+    rec.follower.e = of->e;
+    rec.follower.robust_inside = of->robust_layer.inside;
+    rec.follower.disturbance_inside = of->disturbance_layer.inside;
+    const ContactState cs = wall_contact(sc.walls, pf.X(), pf.Xdot());
+    rec.follower.force = cs.F_e;
+    rec.penetration_m = cs.penetration_m;
+    rec.min_clearance_m = sc.obstacles.empty() ? std::numeric_limits<double>::infinity()
+                                               : clearance(pf.model(), pf.q(), sc.clearance_points, sc.obstacles);
+    if (teleop) {
+      const Plant& pl = *lead->plant;
+      rec.leader.present = true;
+      rec.leader.q = pl.q();
+      rec.leader.qdot = pl.qdot();
+      rec.leader.tau = ol->tau;
+      rec.leader.X = pl.X();
+      rec.leader.Xdot = pl.Xdot();
+      rec.leader.e = ol->e;
+      rec.leader.force = op.force(t, pl.X(), pl.Xdot());
+      rec.leader.robust_inside = ol->robust_layer.inside;
+    } else {
+      rec.leader.X = VecX::Zero(nx);
+      rec.leader.Xdot = VecX::Zero(nx);
+      rec.leader.e = VecX::Zero(nx);
+      rec.leader.force = VecX::Zero(nx);
+    }
+    rec.sync_error_m = (pf.X() - rec.reference).norm();
+    summary.add(rec);
+    if (log && k % log_every == 0) log->write(rec);
+
+    if (out_of_bounds(pf, sc.divergence_limit) || !of->tau.allFinite()) {
+      res.diverged = true;
+      res.divergence_reason = "follower state or torque left the bounds at t=" + std::to_string(t) + " s";
+    } else if (teleop && (out_of_bounds(*lead->plant, sc.divergence_limit) || !ol->tau.allFinite())) {
+      res.diverged = true;
+      res.divergence_reason = "leader state or torque left the bounds at t=" + std::to_string(t) + " s";
+    }
+    if (res.diverged) {
+      ++k;
+      break;
+    }
+    for (int i = 0; i < sub; ++i) {
+      const double ti = t + i * h;
+      pf.step(ti, h, fol.actuator->advance(h), &ftf);
+      if (teleop) lead->plant->step(ti, h, lead->actuator->advance(h), &op);
+    }
+    if (opt.progress && k % progress_every == 0) opt.progress(static_cast<double>(k) / static_cast<double>(steps));
+  }
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.steps = k;
+  res.sim_time_s = static_cast<double>(k) * dt;
+  res.control_step_mean_us = k ? 1e6 * law_time_s / static_cast<double>(k) : 0.0;
+  if (opt.progress) opt.progress(1.0);
+  res.summary = summary.finish(res.sim_time_s, res.wall_s, res.diverged, res.divergence_reason);
+  res.summary["control_step_mean_us"] = res.control_step_mean_us;
+  res.summary["lambda_T_bar"] = sc.gains.lambda * (sc.delay_leader_to_follower_s + sc.delay_follower_to_leader_s);
+  res.phases = summary.phases();
+  if (!opt.out_dir.empty()) {
+    std::ofstream(opt.out_dir + "/summary.json") << res.summary.dump(2) << "\n";
+    if (log) {
+      const auto header = log->header();
+      log.reset();  // flush before gnuplot reads it
+      if (opt.plots && sc.output.plots) write_plots(opt.out_dir, header, sc);
+    }
+  }
+  return res;
+}
+
+}  // namespace teleop::sim

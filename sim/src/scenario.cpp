@@ -1,0 +1,453 @@
+#include "teleop/sim/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace teleop::sim {
+
+namespace {
+
+// A YAML mapping with its dotted path; remembers which keys were read so finish() can
+// reject the rest by name.
+class Reader {
+ public:
+  Reader(YAML::Node n, std::string path, const std::string& file) : n_(std::move(n)), path_(std::move(path)), file_(file) {
+    if (!n_.IsMap()) fail("", "expected a mapping");
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+    throw ScenarioError(file_ + ": " + join(key) + ": " + why);
+  }
+  std::string join(const std::string& key) const {
+    if (key.empty()) return path_.empty() ? "<root>" : path_;
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+  bool has(const std::string& key) {
+    used_.insert(key);
+    return static_cast<bool>(n_[key]);
+  }
+
+  template <class T>
+  T as(const YAML::Node& node, const std::string& key, const char* what) const {
+    try {
+      return node.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(key, std::string("expected ") + what);
+    }
+  }
+
+  double num(const std::string& key, double def) { return has(key) ? as<double>(n_[key], key, "a number") : def; }
+  double num(const std::string& key) {
+    if (!has(key)) fail(key, "required key missing");
+    return as<double>(n_[key], key, "a number");
+  }
+  int integer(const std::string& key, int def) { return has(key) ? as<int>(n_[key], key, "an integer") : def; }
+  bool boolean(const std::string& key, bool def) { return has(key) ? as<bool>(n_[key], key, "true or false") : def; }
+  std::string str(const std::string& key, const std::string& def) {
+    return has(key) ? as<std::string>(n_[key], key, "a string") : def;
+  }
+  std::string str(const std::string& key) {
+    if (!has(key)) fail(key, "required key missing");
+    return as<std::string>(n_[key], key, "a string");
+  }
+  std::vector<double> list(const std::string& key) {
+    if (!has(key)) return {};
+    if (!n_[key].IsSequence()) fail(key, "expected a list of numbers");
+    return as<std::vector<double>>(n_[key], key, "a list of numbers");
+  }
+  // A number (applied to every entry) or a list of exactly n numbers.
+  std::vector<double> scalar_or_list(const std::string& key, int n) {
+    if (!has(key)) fail(key, "required key missing");
+    const YAML::Node v = n_[key];
+    if (v.IsScalar()) return std::vector<double>(static_cast<std::size_t>(n), as<double>(v, key, "a number or a list"));
+    auto l = as<std::vector<double>>(v, key, "a number or a list of numbers");
+    if (static_cast<int>(l.size()) != n)
+      fail(key, "expected " + std::to_string(n) + " entries, got " + std::to_string(l.size()));
+    return l;
+  }
+  Reader sub(const std::string& key) {
+    if (!has(key)) fail(key, "required section missing");
+    if (!n_[key].IsMap()) fail(key, "expected a mapping");
+    return Reader(n_[key], join(key), file_);
+  }
+  std::optional<Reader> opt_sub(const std::string& key) {
+    if (!has(key) || n_[key].IsNull()) return std::nullopt;
+    return sub(key);
+  }
+  std::vector<YAML::Node> seq(const std::string& key) {
+    if (!has(key)) return {};
+    if (!n_[key].IsSequence()) fail(key, "expected a list");
+    std::vector<YAML::Node> out;
+    for (const auto& e : n_[key]) out.push_back(e);
+    return out;
+  }
+  Reader item(const YAML::Node& node, const std::string& key, std::size_t i) const {
+    if (!node.IsMap()) fail(key + "." + std::to_string(i), "expected a mapping");
+    return Reader(node, join(key) + "." + std::to_string(i), file_);
+  }
+  const std::string& file() const { return file_; }
+  // An open mapping of name -> number (the consumer checks the names).
+  std::map<std::string, double> num_map(const std::string& key) {
+    std::map<std::string, double> out;
+    if (!has(key) || n_[key].IsNull()) return out;
+    if (!n_[key].IsMap()) fail(key, "expected a mapping of name: number");
+    for (const auto& kv : n_[key]) {
+      const auto k = kv.first.as<std::string>();
+      out[k] = as<double>(kv.second, key + "." + k, "a number");
+    }
+    return out;
+  }
+
+  void finish() const {
+    for (const auto& kv : n_) {
+      const auto k = kv.first.as<std::string>();
+      if (!used_.count(k)) fail(k, "unknown key");
+    }
+  }
+
+ private:
+  YAML::Node n_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> used_;
+};
+
+model::VecQ to_vecq(const std::vector<double>& v) {
+  model::VecQ q(static_cast<Eigen::Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) q[static_cast<Eigen::Index>(i)] = v[i];
+  return q;
+}
+model::VecX to_vecx(const Reader& r, const std::string& key, const std::vector<double>& v) {
+  if (v.empty() || v.size() > static_cast<std::size_t>(model::kMaxTask))
+    r.fail(key, "expected 2 or 3 coordinates");
+  model::VecX x(static_cast<Eigen::Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) x[static_cast<Eigen::Index>(i)] = v[i];
+  return x;
+}
+
+std::vector<control::BodyPoint> read_points(Reader& r, const std::string& key) {
+  std::vector<control::BodyPoint> pts;
+  auto nodes = r.seq(key);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    Reader p = r.item(nodes[i], key, i);
+    control::BodyPoint bp;
+    bp.body = p.integer("body", 0);
+    bp.s = p.num("s", 1.0);
+    bp.label = p.str("label", "b" + std::to_string(bp.body) + "_" + std::to_string(bp.s));
+    p.finish();
+    pts.push_back(bp);
+  }
+  return pts;
+}
+
+void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind) {
+  {
+    Reader m = r.sub("model");
+    s.model.preset = m.str("preset");
+    s.model.params = m.list("params");
+    s.model.options = m.num_map("options");
+    m.finish();
+  }
+  s.q0 = r.list("q0");
+  if (s.q0.empty()) r.fail("q0", "required key missing");
+  s.qdot0 = r.list("qdot0");
+  const int n = static_cast<int>(s.q0.size());
+  if (!s.qdot0.empty() && static_cast<int>(s.qdot0.size()) != n)
+    r.fail("qdot0", "expected " + std::to_string(n) + " entries like q0");
+  auto& L = s.law;
+  L.kind = kind;
+  L.lambda = g.lambda;
+  L.k_r = g.k_r;
+  L.k_J = g.k_J;
+  L.K = to_vecq(r.scalar_or_list("K", n));
+  const auto th = r.list("theta0");
+  if (th.empty()) r.fail("theta0", "required key missing");
+  L.theta0 = to_vecq(th).head(static_cast<Eigen::Index>(th.size()));
+  if (auto rb = r.opt_sub("robust")) {
+    L.robust.gamma = rb->num("gamma");
+    L.robust.epsilon = rb->num("epsilon");
+    rb->finish();
+  }
+  if (auto d = r.opt_sub("disturbance_rejection")) {
+    L.disturbance.enabled = d->boolean("enabled", true);
+    L.disturbance.eta = d->num("eta");
+    L.disturbance.varepsilon = d->num("varepsilon");
+    const auto w0 = d->list("w0");
+    if (!w0.empty()) L.disturbance.w0 = to_vecx(*d, "w0", w0);
+    d->finish();
+  }
+  if (auto a = r.opt_sub("adaptive")) {
+    const auto gd = a->scalar_or_list("Gamma", static_cast<int>(th.size()));
+    L.adaptive.gamma_diag = model::VecP(static_cast<Eigen::Index>(gd.size()));
+    for (std::size_t i = 0; i < gd.size(); ++i) L.adaptive.gamma_diag[static_cast<Eigen::Index>(i)] = gd[i];
+    a->finish();
+  } else if (kind == control::LawKind::kAdaptive) {
+    r.fail("adaptive", "law is atsbt but this side has no adaptive: {Gamma: ..} section");
+  }
+  if (auto l = r.opt_sub("limits")) {
+    L.limits.tau_max = l->num("tau_max", L.limits.tau_max);
+    L.limits.rate_max_per_s = l->num("tau_rate_max_per_s", L.limits.rate_max_per_s);
+    l->finish();
+  }
+  if (auto p = r.opt_sub("pinv")) {
+    L.pinv.det_threshold = p->num("det_threshold", L.pinv.det_threshold);
+    L.pinv.mu_max = p->num("mu_max", L.pinv.mu_max);
+    p->finish();
+  }
+  if (auto a = r.opt_sub("actuator")) {
+    s.actuator.enabled = a->boolean("enabled", true);
+    s.actuator.time_constant_s = a->num("time_constant_s", 0.0);
+    s.actuator.dead_time_s = a->num("dead_time_s", 0.0);
+    s.actuator.rate_limit_per_s = a->num("rate_limit_per_s", s.actuator.rate_limit_per_s);
+    a->finish();
+  }
+}
+
+void apply_override(YAML::Node& root, const std::string& ov, const std::string& file) {
+  const auto eq = ov.find('=');
+  if (eq == std::string::npos || eq == 0) throw ScenarioError(file + ": --set '" + ov + "': expected key=value");
+  const std::string key = ov.substr(0, eq), value = ov.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  YAML::Node val;
+  try {
+    val = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file + ": --set " + key + ": value is not valid YAML: " + e.what());
+  }
+  // Walk with explicit node copies (yaml-cpp nodes are handles); create maps as needed.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    YAML::Node next;
+    if (cur.IsSequence()) {
+      std::size_t idx = 0;
+      try {
+        idx = std::stoul(parts[i + 0]);
+      } catch (...) {
+        throw ScenarioError(file + ": --set " + key + ": '" + parts[i] + "' must index a list");
+      }
+      if (idx >= cur.size()) throw ScenarioError(file + ": --set " + key + ": index " + parts[i] + " out of range");
+      next = cur[idx];
+    } else {
+      if (cur.IsScalar()) throw ScenarioError(file + ": --set " + key + ": '" + parts[i] + "' is not a mapping");
+      if (!cur[parts[i]]) cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      next = cur[parts[i]];
+    }
+    chain.push_back(next);
+  }
+  YAML::Node last = chain.back();
+  if (last.IsSequence()) {
+    std::size_t idx = 0;
+    try {
+      idx = std::stoul(parts.back());
+    } catch (...) {
+      throw ScenarioError(file + ": --set " + key + ": '" + parts.back() + "' must index a list");
+    }
+    if (idx >= last.size()) throw ScenarioError(file + ": --set " + key + ": index out of range");
+    last[idx] = val;
+  } else {
+    last[parts.back()] = val;
+  }
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw ScenarioError(file + ": <root>: expected a mapping");
+  for (const auto& ov : overrides) apply_override(root, ov, file);
+
+  Scenario sc;
+  sc.file = file;
+  Reader r(root, "", sc.file);
+  sc.name = r.str("name");
+  sc.description = r.str("description", "");
+  const auto mode = r.str("mode", "teleoperation");
+  if (mode == "teleoperation") sc.mode = Mode::kTeleoperation;
+  else if (mode == "tracking") sc.mode = Mode::kTracking;
+  else r.fail("mode", "expected teleoperation or tracking, got '" + mode + "'");
+  sc.duration_s = r.num("duration_s");
+  sc.control_rate_hz = r.num("control_rate_hz", sc.control_rate_hz);
+  sc.plant_rate_hz = r.num("plant_rate_hz", sc.plant_rate_hz);
+  if (!(sc.duration_s > 0)) r.fail("duration_s", "must be > 0");
+  if (!(sc.control_rate_hz > 0)) r.fail("control_rate_hz", "must be > 0");
+  if (!(sc.plant_rate_hz >= sc.control_rate_hz)) r.fail("plant_rate_hz", "must be >= control_rate_hz");
+  const double ratio = sc.plant_rate_hz / sc.control_rate_hz;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9) r.fail("plant_rate_hz", "must be an integer multiple of control_rate_hz");
+  const auto integ = r.str("integrator", "rk4");
+  if (integ == "rk4") sc.integrator = Integrator::kRk4;
+  else if (integ == "semi_implicit") sc.integrator = Integrator::kSemiImplicit;
+  else r.fail("integrator", "expected rk4 or semi_implicit, got '" + integ + "'");
+  const auto law = r.str("law", "rtsbt");
+  if (law == "rtsbt") sc.law = control::LawKind::kRobust;
+  else if (law == "atsbt") sc.law = control::LawKind::kAdaptive;
+  else r.fail("law", "expected rtsbt or atsbt, got '" + law + "'");
+  if (auto g = r.opt_sub("gains")) {
+    sc.gains.lambda = g->num("lambda", sc.gains.lambda);
+    sc.gains.k_r = g->num("k_r", sc.gains.k_r);
+    sc.gains.k_J = g->num("k_J", sc.gains.k_J);
+    g->finish();
+  }
+  if (auto d = r.opt_sub("delay")) {
+    sc.delay_leader_to_follower_s = d->num("leader_to_follower_s", 0.0);
+    sc.delay_follower_to_leader_s = d->num("follower_to_leader_s", 0.0);
+    if (sc.delay_leader_to_follower_s < 0 || sc.delay_follower_to_leader_s < 0) d->fail("", "delays must be >= 0");
+    d->finish();
+  }
+  sc.divergence_limit = r.num("divergence_limit", sc.divergence_limit);
+
+  if (auto l = r.opt_sub("leader")) {
+    SideSpec s;
+    read_side(*l, s, sc.gains, sc.law);
+    l->finish();
+    sc.leader = std::move(s);
+  } else if (sc.mode == Mode::kTeleoperation) {
+    r.fail("leader", "required section missing (teleoperation mode)");
+  }
+  {
+    Reader f = r.sub("follower");
+    read_side(f, sc.follower, sc.gains, sc.law);
+    if (auto st = f.opt_sub("subtasks")) {
+      auto& S = sc.follower.subtasks;
+      S.psi_max_norm = st->num("psi_max_norm", S.psi_max_norm);
+      if (auto p = st->opt_sub("posture")) {
+        S.posture.enabled = p->boolean("enabled", true);
+        S.posture.gain = p->num("gain");
+        S.posture.q_rest = to_vecq(p->list("q_rest"));
+        const auto w = p->list("weights");
+        if (!w.empty()) S.posture.weights = to_vecq(w);
+        p->finish();
+      }
+      if (auto c = st->opt_sub("collision")) {
+        S.collision.enabled = c->boolean("enabled", true);
+        S.collision.gain = c->num("gain", 1.0);
+        S.collision.r = c->num("r");
+        S.collision.R = c->num("R");
+        S.collision.inside_margin = c->num("inside_margin", S.collision.inside_margin);
+        S.collision.points = read_points(*c, "points");
+        c->finish();
+      }
+      if (auto c = st->opt_sub("curvature_limits")) {
+        S.curvature.enabled = c->boolean("enabled", true);
+        S.curvature.gain = c->num("gain", 1.0);
+        S.curvature.margin = c->num("margin", S.curvature.margin);
+        auto nodes = c->seq("limits");
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+          Reader li = c->item(nodes[i], "limits", i);
+          S.curvature.limits.push_back({li.integer("index", 0), li.num("min"), li.num("max")});
+          li.finish();
+        }
+        c->finish();
+      }
+      st->finish();
+    }
+    if (auto d = f.opt_sub("disturbance")) {
+      const auto preset = d->str("preset", "");
+      if (preset == "eq_4_24") sc.follower.disturbance = Disturbance::eq_4_24();
+      else if (!preset.empty()) d->fail("preset", "unknown disturbance preset '" + preset + "' (known: eq_4_24)");
+      auto nodes = d->seq("sines");
+      for (std::size_t i = 0; i < nodes.size(); ++i) {
+        Reader si = d->item(nodes[i], "sines", i);
+        SineTerm t;
+        t.axis = si.integer("axis", 0);
+        t.amplitude = si.num("amplitude");
+        t.omega_rad_s = si.num("omega_rad_s");
+        t.phase_rad = si.num("phase_rad", 0.0);
+        si.finish();
+        sc.follower.disturbance.terms.push_back(t);
+      }
+      d->finish();
+    }
+    f.finish();
+  }
+  if (auto o = r.opt_sub("operator")) {
+    sc.op.stiffness = o->num("stiffness");
+    sc.op.damping = o->num("damping");
+    sc.op.force_max = o->num("force_max", sc.op.force_max);
+    auto nodes = o->seq("schedule");
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      Reader p = o->item(nodes[i], "schedule", i);
+      Phase ph;
+      ph.start_s = p.num("start_s");
+      ph.end_s = p.num("end_s");
+      if (!(ph.end_s > ph.start_s)) p.fail("end_s", "must be > start_s");
+      const auto tg = p.list("target");
+      if (!tg.empty()) ph.target = to_vecx(p, "target", tg);
+      p.finish();
+      sc.op.schedule.push_back(ph);
+    }
+    o->finish();
+  }
+  if (auto e = r.opt_sub("environment")) {
+    auto walls = e->seq("walls");
+    for (std::size_t i = 0; i < walls.size(); ++i) {
+      Reader w = e->item(walls[i], "walls", i);
+      Wall wall;
+      wall.normal = to_vecx(w, "normal", w.list("normal"));
+      if (wall.normal.norm() < 1e-12) w.fail("normal", "must be non-zero");
+      wall.normal.normalize();
+      wall.offset = w.num("offset");
+      wall.stiffness = w.num("stiffness", wall.stiffness);
+      wall.damping = w.num("damping", wall.damping);
+      w.finish();
+      sc.walls.push_back(wall);
+    }
+    auto obs = e->seq("obstacles");
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      if (!obs[i].IsSequence()) e->fail("obstacles." + std::to_string(i), "expected a list of coordinates");
+      sc.obstacles.push_back(
+          to_vecx(*e, "obstacles." + std::to_string(i), e->as<std::vector<double>>(obs[i], "obstacles", "numbers")));
+    }
+    sc.clearance_points = read_points(*e, "clearance_points");
+    e->finish();
+  }
+  if (sc.clearance_points.empty()) sc.clearance_points = sc.follower.subtasks.collision.points;
+  sc.follower.subtasks.collision.obstacles = sc.obstacles;
+  if (auto rf = r.opt_sub("reference")) {
+    auto nodes = rf->seq("segments");
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      Reader s = rf->item(nodes[i], "segments", i);
+      ReferenceSegment seg;
+      seg.start_s = s.num("start_s");
+      seg.offset = s.list("offset");
+      seg.sin_amp = s.list("sin_amp");
+      seg.cos_amp = s.list("cos_amp");
+      seg.omega = s.list("omega");
+      const auto n = seg.offset.size();
+      if (n == 0 || seg.sin_amp.size() != n || seg.cos_amp.size() != n || seg.omega.size() != n)
+        s.fail("", "offset, sin_amp, cos_amp and omega need the same non-zero length");
+      s.finish();
+      sc.reference.segments.push_back(seg);
+    }
+    rf->finish();
+  }
+  if (sc.mode == Mode::kTracking && sc.reference.segments.empty()) r.fail("reference", "tracking mode needs reference.segments");
+  if (auto o = r.opt_sub("output")) {
+    sc.output.log_rate_hz = o->num("log_rate_hz", sc.output.log_rate_hz);
+    sc.output.plots = o->boolean("plots", sc.output.plots);
+    o->finish();
+  }
+  r.finish();
+  return sc;
+}
+
+Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
+  std::ifstream in(file);
+  if (!in) throw ScenarioError(file + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), file, overrides);
+}
+
+}  // namespace teleop::sim

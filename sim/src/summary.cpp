@@ -1,0 +1,97 @@
+#include "teleop/sim/summary.hpp"
+
+#include <cmath>
+
+namespace teleop::sim {
+
+SummaryBuilder::SummaryBuilder(std::string scenario, std::vector<Phase> full, bool has_obstacles, bool has_walls)
+    : scenario_(std::move(scenario)), has_obstacles_(has_obstacles), has_walls_(has_walls) {
+  for (auto& p : full) phases_.push_back(PhaseStats{p});
+}
+
+void SummaryBuilder::add(const TickRecord& r) {
+  const double dt = steps_ ? r.t_s - last_t_ : 0.0;
+  last_t_ = r.t_s;
+  ++steps_;
+  const double e = r.sync_error_m;
+  sum_sq_ += e * e;
+  max_err_ = std::max(max_err_, e);
+  final_err_ = e;
+  for (const SideRecord* s : {&r.leader, &r.follower})
+    if (s->present && s->tau.size()) max_tau_ = std::max(max_tau_, s->tau.cwiseAbs().maxCoeff());
+  min_clear_ = std::min(min_clear_, r.min_clearance_m);
+  max_pen_ = std::max(max_pen_, r.penetration_m);
+  const double fh = r.leader.force.size() ? r.leader.force.norm() : 0.0;
+  if (r.penetration_m > 0) {
+    ++contact_ticks_;
+    contact_time_s_ += dt;
+    contact_Fh_sum_ += fh;
+    contact_Fe_max_ = std::max(contact_Fe_max_, r.follower.force.size() ? r.follower.force.norm() : 0.0);
+  }
+  robust_in_r_ += r.leader.robust_inside ? 1 : 0;
+  robust_in_s_ += r.follower.robust_inside ? 1 : 0;
+  dist_in_s_ += r.follower.disturbance_inside ? 1 : 0;
+
+  while (current_ < phases_.size() && r.t_s >= phases_[current_].phase.end_s - 1e-12) ++current_;
+  if (current_ >= phases_.size()) return;
+  PhaseStats& ps = phases_[current_];
+  if (!ps.seen) {
+    ps.seen = true;
+    ps.start_sync_error_m = e;
+    leader_at_phase_start_ = r.leader.X;
+  }
+  ps.max_sync_error_m = std::max(ps.max_sync_error_m, e);
+  ps.final_sync_error_m = e;
+  ps.max_abs_Fh_N = std::max(ps.max_abs_Fh_N, fh);
+  if (r.leader.present && leader_at_phase_start_.size() == r.leader.X.size())
+    ps.leader_drift_m = std::max(ps.leader_drift_m, (r.leader.X - leader_at_phase_start_).norm());
+}
+
+nlohmann::json SummaryBuilder::finish(double sim_time_s, double wall_s, bool diverged, const std::string& reason) {
+  using nlohmann::json;
+  json j;
+  j["scenario"] = scenario_;
+  j["steps"] = steps_;
+  j["sim_time_s"] = sim_time_s;
+  j["wall_s"] = wall_s;
+  j["realtime_factor"] = wall_s > 0 ? sim_time_s / wall_s : 0.0;
+  j["diverged"] = diverged;
+  if (diverged) j["divergence_reason"] = reason;
+  const double rms = steps_ ? std::sqrt(sum_sq_ / static_cast<double>(steps_)) : 0.0;
+  j["sync_error_m"] = {{"rms", rms}, {"max", max_err_}, {"final", final_err_}};
+  json ph = json::array();
+  for (const auto& p : phases_) {
+    json o;
+    o["start_s"] = p.phase.start_s;
+    o["end_s"] = p.phase.end_s;
+    o["kind"] = p.phase.target ? "forced" : "free";
+    if (p.phase.target) {
+      std::vector<double> t(p.phase.target->data(), p.phase.target->data() + p.phase.target->size());
+      o["target"] = t;
+    } else {
+      o["target"] = nullptr;
+    }
+    o["final_sync_error_m"] = p.final_sync_error_m;
+    o["start_sync_error_m"] = p.start_sync_error_m;
+    o["max_sync_error_m"] = p.max_sync_error_m;
+    o["leader_drift_m"] = p.leader_drift_m;
+    o["max_abs_Fh_N"] = p.max_abs_Fh_N;
+    ph.push_back(o);
+  }
+  j["phases"] = ph;
+  j["max_abs_torque"] = max_tau_;
+  j["min_obstacle_distance_m"] = has_obstacles_ ? json(min_clear_) : json(nullptr);
+  j["max_wall_penetration_m"] = has_walls_ ? json(max_pen_) : json(nullptr);
+  if (has_walls_) {
+    j["contact"] = {{"time_s", contact_time_s_},
+                    {"mean_abs_Fh_N", contact_ticks_ ? contact_Fh_sum_ / static_cast<double>(contact_ticks_) : 0.0},
+                    {"max_abs_Fe_N", contact_Fe_max_}};
+  }
+  const double n = steps_ ? static_cast<double>(steps_) : 1.0;
+  j["boundary_layer_fraction"] = {{"robust_leader", static_cast<double>(robust_in_r_) / n},
+                                  {"robust_follower", static_cast<double>(robust_in_s_) / n},
+                                  {"disturbance_follower", static_cast<double>(dist_in_s_) / n}};
+  return j;
+}
+
+}  // namespace teleop::sim
