@@ -3,20 +3,28 @@
 # does nothing (no apt-get update either) when all packages are already present.
 set -euo pipefail
 
+# Profiles: "full" (default) = everything the test suite needs; "build" = only what
+# building the executables needs (the container image's build stage).
+PROFILE=${TELEOP_DEPS_PROFILE:-full}
 PACKAGES=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config
   libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox
-  iproute2 procps psmisc util-linux socat
-  gcc-avr avr-libc binutils-avr
-  clang libclang-rt-14-dev
-  openssl
 )
-# Components may list extra packages, one per line, in deploy/packages/*.txt.
+if [ "$PROFILE" = "full" ]; then
+  PACKAGES+=(
+    git libgtest-dev libgmock-dev libbenchmark-dev
+    iproute2 procps psmisc util-linux socat openssl
+    gcc-avr avr-libc binutils-avr
+    clang libclang-rt-14-dev
+  )
+fi
+# Components may list extra test-time packages, one per line, in deploy/packages/*.txt.
+[ "$PROFILE" = "full" ] || shopt -s nullglob
 for f in "$(dirname "$0")"/packages/*.txt; do
+  [ "$PROFILE" = "full" ] || break
   [ -f "$f" ] || continue
   while read -r p _; do
     case "$p" in ""|\#*) continue ;; esac
