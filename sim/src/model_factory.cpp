@@ -21,10 +21,33 @@ std::mutex& registry_mutex() {
   return m;
 }
 #ifdef TELEOP_SIM_HAVE_PRESETS
+// Options a scenario may set on a core/model preset (fields of its parameter struct).
 std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std::string& where) {
-  if (!spec.options.empty())
-    throw ScenarioError(where + ".options." + spec.options.begin()->first + ": preset '" + spec.preset +
-                        "' takes no options here");
+  auto unknown = [&](const std::string& key, const std::string& known) {
+    throw ScenarioError(where + ".options." + key + ": unknown option for preset '" + spec.preset + "' (known: " +
+                        (known.empty() ? std::string("none") : known) + ")");
+  };
+  if (spec.preset == "elbow3_sim") {
+    auto p = model::elbow3_sim_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "link_radius") p.link_radius = v;
+      else if (k == "alpha_base") p.alpha_base = v;
+      else if (k == "phi_base") p.phi_base = v;
+      else unknown(k, "link_radius, alpha_base, phi_base");
+    }
+    return std::make_unique<model::Elbow3>(spec.preset, p);
+  }
+  if (spec.preset == "spatial2_sim") {
+    auto p = model::spatial2_sim_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "quadrature_order") p.quadrature_order = static_cast<int>(v);
+      else if (k == "alpha_base") p.alpha_base = v;
+      else if (k == "phi_base") p.phi_base = v;
+      else unknown(k, "quadrature_order, alpha_base, phi_base");
+    }
+    return std::make_unique<model::SpatialPcc>(spec.preset, p);
+  }
+  if (!spec.options.empty()) unknown(spec.options.begin()->first, "");
   return model::make_preset(spec.preset);
 }
 #endif

@@ -24,8 +24,9 @@ std::vector<Phase> full_schedule(const std::vector<Phase>& forced, double durati
   std::sort(sorted.begin(), sorted.end(), [](const Phase& a, const Phase& b) { return a.start_s < b.start_s; });
   std::vector<Phase> out;
   double t = 0.0;
-  for (const auto& ph : sorted) {
-    if (!ph.target) continue;
+  for (auto ph : sorted) {
+    if (!ph.target || ph.start_s >= duration_s) continue;
+    ph.end_s = std::min(ph.end_s, duration_s);
     if (ph.start_s > t + 1e-12) out.push_back(Phase{t, ph.start_s, std::nullopt});
     out.push_back(ph);
     t = ph.end_s;

@@ -22,7 +22,7 @@ bool write_plots(const std::string& dir, const std::vector<std::string>& h, cons
   const bool teleop = sc.mode == Mode::kTeleoperation;
   std::ostringstream g;
   g << "set datafile separator ','\n"
-    << "set terminal pngcairo size 1200,900 font ',10'\n"
+    << "set terminal pngcairo noenhanced size 1200,900 font ',10'\n"
     << "set key outside right\nset grid\nset xlabel 't [s]'\n";
   // Task-space traces.
   g << "set output " << quoted(dir + "/traces.png") << "\n"

@@ -200,6 +200,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     }
     rec.sync_error_m = (pf.X() - rec.reference).norm();
     summary.add(rec);
+    if (opt.on_tick) opt.on_tick(rec);
     if (log && k % log_every == 0) log->write(rec);
 
     if (out_of_bounds(pf, sc.divergence_limit) || !of->tau.allFinite()) {

@@ -17,8 +17,14 @@ void SummaryBuilder::add(const TickRecord& r) {
   sum_sq_ += e * e;
   max_err_ = std::max(max_err_, e);
   final_err_ = e;
-  for (const SideRecord* s : {&r.leader, &r.follower})
-    if (s->present && s->tau.size()) max_tau_ = std::max(max_tau_, s->tau.cwiseAbs().maxCoeff());
+  for (const SideRecord* s : {&r.leader, &r.follower}) {
+    if (!s->present || s->tau.size() == 0) continue;
+    const double m = s->tau.cwiseAbs().maxCoeff();
+    if (m > max_tau_) {
+      max_tau_ = m;
+      max_tau_t_ = r.t_s;
+    }
+  }
   min_clear_ = std::min(min_clear_, r.min_clearance_m);
   max_pen_ = std::max(max_pen_, r.penetration_m);
   const double fh = r.leader.force.size() ? r.leader.force.norm() : 0.0;
@@ -80,6 +86,7 @@ nlohmann::json SummaryBuilder::finish(double sim_time_s, double wall_s, bool div
   }
   j["phases"] = ph;
   j["max_abs_torque"] = max_tau_;
+  j["max_abs_torque_t_s"] = max_tau_t_;
   j["min_obstacle_distance_m"] = has_obstacles_ ? json(min_clear_) : json(nullptr);
   j["max_wall_penetration_m"] = has_walls_ ? json(max_pen_) : json(nullptr);
   if (has_walls_) {

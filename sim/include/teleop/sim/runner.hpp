@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "teleop/sim/records.hpp"
 #include "teleop/sim/scenario.hpp"
 #include "teleop/sim/summary.hpp"
 
@@ -20,6 +21,8 @@ struct RunOptions {
   bool plots = true;
   // Called about every 0.5 % of the run with the fraction done.
   std::function<void(double)> progress;
+  // Called after every control tick with its record (tests, custom metrics).
+  std::function<void(const TickRecord&)> on_tick;
 };
 
 struct RunResult {

@@ -39,7 +39,7 @@ class SummaryBuilder {
   bool has_obstacles_, has_walls_;
   std::size_t steps_ = 0;
   double sum_sq_ = 0.0, max_err_ = 0.0, final_err_ = 0.0;
-  double max_tau_ = 0.0, min_clear_ = 1e300, max_pen_ = 0.0;
+  double max_tau_ = 0.0, max_tau_t_ = 0.0, min_clear_ = 1e300, max_pen_ = 0.0;
   double contact_time_s_ = 0.0, contact_Fh_sum_ = 0.0, contact_Fe_max_ = 0.0, last_t_ = 0.0;
   std::size_t contact_ticks_ = 0, robust_in_r_ = 0, robust_in_s_ = 0, dist_in_s_ = 0;
   model::VecX leader_at_phase_start_;
