@@ -6,6 +6,9 @@ add_library(teleop_model STATIC
   src/spatial_pcc.cpp
   src/elbow3.cpp
   src/presets.cpp
+  src/planar_pcc.cpp
+  src/augmented.cpp
+  src/fem_plant.cpp
 )
 add_library(teleop::model ALIAS teleop_model)
 target_include_directories(teleop_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -54,8 +54,47 @@ SpatialPccParams spatial2_sim_params() {
   return p;
 }
 
+// 3.4: three segments L 1 m, width D 0.05 m, m 5 kg, k 0.5, beta 0.05, horizontal plane.
+// Theta = [m_1, m_2, m_3, k, beta] (3.4.1).
+PlanarPccParams planar3_sim_params() {
+  PlanarPccParams p;
+  p.segments.assign(3, PccSegment{1.0, 0.05, 5.0, 0.5, 0.05});
+  return p;
+}
+
+// 4.6 / 3.5: three segments L 0.125 m, m 0.080 kg, k 0.75, d 0.2; the thickness is not
+// given: D = 0.02 m. Horizontal plane. Theta_s = [m_1, m_2, m_3, k, beta] (the 5 entries of
+// the 4.6 nominal [0.5, 0.5, 0.5, 2, 1]).
+PlanarPccParams planar3_exp_params() {
+  PlanarPccParams p;
+  p.segments.assign(3, PccSegment{0.125, 0.02, 0.080, 0.75, 0.2});
+  return p;
+}
+
+// 2.5.1 follower as the augmented (RPPR) model: three segments L 1 m, m 1 kg, k 0.5,
+// d 0.2, tip mass 0.05 kg, horizontal. Theta = [m_1, m_2, m_3, m_e, k, d] (2.5.3).
+AugmentedParams augmented3_sim_params() {
+  AugmentedParams p;
+  p.segments.assign(3, PccSegment{1.0, 0.0, 1.0, 0.5, 0.2});
+  p.tip_mass = 0.05;
+  return p;
+}
+
+// 2.5.1: three segments of 1 m, 1 kg, each six rigid links with joints k 3 Nm/rad,
+// d 1.2 Nms/rad (equivalent segment k 0.5, d 0.2), horizontal. Link masses are m/6
+// (the text's "0.083 kg" contradicts the 1 kg segments; 1/6 kg keeps the segment mass).
+FemPlantParams fem3_sim_params() {
+  FemPlantParams p;
+  p.segments.assign(3, PccSegment{1.0, 0.0, 1.0, 0.0, 0.0});
+  p.links_per_segment = 6;
+  p.joint_stiffness = 3.0;
+  p.joint_damping = 1.2;
+  return p;
+}
+
 const std::vector<std::string>& list_presets() {
-  static const std::vector<std::string> names{"elbow2_sim", "elbow2_exp", "elbow3_sim", "spatial2_sim"};
+  static const std::vector<std::string> names{"elbow2_sim",  "elbow2_exp",   "elbow3_sim",     "planar3_sim",
+                                              "planar3_exp", "spatial2_sim", "augmented3_sim", "fem3_sim"};
   return names;
 }
 
@@ -64,6 +103,10 @@ std::unique_ptr<Model> make_preset(std::string_view name) {
   if (name == "elbow2_exp") return std::make_unique<Elbow2>("elbow2_exp", elbow2_exp_params());
   if (name == "elbow3_sim") return std::make_unique<Elbow3>("elbow3_sim", elbow3_sim_params());
   if (name == "spatial2_sim") return std::make_unique<SpatialPcc>("spatial2_sim", spatial2_sim_params());
+  if (name == "planar3_sim") return std::make_unique<PlanarPcc>("planar3_sim", planar3_sim_params());
+  if (name == "planar3_exp") return std::make_unique<PlanarPcc>("planar3_exp", planar3_exp_params());
+  if (name == "augmented3_sim") return std::make_unique<Augmented>("augmented3_sim", augmented3_sim_params());
+  if (name == "fem3_sim") return std::make_unique<FemPlant>("fem3_sim", fem3_sim_params());
   std::string known;
   for (const auto& n : list_presets()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown preset '" + std::string(name) + "' (known: " + known + ")");
@@ -74,6 +117,9 @@ std::optional<VecP> preset_nominal_theta(std::string_view name) {
   if (name == "elbow2_exp") return vec({0.05, 0.05, 0.001, 0.001});    // 4.6 Theta_r^0
   if (name == "elbow3_sim") return vec({0.5, 0.5});                    // 4.5 Theta_r^0
   if (name == "spatial2_sim") return vec({1.25, 1.0, 0.5, 0.75});      // 4.5 Theta_s^0
+  if (name == "planar3_sim") return vec({4.0, 4.0, 4.0, 0.5, 1.0});     // 3.4.1 Theta_0
+  if (name == "planar3_exp") return vec({0.5, 0.5, 0.5, 2.0, 1.0});     // 4.6 Theta_s^0
+  if (name == "augmented3_sim") return vec({1, 1, 1, 1, 1, 1});        // 2.5.3 Theta_s(0)
   return std::nullopt;
 }
 

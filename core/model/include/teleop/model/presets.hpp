@@ -8,9 +8,12 @@
 #include <string_view>
 #include <vector>
 
+#include "teleop/model/augmented.hpp"
 #include "teleop/model/elbow2.hpp"
 #include "teleop/model/elbow3.hpp"
+#include "teleop/model/fem_plant.hpp"
 #include "teleop/model/model.hpp"
+#include "teleop/model/planar_pcc.hpp"
 #include "teleop/model/spatial_pcc.hpp"
 
 namespace teleop::model {
@@ -32,5 +35,9 @@ namespace teleop::model {
 [[nodiscard]] Elbow2Params elbow2_exp_params();
 [[nodiscard]] Elbow3Params elbow3_sim_params();
 [[nodiscard]] SpatialPccParams spatial2_sim_params();
+[[nodiscard]] PlanarPccParams planar3_sim_params();
+[[nodiscard]] PlanarPccParams planar3_exp_params();
+[[nodiscard]] AugmentedParams augmented3_sim_params();
+[[nodiscard]] FemPlantParams fem3_sim_params();
 
 }  // namespace teleop::model
