@@ -1,0 +1,128 @@
+// Dissipation check of Theorem 4.1 in integral form over sliding windows:
+//   V(t) - V(t - W) <= int_{t-W}^t ( -z^T Q z + xi ) dsigma + tol(t, W).
+// Fed with V_2 (4.17) it holds with any external forces (their power terms cancel
+// exactly); with V_1 only without forces. The tolerance covers what sampling adds
+// (derivation in docs/monitor.md):
+//   quad: trapezoid error of the right-hand side, estimated per step as h |Delta^2 g| / 12
+//         (g = -z^T Q z + xi, Delta^2 its second difference);
+//   interp: error of V at each window end from interpolating local records to the peer's
+//         stamp, |Delta^2 V| / 8 per end;
+//   zoh: int of the sampled-data mismatch power the controllers report;
+//   abs_tol + rel_tol max|V| for rounding and the O(h^2) error of V's own window integrals.
+// Fixed-capacity ring of cumulative sums: O(1) amortised per sample, no allocation.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace teleop::monitor {
+
+struct DissipationConfig {
+  double window_s = 0.05;   // W
+  double period_s = 1e-3;   // nominal sample spacing (sizes the ring)
+  double max_gap_s = 0.01;  // a larger gap between samples restarts the history
+  double abs_tol = 1e-6;    // J
+  double rel_tol = 1e-6;
+};
+
+struct DissipationResult {
+  bool checked = false;     // a full window was available
+  bool violated = false;
+  double dv = 0.0;          // V(t) - V(t - W)
+  double allowed = 0.0;     // right-hand side incl. tolerance
+  double tolerance = 0.0;   // the tolerance part of allowed
+  [[nodiscard]] double excess() const noexcept { return dv - allowed; }
+};
+
+struct DissipationCounters {
+  std::uint64_t samples = 0, windows = 0, violations = 0, events = 0, restarts = 0;
+  double worst_excess = -INFINITY;  // max of dv - allowed over checked windows
+  double worst_ratio = -INFINITY;   // max of (dv - int rhs) / tolerance (> 1: violation)
+};
+
+class DissipationCheck {
+ public:
+  explicit DissipationCheck(const DissipationConfig& cfg)
+      : cfg_(cfg), ring_(static_cast<std::size_t>(std::ceil(cfg.window_s / cfg.period_s)) + 8) {}
+
+  // One assembled sample. valid = false (lambda changing, not in run mode, ...) restarts.
+  DissipationResult push(double t, double v, double zqz, double xi, double zoh = 0.0, bool valid = true) noexcept {
+    DissipationResult r;
+    ++c_.samples;
+    const double g = -zqz + xi;
+    if (!valid || !std::isfinite(v) || !std::isfinite(g) || (size_ > 0 && (t - back().t > cfg_.max_gap_s || t <= back().t))) {
+      if (size_ > 0) ++c_.restarts;
+      size_ = head_ = 0;
+      prev_violated_ = false;
+      if (!valid || !std::isfinite(v) || !std::isfinite(g)) return r;
+    }
+    Entry e;
+    e.t = t;
+    e.v = v;
+    e.g = g;
+    e.zoh = zoh;
+    if (size_ > 0) {
+      const Entry& p = back();
+      const double h = t - p.t;
+      e.cum_g = p.cum_g + 0.5 * h * (g + p.g);
+      e.cum_zoh = p.cum_zoh + 0.5 * h * (zoh + p.zoh);
+      e.cum_quad = p.cum_quad;
+      if (size_ > 1) {
+        const Entry& pp = at(size_ - 2);
+        e.cum_quad += h * std::abs(g - 2.0 * p.g + pp.g) / 12.0;
+        e.d2v = std::abs(v - 2.0 * p.v + pp.v);
+      }
+    }
+    if (size_ == ring_.size()) {
+      head_ = (head_ + 1) % ring_.size();
+      --size_;
+    }
+    ring_[(head_ + size_) % ring_.size()] = e;
+    ++size_;
+    // Keep exactly one entry at or before t - W.
+    const double start = t - cfg_.window_s;
+    while (size_ >= 2 && at(1).t <= start) {
+      head_ = (head_ + 1) % ring_.size();
+      --size_;
+    }
+    if (size_ < 2 || at(0).t > start + 1e-12) return r;
+    const Entry& j = at(0);
+    const Entry& k = back();
+    r.checked = true;
+    r.dv = k.v - j.v;
+    const double rhs = k.cum_g - j.cum_g;
+    r.tolerance = (k.cum_quad - j.cum_quad) + (k.cum_zoh - j.cum_zoh) + (k.d2v + j.d2v) / 8.0 + cfg_.abs_tol +
+                  cfg_.rel_tol * std::max(std::abs(k.v), std::abs(j.v));
+    r.allowed = rhs + r.tolerance;
+    r.violated = r.dv > r.allowed;
+    ++c_.windows;
+    c_.worst_excess = std::max(c_.worst_excess, r.excess());
+    c_.worst_ratio = std::max(c_.worst_ratio, (r.dv - rhs) / r.tolerance);
+    if (r.violated) {
+      ++c_.violations;
+      if (!prev_violated_) ++c_.events;
+    }
+    prev_violated_ = r.violated;
+    return r;
+  }
+
+  [[nodiscard]] const DissipationCounters& counters() const noexcept { return c_; }
+
+ private:
+  struct Entry {
+    double t = 0, v = 0, g = 0, zoh = 0, d2v = 0;
+    double cum_g = 0, cum_zoh = 0, cum_quad = 0;
+  };
+  [[nodiscard]] const Entry& at(std::size_t i) const noexcept { return ring_[(head_ + i) % ring_.size()]; }
+  [[nodiscard]] const Entry& back() const noexcept { return at(size_ - 1); }
+
+  DissipationConfig cfg_;
+  std::vector<Entry> ring_;
+  std::size_t head_ = 0, size_ = 0;
+  bool prev_violated_ = false;
+  DissipationCounters c_;
+};
+
+}  // namespace teleop::monitor

@@ -1,0 +1,61 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "teleop/monitor/lambda_scheduler.hpp"
+
+using namespace teleop::monitor;
+
+TEST(LambdaScheduler, ReducesLambdaWhenDelayGrowsAndRestoresIt) {
+  LambdaSchedulerConfig c;
+  c.lambda_nominal = 1.4;
+  c.margin = 0.05;
+  LambdaScheduler s(c);
+  const double dt = 1e-3;
+  double tbar = 0.6;  // 1.4 * 0.6 = 0.84: fine
+  for (int k = 0; k < 1000; ++k) s.step(dt, tbar);
+  EXPECT_DOUBLE_EQ(s.state().lambda, 1.4);
+  tbar = 0.9;  // needs lambda <= 0.95 / 0.9
+  double t_ok = -1;
+  for (int k = 0; k < 5000; ++k) {
+    const auto& st = s.step(dt, tbar);
+    if (t_ok < 0 && st.lambda * tbar <= 1 - c.margin + 1e-12) t_ok = k * dt;
+  }
+  EXPECT_NEAR(s.state().lambda, 0.95 / 0.9, 1e-12);
+  EXPECT_TRUE(s.state().settled);
+  EXPECT_GT(t_ok, 0.0);
+  EXPECT_LT(t_ok, 1.0);  // reached with rate_down 2/s and accel 10/s^2 well within 1 s
+  tbar = 0.6;
+  for (int k = 0; k < 10000; ++k) s.step(dt, tbar);
+  EXPECT_DOUBLE_EQ(s.state().lambda, 1.4);
+}
+
+TEST(LambdaScheduler, RateAndAccelerationBoundedSoNoTorqueSteps) {
+  LambdaSchedulerConfig c;
+  c.lambda_nominal = 1.4;
+  c.rate_down = 2.0;
+  c.rate_up = 0.2;
+  c.accel = 10.0;
+  LambdaScheduler s(c);
+  const double dt = 1e-3;
+  double prev = s.state().lambda, prev_rate = 0.0;
+  for (int k = 0; k < 8000; ++k) {
+    const double tbar = (k / 2000) % 2 ? 1.5 : 0.5;  // delay steps up and down
+    const auto& st = s.step(dt, tbar);
+    const double rate = (st.lambda - prev) / dt;
+    EXPECT_LE(std::abs(rate), 2.0 + 1e-9);
+    // lambda_dot continuous: changes by at most accel dt per tick (1.5x at the final snap to target)
+    EXPECT_LE(std::abs(rate - prev_rate), 1.5 * 10.0 * dt) << k;
+    prev = st.lambda;
+    prev_rate = rate;
+  }
+}
+
+TEST(LambdaScheduler, SupervisorFactorDegradesLambda) {
+  LambdaSchedulerConfig c;
+  c.lambda_nominal = 1.0;
+  LambdaScheduler s(c);
+  for (int k = 0; k < 5000; ++k) s.step(1e-3, 0.2, 0.5);
+  EXPECT_NEAR(s.state().lambda, 0.5, 1e-12);
+  EXPECT_NEAR(s.state().tbar_allowed, 0.95 / 0.5, 1e-12);
+}

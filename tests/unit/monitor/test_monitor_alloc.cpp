@@ -1,0 +1,58 @@
+#include <gtest/gtest.h>
+
+#include "teleop/monitor/bound_check.hpp"
+#include "teleop/monitor/dissipation_check.hpp"
+#include "teleop/monitor/lambda_scheduler.hpp"
+#include "teleop/monitor/passivity_observer.hpp"
+#include "teleop/monitor/precondition_check.hpp"
+#include "teleop/monitor/storage_assembler.hpp"
+#include "teleop/monitor/storage_terms.hpp"
+#include "teleop/monitor/supervisor.hpp"
+#include "teleop/monitor/windowed_rate.hpp"
+#include "teleop/testing/alloc_counter.hpp"
+
+using namespace teleop::monitor;
+using teleop::model::MatQ;
+using teleop::model::VecQ;
+using teleop::model::VecX;
+
+TEST(MonitorAllocation, EveryStepFunctionAllocatesNothing) {
+  RtsbtParams p;
+  p.lambda = 1.4;
+  p.tbar_s = 0.4;
+  p.tbar_r = 0.3;
+  p.xi = 0.01;
+  SideStorage side(Side::kFollower, p, 1e-3, 1.0);
+  StorageAssembler as(Side::kLeader, 1500);
+  DissipationCheck diss(DissipationConfig{});
+  BoundCheck bound(BoundConfig{}, p);
+  PreconditionCheck pre(p);
+  LambdaScheduler lam(LambdaSchedulerConfig{});
+  PassivityPort port;
+  Supervisor sup(SupervisorConfig{});
+  WindowedRate rate(1000);
+  VecQ s = VecQ::Constant(8, 0.1);
+  MatQ m = MatQ::Identity(8, 8), d = MatQ::Identity(8, 8);
+  VecX e = VecX::Constant(3, 0.01), x = VecX::Constant(3, 0.2), f_out(3);
+  SupervisorInputs in;
+  in.peer_alive = in.peer_synced = true;
+  teleop::testing::AllocationScope scope;
+  double sink = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const double t = k * 1e-3;
+    const LocalTerms& lt = side.step(t, SideSignals{s, m, d, e, e, x, x, e, 0.0});
+    as.push_local(t, x, lt);
+    const auto a = as.assemble(t - 0.4, x, lt);
+    sink += diss.push(t, a.value.v2, a.value.zqz, p.xi, a.value.zoh).dv;
+    sink += bound.push(t, a.value.z_norm).ratio;
+    (void)pre.push_delay(Side::kLeader, 0.2, 1e-4);
+    sink += pre.gains_ok();
+    sink += lam.step(1e-3, 0.7 + 0.1 * (k > 1500)).lambda;
+    sink += port.step(1e-3, x, e, 0.0, f_out).alpha;
+    rate.push(k % 10 == 0);
+    in.late_rate = rate.rate();
+    sink += sup.step(t, 1e-3, in).ramp;
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(std::isfinite(sink));
+}

@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include "teleop/monitor/storage_assembler.hpp"
+#include "teleop/monitor/storage_terms.hpp"
+#include "two_mass_sim.hpp"
+
+using namespace teleop::monitor;
+using teleop::model::MatQ;
+using teleop::model::VecQ;
+using teleop::model::VecX;
+
+TEST(StorageTerms, LocalTermsFollowEquation411) {
+  RtsbtParams p;
+  p.lambda = 1.4;
+  p.k_p = 1.0;
+  p.k_J = 0.1;
+  p.tbar_s = 0.4;
+  p.tbar_r = 0.3;
+  SideStorage side(Side::kFollower, p, 1e-3, 1.0);
+  VecQ s(2);
+  s << 0.3, -0.2;
+  MatQ m(2, 2);
+  m << 2.0, 0.5, 0.5, 1.0;
+  MatQ d = MatQ::Identity(2, 2) * 2.5;
+  VecX e(3), ed(3), xd(3), r(3), f(3);
+  e << 0.1, 0.0, -0.1;
+  ed << 0.0, 0.2, 0.0;
+  xd << 1.0, 0.0, 0.0;
+  r << 0.0, 0.0, 1.0;
+  f << 0.0, 0.0, 2.0;
+  LocalTerms t;
+  // Constant Xdot for longer than the window: the integrals are known in closed form.
+  for (int k = 0; k <= 1000; ++k) t = side.step(k * 1e-3, SideSignals{s, m, d, e, ed, xd, r, f, 0.0});
+  EXPECT_NEAR(t.kinetic, 0.5 * s.dot(m * s), 1e-12);
+  EXPECT_NEAR(t.coupling, 0.5 * 1.4 * 0.1 * 0.02, 1e-12);
+  EXPECT_NEAR(t.weighted, 1.4 * 1.0 * 0.4 * 0.4 / 2.0, 1e-9);  // lambda k_p Tbar_s^2 / 2
+  EXPECT_NEAR(t.plain, 0.5 * 0.1 * 0.4, 1e-9);
+  EXPECT_NEAR(t.port, 2.0 * 1.0, 1e-9);                         // F^T r = 2 for 1 s
+  const double zqz = s.dot(d * s) + 1.4 * 1.4 * 0.02 + 0.5 * 0.1 * 0.04 + (1.0 - 1.4 * 0.7) * 1.0;  // k_J/2: see rtsbt_params.hpp
+  EXPECT_NEAR(t.zqz, zqz, 1e-12);
+  EXPECT_NEAR(t.z2, s.squaredNorm() + 0.02 + 0.04 + 1.0, 1e-12);
+  const auto packed = t.pack();
+  EXPECT_EQ(packed.size(), 8u);
+  EXPECT_EQ(LocalTerms::unpack(packed).weighted, t.weighted);
+}
+
+TEST(StorageAssembler, CombinesBothSidesAndTheCrossTermAtTheSameInstant) {
+  StorageAssembler a(Side::kLeader, 16);
+  a.set_lambda_kp(2.0, 0.5);
+  LocalTerms mine, peer;
+  VecX x(2);
+  for (int k = 0; k < 10; ++k) {
+    mine.kinetic = k;  // varies linearly in time
+    mine.port = 1.0;
+    mine.z2 = 4.0;
+    x << 0.1 * k, 0.0;
+    a.push_local(k * 1e-3, x, mine);
+  }
+  peer.plain = 0.25;
+  peer.port = 0.5;
+  peer.z2 = 5.0;
+  peer.zqz = 3.0;
+  VecX xp(2);
+  xp << 0.0, 0.3;
+  const auto r = a.assemble(4.5e-3, xp, peer);  // between local ticks 4 and 5
+  ASSERT_EQ(r.status, AssembleStatus::kOk);
+  const double ebar2 = 0.45 * 0.45 + 0.3 * 0.3;
+  EXPECT_NEAR(r.value.cross, 2.0 * 0.5 * ebar2, 1e-12);
+  EXPECT_NEAR(r.value.v1, r.value.cross + 4.5 + 0.25, 1e-12);
+  EXPECT_NEAR(r.value.v2, r.value.v1 - 1.5, 1e-12);
+  EXPECT_NEAR(r.value.z_norm, 3.0, 1e-12);
+  EXPECT_EQ(a.assemble(-1.0, xp, peer).status, AssembleStatus::kTooOld);
+  EXPECT_EQ(a.assemble(1.0, xp, peer).status, AssembleStatus::kTooNew);
+}
+
+TEST(StorageFunction, DelayedCoupledMassesSatisfyTheDissipationCheck) {
+  rig::Options o;  // lambda Tbar = 0.35 < 1, operator force for 3 s, then free
+  const rig::Result r = rig::run(o);
+  EXPECT_GT(r.diss.windows, 5000u);
+  EXPECT_EQ(r.diss.violations, 0u) << "worst excess " << r.diss.worst_excess << " ratio " << r.diss.worst_ratio;
+  EXPECT_LT(r.v_end, 0.2 * r.v_max);  // the storage actually decays once the operator lets go
+}
+
+TEST(StorageFunction, DissipationHoldsAtTheBoundaryOfTheDelayPremise) {
+  rig::Options o;
+  o.lambda = 2.8;  // lambda Tbar = 0.98: Q barely positive definite, as in the 4.5 scenario
+  o.tbar_s = o.T_s;
+  o.tbar_r = o.T_r;
+  const rig::Result r = rig::run(o);
+  EXPECT_EQ(r.diss.violations, 0u) << "worst excess " << r.diss.worst_excess;
+}
+
+TEST(StorageFunction, PositiveVelocityFeedbackTriggersTheDissipationCheck) {
+  rig::Options o;
+  o.K_sign = -1.0;  // -K s becomes +K s: energy injected, as with the printed (4.3)
+  const rig::Result r = rig::run(o);
+  EXPECT_GT(r.diss.violations, 0u);
+  EXPECT_GT(r.diss.events, 0u);
+}
+
+TEST(StorageFunction, DelayLongerThanTheMonitoredBoundTriggersTheDissipationCheck) {
+  rig::Options o;
+  o.lambda = 4.0;
+  o.T_s = 0.35;  // actual delays far above the bounds the storage windows use
+  o.T_r = 0.3;
+  o.tbar_s = 0.05;
+  o.tbar_r = 0.05;
+  o.duration = 8.0;
+  const rig::Result r = rig::run(o);
+  EXPECT_GT(r.diss.violations, 0u);
+}
