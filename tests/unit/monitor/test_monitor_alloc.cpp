@@ -56,3 +56,43 @@ TEST(MonitorAllocation, EveryStepFunctionAllocatesNothing) {
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_TRUE(std::isfinite(sink));
 }
+
+#include "teleop/monitor/node_monitor.hpp"
+
+TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
+  NodeMonitorConfig c;
+  c.side = Side::kLeader;
+  c.params.lambda = 1.4;
+  c.params.tbar_s = 0.4;
+  c.params.tbar_r = 0.3;
+  NodeMonitor node(c);
+  VecQ s = VecQ::Constant(3, 0.1);
+  MatQ m = MatQ::Identity(3, 3);
+  VecX x = VecX::Constant(3, 0.2), z = VecX::Zero(3);
+  LocalTerms peer;
+  {
+    teleop::testing::AllocationScope scope;
+    for (int k = 0; k < 2000; ++k) {
+      const double t = k * 1e-3;
+      (void)node.local_step(t, x, SideSignals{s, m, m, z, z, x, x, z, 0.0});
+      node.on_peer_delay(0.41, 1e-4, true);
+      if (k > 500) (void)node.on_peer_sample(t - 0.4, x, peer);
+    }
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  SupervisorInputs in = node.supervisor_inputs(true, true);
+  EXPECT_FALSE(in.non_finite);
+  EXPECT_FALSE(in.precondition_violation);
+  EXPECT_DOUBLE_EQ(in.late_rate, 1.0);
+  EXPECT_EQ(node.summary().precondition_violations, 2000u);  // 0.41 s > Tbar_s = 0.4 s
+  EXPECT_EQ(node.summary().late_samples, 2000u);
+  RtsbtParams p = c.params;
+  p.lambda = 1.5;  // lambda Tbar = 1.05
+  node.set_params(p);
+  peer.kinetic = NAN;
+  (void)node.local_step(2.0, x, SideSignals{s, m, m, z, z, x, x, z, 0.0});
+  (void)node.on_peer_sample(1.7, x, peer);
+  in = node.supervisor_inputs(true, true);
+  EXPECT_TRUE(in.precondition_violation);
+  EXPECT_TRUE(in.non_finite);
+}

@@ -76,8 +76,10 @@ TEST(StorageAssembler, CombinesBothSidesAndTheCrossTermAtTheSameInstant) {
 TEST(StorageFunction, DelayedCoupledMassesSatisfyTheDissipationCheck) {
   rig::Options o;  // lambda Tbar = 0.35 < 1, operator force for 3 s, then free
   const rig::Result r = rig::run(o);
-  EXPECT_GT(r.diss.windows, 5000u);
-  EXPECT_EQ(r.diss.violations, 0u) << "worst excess " << r.diss.worst_excess << " ratio " << r.diss.worst_ratio;
+  EXPECT_GT(r.summary.dissipation_windows, 5000u);
+  // Fails with the printed Q (k_J instead of k_J/2 on edot): the rig is sensitive to it.
+  EXPECT_EQ(r.summary.dissipation_windows_violated, 0u) << "worst ratio " << r.summary.dissipation_worst_ratio;
+  EXPECT_EQ(r.first_degraded_t, -1.0);
   EXPECT_LT(r.v_end, 0.2 * r.v_max);  // the storage actually decays once the operator lets go
 }
 
@@ -87,15 +89,19 @@ TEST(StorageFunction, DissipationHoldsAtTheBoundaryOfTheDelayPremise) {
   o.tbar_s = o.T_s;
   o.tbar_r = o.T_r;
   const rig::Result r = rig::run(o);
-  EXPECT_EQ(r.diss.violations, 0u) << "worst excess " << r.diss.worst_excess;
+  EXPECT_EQ(r.summary.dissipation_windows_violated, 0u) << "worst ratio " << r.summary.dissipation_worst_ratio;
 }
 
 TEST(StorageFunction, PositiveVelocityFeedbackTriggersTheDissipationCheck) {
   rig::Options o;
   o.K_sign = -1.0;  // -K s becomes +K s: energy injected, as with the printed (4.3)
   const rig::Result r = rig::run(o);
-  EXPECT_GT(r.diss.violations, 0u);
-  EXPECT_GT(r.diss.events, 0u);
+  EXPECT_GT(r.summary.dissipation_windows_violated, 0u);
+  EXPECT_GT(r.summary.dissipation_violations, 0u);
+  // Detected within one dissipation window (50 ms) plus the delay T_s the follower's terms need.
+  EXPECT_GE(r.first_violation_t, 0.0);
+  EXPECT_LT(r.first_violation_t, 0.05 + 0.2 + 0.01);
+  EXPECT_EQ(r.first_cause, teleop::monitor::Cause::kDissipation);
 }
 
 TEST(StorageFunction, DelayLongerThanTheMonitoredBoundTriggersTheDissipationCheck) {
@@ -107,5 +113,7 @@ TEST(StorageFunction, DelayLongerThanTheMonitoredBoundTriggersTheDissipationChec
   o.tbar_r = 0.05;
   o.duration = 8.0;
   const rig::Result r = rig::run(o);
-  EXPECT_GT(r.diss.violations, 0u);
+  EXPECT_GT(r.summary.dissipation_windows_violated, 0u);
+  EXPECT_EQ(r.summary.late_samples, r.summary.assembled);  // every sample beyond its bound
+  EXPECT_EQ(r.first_cause, teleop::monitor::Cause::kLateRate);  // the supervisor sees it first
 }

@@ -7,10 +7,8 @@
 #include <vector>
 
 #include "teleop/model/types.hpp"
-#include "teleop/monitor/bound_check.hpp"
-#include "teleop/monitor/dissipation_check.hpp"
-#include "teleop/monitor/storage_assembler.hpp"
-#include "teleop/monitor/storage_terms.hpp"
+#include "teleop/monitor/node_monitor.hpp"
+#include "teleop/monitor/supervisor.hpp"
 
 namespace rig {
 
@@ -31,7 +29,9 @@ struct Options {
 };
 
 struct Result {
-  mon::DissipationCounters diss;
+  mon::MonitorSummary summary;   // leader node's monitor
+  double first_degraded_t = -1;  // leader supervisor left run
+  mon::Cause first_cause = mon::Cause::kNone;
   double v_max = 0.0, v_end = 0.0;
   double x_err_end = 0.0;
   double first_violation_t = -1.0;
@@ -55,12 +55,18 @@ inline Result run(const Options& o) {
   p.tbar_r = o.tbar_r;
   p.k_s_min = o.K_s;
   p.k_r_min = o.K_r;
-  mon::SideStorage side_s(mon::Side::kFollower, p, 1e-3, 1.0), side_r(mon::Side::kLeader, p, 1e-3, 1.0);
-  mon::StorageAssembler asm_r(mon::Side::kLeader, 2000);  // assembled on the leader
-  asm_r.set_lambda_kp(o.lambda, o.k_p);
-  mon::DissipationConfig dc;
-  dc.window_s = 0.05;
-  mon::DissipationCheck diss(dc);
+  mon::NodeMonitorConfig nc;
+  nc.params = p;
+  nc.dissipation.window_s = 0.05;
+  nc.bound.transient_s = 1e9;  // bound not judged in this rig (no xi: the ball is a point)
+  nc.side = mon::Side::kFollower;
+  mon::NodeMonitor node_s(nc);
+  nc.side = mon::Side::kLeader;
+  mon::NodeMonitor node_r(nc);  // assembles V on the leader
+  mon::SupervisorConfig sc;
+  sc.role = mon::Role::kLeader;
+  sc.sync_settle_s = 0.0;
+  mon::Supervisor sup(sc);
   // Follower's monitor records wait T_s before the leader sees them.
   struct Pending {
     double t;
@@ -102,24 +108,26 @@ inline Result run(const Options& o) {
     // Monitors at 1 kHz.
     const VecQ ss = s_s, sr = s_r;
     const VecX zero = VecX::Zero(2);
-    const mon::LocalTerms& ts =
-        side_s.step(t, mon::SideSignals{ss, Ms, Ds, e_s, ed_s, vs[k], s_s, zero, 0.0});
-    const mon::LocalTerms& tr =
-        side_r.step(t, mon::SideSignals{sr, Mr, Dr, e_r, ed_r, vr[k], s_r, f_h, 0.0});
+    const mon::LocalTerms& ts = node_s.local_step(t, xs[k], mon::SideSignals{ss, Ms, Ds, e_s, ed_s, vs[k], s_s, zero, 0.0});
+    (void)node_r.local_step(t, xr[k], mon::SideSignals{sr, Mr, Dr, e_r, ed_r, vr[k], s_r, f_h, 0.0});
     in_flight.push_back(Pending{t, xs[k], ts});
-    asm_r.push_local(t, xr[k], tr);
     while (next_arrival < in_flight.size() && in_flight[next_arrival].t + o.T_s <= t + 1e-9) {
       const Pending& pk = in_flight[next_arrival++];
-      const auto a = asm_r.assemble(pk.t, pk.x, pk.terms);
+      node_r.on_peer_delay(o.T_s, 0.0, o.T_s > o.tbar_s);
+      const auto a = node_r.on_peer_sample(pk.t, pk.x, pk.terms);
       if (a.status != mon::AssembleStatus::kOk) continue;
-      const auto dr = diss.push(a.value.t, a.value.v2, a.value.zqz, 0.0, a.value.zoh);
-      if (dr.violated && res.first_violation_t < 0) res.first_violation_t = a.value.t;
+      if (node_r.last_dissipation().violated && res.first_violation_t < 0) res.first_violation_t = a.value.t;
       res.v_max = std::max(res.v_max, a.value.v1);
       res.v_end = a.value.v1;
       res.v1.push_back(a.value.v1);
     }
+    const auto& so = sup.step(t, 1e-3, node_r.supervisor_inputs(true, true));
+    if (so.changed && so.mode != mon::Mode::kRun && res.first_degraded_t < 0) {
+      res.first_degraded_t = t;
+      res.first_cause = sup.log(sup.log_size() - 1).cause;
+    }
   }
-  res.diss = diss.counters();
+  res.summary = node_r.summary();
   res.x_err_end = (xs[steps] - xr[steps]).norm();
   return res;
 }

@@ -1,0 +1,149 @@
+// All monitors of one node behind one object, so wiring it into the simulator or a node
+// is three calls per tick: local_step() with the controller's signals (its LocalTerms go
+// into the outgoing state message), on_peer_sample() when the peer's state message is
+// played out, on_peer_delay() for every received sample. supervisor_inputs() feeds the
+// Supervisor; summary() fills summary.json's "monitor" section. No allocation after
+// construction.
+#pragma once
+
+#include <cstdint>
+
+#include "teleop/model/types.hpp"
+#include "teleop/monitor/bound_check.hpp"
+#include "teleop/monitor/dissipation_check.hpp"
+#include "teleop/monitor/precondition_check.hpp"
+#include "teleop/monitor/rtsbt_params.hpp"
+#include "teleop/monitor/storage_assembler.hpp"
+#include "teleop/monitor/storage_terms.hpp"
+#include "teleop/monitor/supervisor.hpp"
+#include "teleop/monitor/windowed_rate.hpp"
+
+namespace teleop::monitor {
+
+struct NodeMonitorConfig {
+  Side side = Side::kFollower;
+  RtsbtParams params;
+  double period_s = 1e-3;
+  double max_delay_s = 1.0;          // sizes histories: >= any Tbar_i in use
+  DissipationConfig dissipation;
+  BoundConfig bound;
+  std::size_t late_window = 1000;    // samples over which the late rate is measured
+  bool model_is_truth = true;        // M in s^T M s: truth (simulation) or nominal Theta^0 (hardware)
+};
+
+struct MonitorSummary {
+  bool model_is_truth = true;
+  double v1_max = 0.0, v1_last = 0.0, v2_last = 0.0;
+  std::uint64_t assembled = 0;
+  std::uint64_t dissipation_violations = 0;  // episodes (contiguous violating windows)
+  std::uint64_t dissipation_windows_violated = 0;
+  std::uint64_t dissipation_windows = 0;
+  double dissipation_worst_ratio = 0.0;      // max (dV - int rhs) / tolerance; > 1 is a violation
+  std::uint64_t bound_violations = 0;        // episodes
+  double bound_radius = 0.0, bound_max_ratio = 0.0;
+  std::uint64_t precondition_violations = 0; // definite delay violations + ticks with lambda Tbar >= 1
+  std::uint64_t late_samples = 0;
+};
+
+class NodeMonitor {
+ public:
+  explicit NodeMonitor(const NodeMonitorConfig& cfg)
+      : cfg_(cfg), side_(cfg.side, cfg.params, cfg.period_s, cfg.max_delay_s),
+        assembler_(cfg.side, static_cast<std::size_t>((cfg.max_delay_s + 0.5) / cfg.period_s) + 16),
+        diss_(cfg.dissipation), bound_(cfg.bound, cfg.params), pre_(cfg.params), late_(cfg.late_window) {
+    assembler_.set_lambda_kp(cfg.params.lambda, cfg.params.k_p);
+  }
+
+  // New lambda or bounds (lambda scheduler, playout delay change). While they change,
+  // pass valid = false to on_peer_sample: the theorem covers constant parameters only.
+  void set_params(const RtsbtParams& p) noexcept {
+    cfg_.params = p;
+    side_.set_params(p);
+    assembler_.set_lambda_kp(p.lambda, p.k_p);
+    bound_.set_params(p);
+    pre_.set_params(p);
+  }
+
+  // This node's tick: returns the terms to send with the state message.
+  const LocalTerms& local_step(double t, const model::VecX& x, const SideSignals& sig) noexcept {
+    const LocalTerms& terms = side_.step(t, sig);
+    assembler_.push_local(t, x, terms);
+    gains_ok_ = pre_.gains_ok();
+    local_finite_ = terms.finite();
+    return terms;
+  }
+
+  // The peer's record for instant t_peer_local (its stamp on this node's clock, seconds).
+  AssembleResult on_peer_sample(double t_peer_local, const model::VecX& x_peer, const LocalTerms& peer,
+                                bool valid = true) noexcept {
+    const AssembleResult a = assembler_.assemble(t_peer_local, x_peer, peer);
+    if (a.status == AssembleStatus::kNonFinite || !peer.finite()) peer_finite_ = false;
+    if (a.status != AssembleStatus::kOk) return a;
+    const AssembledStorage& v = a.value;
+    ++sum_.assembled;
+    sum_.v1_max = std::max(sum_.v1_max, v.v1);
+    sum_.v1_last = v.v1;
+    sum_.v2_last = v.v2;
+    // V_2: valid with or without external forces (their power terms cancel exactly).
+    last_diss_ = diss_.push(v.t, v.v2, v.zqz, cfg_.params.xi, v.zoh, valid);
+    last_bound_ = bound_.push(v.t, v.z_norm);
+    return a;
+  }
+
+  // Every sample received from the peer: its measured one-way delay and whether it was late.
+  void on_peer_delay(double delay_s, double uncertainty_s, bool late) noexcept {
+    const Side peer = cfg_.side == Side::kLeader ? Side::kFollower : Side::kLeader;
+    (void)pre_.push_delay(peer, delay_s, uncertainty_s);
+    late_.push(late);
+    if (late) ++sum_.late_samples;
+  }
+
+  [[nodiscard]] SupervisorInputs supervisor_inputs(bool peer_alive, bool peer_synced,
+                                                   bool other_non_finite = false) const noexcept {
+    SupervisorInputs in;
+    in.peer_alive = peer_alive;
+    in.peer_synced = peer_synced;
+    in.late_rate = late_.rate();
+    in.dissipation_violation = last_diss_.violated;
+    in.bound_violation = last_bound_.violated;
+    in.precondition_violation = !gains_ok_;
+    in.non_finite = other_non_finite || !local_finite_ || !peer_finite_;
+    return in;
+  }
+
+  [[nodiscard]] MonitorSummary summary() const noexcept {
+    MonitorSummary s = sum_;
+    s.model_is_truth = cfg_.model_is_truth;
+    const auto& d = diss_.counters();
+    s.dissipation_violations = d.events;
+    s.dissipation_windows_violated = d.violations;
+    s.dissipation_windows = d.windows;
+    s.dissipation_worst_ratio = d.windows ? d.worst_ratio : 0.0;
+    s.bound_violations = bound_.events();
+    s.bound_radius = bound_.radius();
+    s.bound_max_ratio = bound_.max_ratio();
+    s.precondition_violations = pre_.counters().delay_violations + pre_.counters().gain_violations;
+    return s;
+  }
+
+  [[nodiscard]] const DissipationResult& last_dissipation() const noexcept { return last_diss_; }
+  [[nodiscard]] const BoundResult& last_bound() const noexcept { return last_bound_; }
+  [[nodiscard]] const PreconditionCounters& preconditions() const noexcept { return pre_.counters(); }
+  [[nodiscard]] double late_rate() const noexcept { return late_.rate(); }
+  [[nodiscard]] const RtsbtParams& params() const noexcept { return cfg_.params; }
+
+ private:
+  NodeMonitorConfig cfg_;
+  SideStorage side_;
+  StorageAssembler assembler_;
+  DissipationCheck diss_;
+  BoundCheck bound_;
+  PreconditionCheck pre_;
+  WindowedRate late_;
+  DissipationResult last_diss_;
+  BoundResult last_bound_;
+  MonitorSummary sum_;
+  bool gains_ok_ = true, local_finite_ = true, peer_finite_ = true;
+};
+
+}  // namespace teleop::monitor
