@@ -156,3 +156,45 @@ TEST(PlayoutBuffer, PushAndOutputAllocateNothing) {
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_GT(out(2), 0.0);
 }
+
+#include "teleop/delay/clock_offset.hpp"
+
+TEST(PlayoutBuffer, WithEstimatedClockOffsetTrueDelayStaysWithinPeriodPlusUncertainty) {
+  // Sender and receiver clocks differ by an unknown offset; the receiver estimates it by
+  // ping-pong over an asymmetric jittery path, then plays out the state stream.
+  const std::int64_t true_offset = 987'654'321;  // receiver - sender
+  ClockOffsetEstimator est;
+  Rng rng(11);
+  for (int i = 0; i < 50; ++i) {
+    const std::int64_t t1 = i * 20 * kMs;  // receiver clock
+    const auto fwd = static_cast<std::int64_t>((100e-6 + 300e-6 * rng.uniform()) * 1e9);
+    const auto back = static_cast<std::int64_t>((60e-6 + 100e-6 * rng.uniform()) * 1e9);
+    const std::int64_t t2 = t1 - true_offset + fwd;
+    const std::int64_t t3 = t2 + 10'000;
+    (void)est.add(t1, t2, t3, t3 + true_offset + back);
+  }
+  const auto e = est.estimate(1000 * kMs);
+  ASSERT_TRUE(e);
+  PlayoutConfig pc;
+  pc.delay_s = 0.05;
+  PlayoutBuffer<double> buf(pc);
+  buf.set_offset_ns(e->offset_ns);
+  LinkProfile link;
+  link.delay_s = 0.03;
+  link.jitter.kind = JitterKind::kUniform;
+  link.jitter.max_s = 0.015;
+  DelayLine<double> line(link, 256);
+  double out = 0;
+  for (int k = 0; k < 5000; ++k) {
+    const std::int64_t send = k * kMs;  // sender clock
+    (void)line.push(send, 1.0 * k);
+    while (auto r = line.pop(send)) (void)buf.push(r->send_ns, r->release_ns + true_offset, r->sample);
+    const PlayoutOutput o = buf.output(send + true_offset, out);
+    if (k < 100) continue;
+    ASSERT_EQ(o.status, PlayoutStatus::kFresh);
+    // True delay of the released sample, on the sender's clock.
+    const double true_delay = static_cast<double>(send - o.stamp_ns) * 1e-9;
+    EXPECT_GE(true_delay, 0.05 - e->uncertainty_s - 1e-9);
+    EXPECT_LT(true_delay, 0.05 + 1e-3 + e->uncertainty_s);
+  }
+}
