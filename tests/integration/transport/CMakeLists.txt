@@ -2,3 +2,10 @@
 # network namespaces joined by a veth pair). LABELS integration.
 teleop_add_gtest(test_transport_delivery SOURCES test_delivery.cpp LIBS teleop::transport LABELS integration TIMEOUT 90)
 teleop_add_gtest(test_transport_events SOURCES test_events.cpp LIBS teleop::transport LABELS integration TIMEOUT 90)
+
+add_executable(transport_netns_peer netns_peer.cpp)
+target_link_libraries(transport_netns_peer PRIVATE teleop::transport CLI11::CLI11)
+teleop_warnings(transport_netns_peer)
+teleop_add_gtest(test_transport_two_hosts SOURCES test_two_hosts.cpp LIBS teleop::transport LABELS integration TIMEOUT 90)
+target_compile_definitions(test_transport_two_hosts PRIVATE TELEOP_NETNS_PEER="$<TARGET_FILE:transport_netns_peer>")
+add_dependencies(test_transport_two_hosts transport_netns_peer)
