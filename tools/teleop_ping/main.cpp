@@ -137,9 +137,17 @@ int run_ping(const Common& c, const PingArgs& a) {
   }
 
   if (!ep.wait_for_match(match_timeout(c))) {
+    tp::Event e;
+    while (participant && participant->poll_event(e)) {
+      if (e.kind == tp::EventKind::requested_incompatible_qos || e.kind == tp::EventKind::offered_incompatible_qos) {
+        std::cerr << "teleop_ping: the pong's QoS is incompatible on " << e.topic.data() << " (policy " << e.policy.data()
+                  << "): both ends must use the same --reliable and QoS profile.\n";
+        return 2;
+      }
+    }
     std::cerr << "teleop_ping: no pong matched on " << tp::topics::ping_request(mode) << " within " << c.match_timeout_s
               << " s. Is `teleop_ping pong --dds <vendor>" << (c.raw ? " --raw" : "")
-              << "` running on domain " << c.domain << "? Both ends must use the same mode (--raw or not).\n";
+              << "` running on domain " << c.domain << "? Both ends must use the same mode (--raw or not) and the same --reliable.\n";
     return 2;
   }
   // Matching is asymmetric: ping until the first reply comes back, then a short warm-up.

@@ -9,3 +9,7 @@ teleop_warnings(transport_netns_peer)
 teleop_add_gtest(test_transport_two_hosts SOURCES test_two_hosts.cpp LIBS teleop::transport LABELS integration TIMEOUT 90)
 target_compile_definitions(test_transport_two_hosts PRIVATE TELEOP_NETNS_PEER="$<TARGET_FILE:transport_netns_peer>")
 add_dependencies(test_transport_two_hosts transport_netns_peer)
+
+teleop_add_gtest(test_transport_ping_cli SOURCES test_ping_cli.cpp LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 90)
+target_compile_definitions(test_transport_ping_cli PRIVATE TELEOP_PING_EXE="$<TARGET_FILE:teleop_ping>")
+add_dependencies(test_transport_ping_cli teleop_ping)
