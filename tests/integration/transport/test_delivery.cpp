@@ -1,6 +1,7 @@
 // Delivery through both backends and across vendors: every wire type round-trips field for
 // field, and a stream arrives complete and in order, for all four writer/reader pairings.
 #include "support.hpp"
+#include "teleop/testing/alloc_counter.hpp"
 
 #include <limits>
 
@@ -132,3 +133,27 @@ TEST_P(TransportDelivery, StreamArrivesCompleteAndInOrder) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllPairings, TransportDelivery, ::testing::ValuesIn(all_pairings()), pairing_name);
+
+TEST(TransportLoopSide, TakingSamplesDoesNotAllocate) {
+  tp::Participant p(options(tp::Vendor::cyclonedds));
+  tp::Participant f(options(tp::Vendor::fastdds));
+  const tp::TopicQos q = reliable_qos(64);
+  auto w = f.make_writer<tp::TaskSpaceState>(unique_topic("alloc"), q);
+  auto r = p.make_reader<tp::TaskSpaceState>(unique_topic("alloc"), q);
+  ASSERT_TRUE(w.wait_for_match(15s));
+  ASSERT_TRUE(r.wait_for_match(15s));
+  for (std::uint64_t i = 1; i <= 20; ++i) ASSERT_TRUE(w.write(sample_state(i)));
+  ASSERT_TRUE(eventually([&] { return r.rejects().accepted.load() == 20; }, 10s));
+  tp::TaskSpaceState s;
+  std::uint64_t taken = 0;
+  const teleop::testing::AllocationScope scope;
+  for (int i = 0; i < 10; ++i) taken += r.try_take(s) ? 1 : 0;
+  const bool latest = r.take_latest(s);
+  const bool empty = !r.try_take(s);
+  const std::uint64_t allocations = scope.count();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(taken, 10u);
+  EXPECT_TRUE(latest);
+  EXPECT_EQ(s.seq, 20u);
+  EXPECT_TRUE(empty);
+}
