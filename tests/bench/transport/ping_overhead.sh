@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# Transport overhead benchmark: teleop_ping through the project's transport vs --raw (vendor
+# API directly), for fastdds->fastdds, cyclonedds->cyclonedds, fastdds->cyclonedds and
+# cyclonedds->fastdds, interleaved in the same run so both modes see the same machine state.
+# Prints a table and one JSON line with the p50 ratios (target <= 1.15).
+# Usage: tests/bench/transport/ping_overhead.sh [--build DIR] [--samples N] [--rate HZ]
+#                                              [--repeats R] [--reliable] [--domain D]
+set -euo pipefail
+
+BUILD_DIR=${BUILD_DIR:-build}
+SAMPLES=5000
+RATE=1000
+REPEATS=2
+RELIABLE=""
+DOMAIN=200
+TARGET=1.15
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --build) BUILD_DIR=$2; shift 2 ;;
+    --samples) SAMPLES=$2; shift 2 ;;
+    --rate) RATE=$2; shift 2 ;;
+    --repeats) REPEATS=$2; shift 2 ;;
+    --reliable) RELIABLE="--reliable"; shift ;;
+    --domain) DOMAIN=$2; shift 2 ;;
+    -h|--help) sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "ping_overhead: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+PING="$BUILD_DIR/tools/teleop_ping/teleop_ping"
+[ -x "$PING" ] || { echo "ping_overhead: $PING not built (cmake --build $BUILD_DIR --target teleop_ping)" >&2; exit 2; }
+
+PONG_PID=""
+cleanup() { if [ -n "$PONG_PID" ]; then kill "$PONG_PID" 2>/dev/null || true; wait "$PONG_PID" 2>/dev/null || true; fi; }
+trap cleanup EXIT
+
+field() { sed -E "s/.*\"$1\":([-0-9.e+]+).*/\1/" <<<"$2"; }
+
+# run_one PING_DDS PONG_DDS MODE -> prints teleop_ping's JSON line
+run_one() {
+  local a=$1 b=$2 mode=$3 raw=""
+  [ "$mode" = raw ] && raw="--raw"
+  "$PING" pong --dds "$b" $raw $RELIABLE --domain "$DOMAIN" --duration 600 2>/dev/null &
+  PONG_PID=$!
+  local out
+  out=$("$PING" ping --dds "$a" $raw $RELIABLE --domain "$DOMAIN" --rate "$RATE" --samples "$SAMPLES" --json)
+  kill "$PONG_PID" 2>/dev/null || true
+  wait "$PONG_PID" 2>/dev/null || true
+  PONG_PID=""
+  echo "$out"
+}
+
+median() { sort -g | awk '{v[NR]=$1} END {if (NR%2) print v[(NR+1)/2]; else print (v[NR/2]+v[NR/2+1])/2}'; }
+
+PAIRS=("fastdds fastdds" "cyclonedds cyclonedds" "fastdds cyclonedds" "cyclonedds fastdds")
+declare -A P50 P99 MAXV LOST
+printf "teleop_ping overhead: %s samples at %s Hz, %s, %s repeat(s) per mode, interleaved\n" \
+  "$SAMPLES" "$RATE" "${RELIABLE:+reliable}${RELIABLE:-best effort}" "$REPEATS"
+for pair in "${PAIRS[@]}"; do
+  set -- $pair
+  for r in $(seq 1 "$REPEATS"); do
+    for mode in raw transport; do
+      line=$(run_one "$1" "$2" "$mode")
+      key="$1>$2>$mode"
+      P50[$key]="${P50[$key]:-} $(field p50 "$line")"
+      P99[$key]="${P99[$key]:-} $(field p99 "$line")"
+      MAXV[$key]="${MAXV[$key]:-} $(field max "$line")"
+      LOST[$key]=$(( ${LOST[$key]:-0} + $(field lost "$line") ))
+    done
+  done
+done
+
+printf "\n%-24s %-10s %10s %10s %10s %8s\n" "ping -> pong" "mode" "p50 us" "p99 us" "max us" "lost"
+json_pairs=""
+all_ok=true
+for pair in "${PAIRS[@]}"; do
+  set -- $pair
+  for mode in raw transport; do
+    key="$1>$2>$mode"
+    p50=$(tr ' ' '\n' <<<"${P50[$key]}" | grep . | median)
+    p99=$(tr ' ' '\n' <<<"${P99[$key]}" | grep . | median)
+    mx=$(tr ' ' '\n' <<<"${MAXV[$key]}" | grep . | median)
+    printf "%-24s %-10s %10.1f %10.1f %10.1f %8s\n" "$1 -> $2" "$mode" "$p50" "$p99" "$mx" "${LOST[$key]}"
+    eval "m_${mode}_p50=$p50; m_${mode}_p99=$p99"
+  done
+  ratio50=$(awk -v t="$m_transport_p50" -v r="$m_raw_p50" 'BEGIN {printf "%.3f", t / r}')
+  ratio99=$(awk -v t="$m_transport_p99" -v r="$m_raw_p99" 'BEGIN {printf "%.3f", t / r}')
+  ok=$(awk -v x="$ratio50" -v t="$TARGET" 'BEGIN {print (x <= t) ? "true" : "false"}')
+  [ "$ok" = true ] || all_ok=false
+  printf "%-24s %-10s %10s %10s   (target p50 <= %s: %s)\n" "" "ratio" "$ratio50" "$ratio99" "$TARGET" "$ok"
+  json_pairs+="${json_pairs:+,}{\"ping_dds\":\"$1\",\"pong_dds\":\"$2\",\"raw_p50_us\":$m_raw_p50,\"transport_p50_us\":$m_transport_p50,\"ratio_p50\":$ratio50,\"raw_p99_us\":$m_raw_p99,\"transport_p99_us\":$m_transport_p99,\"ratio_p99\":$ratio99}"
+done
+echo "{\"bench\":\"transport_ping_overhead\",\"samples\":$SAMPLES,\"rate_hz\":$RATE,\"repeats\":$REPEATS,\"reliable\":$([ -n "$RELIABLE" ] && echo true || echo false),\"target_ratio_p50\":$TARGET,\"all_within_target\":$all_ok,\"pairs\":[$json_pairs]}"
