@@ -89,4 +89,6 @@ for pair in "${PAIRS[@]}"; do
   printf "%-24s %-10s %10s %10s   (target p50 <= %s: %s)\n" "" "ratio" "$ratio50" "$ratio99" "$TARGET" "$ok"
   json_pairs+="${json_pairs:+,}{\"ping_dds\":\"$1\",\"pong_dds\":\"$2\",\"raw_p50_us\":$m_raw_p50,\"transport_p50_us\":$m_transport_p50,\"ratio_p50\":$ratio50,\"raw_p99_us\":$m_raw_p99,\"transport_p99_us\":$m_transport_p99,\"ratio_p99\":$ratio99}"
 done
-echo "{\"bench\":\"transport_ping_overhead\",\"samples\":$SAMPLES,\"rate_hz\":$RATE,\"repeats\":$REPEATS,\"reliable\":$([ -n "$RELIABLE" ] && echo true || echo false),\"target_ratio_p50\":$TARGET,\"all_within_target\":$all_ok,\"pairs\":[$json_pairs]}"
+LOAD=$(cut -d' ' -f1 /proc/loadavg)
+echo "load average (1 min) at the end: $LOAD on $(nproc) CPUs"
+echo "{\"bench\":\"transport_ping_overhead\",\"load_avg_1m\":$LOAD,\"samples\":$SAMPLES,\"rate_hz\":$RATE,\"repeats\":$REPEATS,\"reliable\":$([ -n "$RELIABLE" ] && echo true || echo false),\"target_ratio_p50\":$TARGET,\"all_within_target\":$all_ok,\"pairs\":[$json_pairs]}"
