@@ -44,6 +44,7 @@ set(TELEOP_COMPONENTS
   transport
   sim
   bridge
+  node
   leader
   follower
   delay_emulator

@@ -1,0 +1,22 @@
+// teleop_leader: the leader node. A simulated rigid arm moved by the operator model (an
+// InputDevice; a haptic device can implement the same interface) runs the RTSBT leader law
+// at the scenario's control rate against the follower's delayed state over DDS.
+#include <CLI/CLI.hpp>
+
+#include "teleop/node/options.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"teleop_leader: the leader node of a bilateral teleoperation session over DDS."};
+  app.footer(
+      "Examples:\n"
+      "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --dds fastdds --domain 0 --log out/leader\n"
+      "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --duration 20 --fifo 80 --mlock --log out/l\n"
+      "Exit codes: 0 done (or SIGINT/SIGTERM), 1 internal error, 2 bad command line or config,\n"
+      "  3 incompatible peer (mismatch named), 4 no compatible peer within --peer-timeout,\n"
+      "  5 device unavailable, 6 DDS failure, 7 diverged.");
+  teleop::node::NodeOptions o;
+  o.role = teleop::transport::Role::leader;
+  teleop::node::add_node_options(app, o);
+  CLI11_PARSE(app, argc, argv);
+  return teleop::node::run_node(o);
+}

@@ -1,0 +1,15 @@
+# node/: what teleop_leader and teleop_follower share: session compatibility, inbound stream
+# checks, the safety gate (hold / resync), robot ports (simulated arm and plant), the loop.
+add_library(teleop_node STATIC
+  src/compat.cpp
+  src/gate.cpp
+  src/options.cpp
+  src/robot_port.cpp
+  src/session.cpp
+  src/stream.cpp)
+add_library(teleop::node ALIAS teleop_node)
+target_include_directories(teleop_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(teleop_node
+  PUBLIC teleop::sim teleop::transport teleop::runtime teleop::delay
+  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+teleop_warnings(teleop_node)

@@ -1,0 +1,67 @@
+// The node's safety gate: decides, each tick, what remote reference the control law sees.
+// run: the delayed peer state as received; hold: a fixed reference at our own position
+// (follower) or our own current position (leader: damping only, no coupling); resync:
+// a rate-limited ramp from the held reference to the peer's state, so a new peer never
+// makes the robot jump. Minimal stand-in for core/monitor's Supervisor (same role, fewer
+// triggers), behind an interface the supervisor can implement. No allocation.
+#pragma once
+
+#include <cstdint>
+
+#include "teleop/model/types.hpp"
+
+namespace teleop::node {
+
+enum class GateMode : std::uint8_t { sync = 0, run = 1, hold = 3, resync = 5 };
+enum class GateCause : std::uint8_t { none, session_start, peer_silent, peer_unmatched, peer_not_alive, peer_back, resync_done, shutdown };
+[[nodiscard]] const char* to_string(GateMode m) noexcept;
+[[nodiscard]] const char* to_string(GateCause c) noexcept;
+
+struct GateConfig {
+  double hold_timeout_s = 0.05;    // silence of the peer's stream that triggers hold (= state deadline QoS)
+  double resync_speed_m_s = 0.1;   // max speed of the reference while resynchronising
+  double resync_tolerance_m = 0.005;  // resync ends when the ramp is this close to the peer state
+  bool hold_tracks_self = false;   // leader: hold reference follows its own tip (no coupling force)
+};
+
+struct GateInput {
+  double silence_s = 0.0;          // since the last accepted peer sample arrived
+  bool peer_matched = true;        // the transport still has a matched writer
+  bool peer_alive = true;          // liveliness of the peer's writer (if known)
+  bool shutdown = false;
+  const model::VecX* remote_X = nullptr;     // latest accepted peer state
+  const model::VecX* remote_Xdot = nullptr;
+  const model::VecX* own_X = nullptr;
+};
+
+struct GateOutput {
+  GateMode mode = GateMode::sync;
+  model::VecX X_ref, Xdot_ref;     // what the law uses as the remote state
+  bool changed = false;            // mode changed this tick
+  GateCause cause = GateCause::none;
+};
+
+class SafetyGate {
+ public:
+  virtual ~SafetyGate() = default;
+  // Enter run at the session start (the peer's stream is present).
+  virtual void start(const model::VecX& own_X) noexcept = 0;
+  [[nodiscard]] virtual const GateOutput& update(const GateInput& in, double dt) noexcept = 0;
+  [[nodiscard]] virtual GateMode mode() const noexcept = 0;
+};
+
+class HoldGate final : public SafetyGate {
+ public:
+  explicit HoldGate(const GateConfig& c, int task_dim);
+  void start(const model::VecX& own_X) noexcept override;
+  [[nodiscard]] const GateOutput& update(const GateInput& in, double dt) noexcept override;
+  [[nodiscard]] GateMode mode() const noexcept override { return out_.mode; }
+
+ private:
+  void enter(GateMode m, GateCause c) noexcept;
+  GateConfig c_;
+  GateOutput out_;
+  model::VecX held_;
+};
+
+}  // namespace teleop::node

@@ -1,0 +1,37 @@
+#include "teleop/node/options.hpp"
+
+#include <CLI/CLI.hpp>
+
+namespace teleop::node {
+
+void add_node_options(CLI::App& app, NodeOptions& o) {
+  app.add_option("--config", o.config, "scenario YAML, the same files as teleop_sim (sim/scenarios/)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--set", o.sets, "override a scenario key: dotted.key=value (YAML value), repeatable");
+  app.add_option("--dds", o.dds, "DDS vendor")->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_option("--log", o.log_dir, "output directory for log.csv, summary.json and plots (created)");
+  app.add_option("--duration", o.duration_s, "session length in s (default: the scenario's duration_s)");
+  app.add_option("--qos", o.qos_file, "QoS profile YAML (default: built-in, = deploy/qos/default.yaml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--fifo", o.fifo_priority, "SCHED_FIFO priority for the control loop (0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
+  app.add_flag("--mlock", o.mlock, "lock all memory (mlockall)");
+  app.add_option("--cpu", o.cpu, "pin the control loop to this CPU (-1: no pinning)");
+  app.add_option("--peer-timeout", o.peer_timeout_s, "seconds to wait for a compatible peer before giving up (exit 4)")
+      ->capture_default_str();
+  app.add_option("--session-id", o.session_id, "session id announced and required of the peer (0: any)")
+      ->capture_default_str();
+  app.add_option("--hold-timeout", o.hold_timeout_s, "peer silence (s) that puts the node in hold")->capture_default_str();
+  app.add_option("--resync-speed", o.resync_speed_m_s, "max reference speed (m/s) when a peer comes back")
+      ->capture_default_str();
+  app.add_option("--late-margin", o.late_margin_s, "samples older than Tbar + this (s) are rejected as too late")
+      ->capture_default_str();
+  app.add_option("--max-abs", o.max_abs, "samples with |x|, |xdot| or |force| above this are rejected")
+      ->capture_default_str();
+  app.add_flag("!--no-plots", o.plots, "skip the gnuplot PNGs");
+  app.add_flag("-q,--quiet", o.quiet, "no start-up and end messages on stdout");
+}
+
+}  // namespace teleop::node

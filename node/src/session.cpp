@@ -1,0 +1,541 @@
+// run_node(): one node from configuration to summary. Start-up (may throw, ends in an exit
+// code), the handshake (announce, match, compatibility), the 1 kHz loop on absolute
+// deadlines (pre-roll, session, hold/resync, shutdown hold), then the summary.
+//
+// Session time: the leader's state stream starts at seq 1 on its tick grid; its stamps are
+// nominal tick times on CLOCK_REALTIME. Both sides put t = 0 at
+//   E = origin of the leader's stream + preroll,  preroll = 1 s + Tbar_r + Tbar_s,
+// which the follower learns from any leader sample (origin = stamp - (seq - 1) period) long
+// before E. Both therefore start together (to the clock offset between the hosts), as in
+// teleop_sim, and every sample's stamp says which instant of the other side it shows.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "teleop/delay/stats.hpp"
+#include "teleop/node/compat.hpp"
+#include "teleop/node/exit_codes.hpp"
+#include "teleop/node/gate.hpp"
+#include "teleop/node/options.hpp"
+#include "teleop/node/record_ring.hpp"
+#include "teleop/node/robot_port.hpp"
+#include "teleop/node/stream.hpp"
+#include "teleop/runtime/periodic_loop.hpp"
+#include "teleop/runtime/realtime.hpp"
+#include "teleop/runtime/shutdown.hpp"
+#include "teleop/sim/log_writer.hpp"
+#include "teleop/sim/model_factory.hpp"
+#include "teleop/sim/plots.hpp"
+#include "teleop/sim/summary.hpp"
+#include "teleop/transport/participant.hpp"
+#include "teleop/transport/topics.hpp"
+
+namespace teleop::node {
+
+namespace {
+
+using model::VecQ;
+using model::VecX;
+using transport::Role;
+using transport::TaskSpaceState;
+
+std::int64_t realtime_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+struct Arrival {
+  TaskSpaceState msg;
+  std::int64_t arrival_ns = 0;  // CLOCK_REALTIME on the DDS thread
+};
+
+struct HistoryEntry {
+  std::int64_t grid = INT64_MIN;
+  sim::SideRecord rec;
+  double penetration_m = 0.0;
+};
+
+struct ModeEvent {
+  double t_s = 0.0;
+  std::int64_t rt_ns = 0;
+  GateMode to = GateMode::sync;
+  GateCause cause = GateCause::none;
+  double silence_s = 0.0;
+};
+
+double preroll_s(const transport::SessionAnnounce& a) { return 1.0 + a.Tbar_r + a.Tbar_s; }
+
+VecX to_vecx(const std::array<double, transport::kTaskDimMax>& a, int n) {
+  VecX v(n);
+  for (int i = 0; i < n; ++i) v[i] = a[static_cast<std::size_t>(i)];
+  return v;
+}
+
+void fill(std::array<double, transport::kTaskDimMax>& a, const VecX& v) {
+  for (Eigen::Index i = 0; i < v.size() && i < static_cast<Eigen::Index>(a.size()); ++i) a[static_cast<std::size_t>(i)] = v[i];
+}
+
+}  // namespace
+
+int run_node(const NodeOptions& o) {
+  const bool leader = o.role == Role::leader;
+  const Role peer_role = leader ? Role::follower : Role::leader;
+  const char* me = leader ? "teleop_leader" : "teleop_follower";
+  const char* peer_name = transport::role_name(peer_role);
+  auto err = [&](const std::string& s) { std::fprintf(stderr, "%s: %s\n", me, s.c_str()); };
+  auto say = [&](const std::string& s) {
+    if (!o.quiet) std::printf("%s: %s\n", me, s.c_str()), std::fflush(stdout);
+  };
+  runtime::install_shutdown_handlers();
+
+  // ---- configuration (exceptions end here with the file, the field and the reason)
+  sim::Scenario sc;
+  try {
+    sc = sim::load_scenario(o.config, o.sets);
+  } catch (const sim::ScenarioError& e) {
+    err(e.what());
+    return kExitUsage;
+  }
+  if (o.duration_s >= 0) sc.duration_s = o.duration_s;
+  if (sc.mode != sim::Mode::kTeleoperation || !sc.leader) {
+    err(o.config + ": mode: a node session needs a teleoperation scenario (with a leader section)");
+    return kExitUsage;
+  }
+  if (!leader && o.plant != "sim") {
+    if (o.plant == "hardware") {
+      err(*hardware_follower_unavailable_reason());
+      return kExitUnavailable;
+    }
+    err("--plant: expected sim or hardware, got '" + o.plant + "'");
+    return kExitUsage;
+  }
+  const auto vendor = transport::parse_vendor(o.dds);
+  if (!vendor) {
+    err("--dds: expected fastdds or cyclonedds, got '" + o.dds + "'");
+    return kExitUsage;
+  }
+  transport::TopicQos state_qos, announce_qos;
+  try {
+    const transport::QosProfile qos = o.qos_file.empty() ? transport::default_qos_profile() : transport::load_qos_profile(o.qos_file);
+    state_qos = qos.at(transport::kQosState);
+    announce_qos = qos.at(transport::kQosAnnounce);
+  } catch (const transport::QosConfigError& e) {
+    err(e.what());
+    return kExitUsage;
+  }
+  SideSetup setup;
+  int peer_dof = 0;
+  try {
+    setup = leader ? make_simulated_leader(sc) : make_simulated_follower(sc);
+    const sim::ModelSpec& ps = leader ? sc.follower.model : sc.leader->model;
+    peer_dof = sim::make_model(ps, sc.file + ": " + peer_name + ".model")->dof();
+  } catch (const sim::ScenarioError& e) {
+    err(e.what());
+    return kExitUsage;
+  }
+  RobotPort& robot = *setup.robot;
+  control::Side& side = *setup.side;
+  const int nx = robot.task_dim();
+  const int ndof = robot.dof();
+  const double dt = 1.0 / sc.control_rate_hz;
+  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 * dt));
+  const double tbar_in = leader ? sc.delay_follower_to_leader_s : sc.delay_leader_to_follower_s;
+  const double tail_s = std::max(sc.delay_leader_to_follower_s, sc.delay_follower_to_leader_s) + 0.25;
+  const transport::SessionAnnounce own_ann = make_announce(sc, o.role, o.session_id, nx);
+
+  // ---- transport: the DDS threads only push into `arrivals` (lock-free); the loop pops.
+  transport::SpscRing<Arrival, 256> arrivals;
+  std::atomic<std::uint64_t> arrival_drops{0};
+  std::optional<transport::Participant> part;
+  std::optional<transport::Reader<TaskSpaceState>> state_reader;
+  std::optional<transport::Writer<TaskSpaceState>> state_writer;
+  std::optional<transport::Reader<transport::SessionAnnounce>> announce_reader;
+  std::optional<transport::Writer<transport::SessionAnnounce>> announce_writer;
+  try {
+    transport::ParticipantOptions po;
+    po.vendor = *vendor;
+    po.domain_id = o.domain;
+    po.name = me;
+    part.emplace(po);
+    transport::ReaderOptions ro;
+    ro.rules.expected_role = peer_role;
+    ro.rules.expected_dim = static_cast<std::uint8_t>(nx);
+    ro.rules.max_abs = o.max_abs;
+    ro.rules.check_seq = false;  // per-stream sequence checks are the node's (stream.hpp): a restarted peer
+    ro.queue = false;
+    state_reader.emplace(part->make_reader<TaskSpaceState>(
+        transport::topics::state(peer_role), state_qos, ro, [&arrivals, &arrival_drops](const TaskSpaceState& m) {
+          if (!arrivals.try_push(Arrival{m, realtime_ns()})) arrival_drops.fetch_add(1, std::memory_order_relaxed);
+        }));
+    state_writer.emplace(part->make_writer<TaskSpaceState>(transport::topics::state(o.role), state_qos));
+    transport::ReaderOptions ra;
+    ra.rules.expected_role = peer_role;
+    ra.rules.check_seq = false;
+    announce_reader.emplace(
+        part->make_reader<transport::SessionAnnounce>(transport::topics::announce(peer_role), announce_qos, ra));
+    announce_writer.emplace(part->make_writer<transport::SessionAnnounce>(transport::topics::announce(o.role), announce_qos));
+  } catch (const transport::TransportError& e) {
+    err(std::string("transport: ") + e.what());
+    return kExitTransport;
+  }
+  if (!announce_writer->write(own_ann)) err("warning: first announce write failed (retried)");
+  say(std::string("on ") + o.dds + " domain " + std::to_string(o.domain) + ", scenario " + sc.name + " (" +
+      model_pair(sc) + "), waiting for the " + peer_name);
+
+  // ---- handshake: matched + compatible announce (+ leader: the follower's first state)
+  transport::SessionAnnounce peer_ann{};
+  bool have_ann = false;
+  const auto wait_until = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.peer_timeout_s);
+  for (;;) {
+    if (runtime::shutdown_requested()) {
+      say("shutdown before the session started");
+      return kExitOk;
+    }
+    transport::SessionAnnounce a;
+    if (announce_reader->take_latest(a)) {
+      if (auto mm = check_compatible(own_ann, a)) {
+        err(std::string("refused ") + peer_name + ": incompatible session: " + mm->message());
+        return kExitIncompatible;
+      }
+      peer_ann = a;
+      have_ann = true;
+    }
+    const bool matched = state_reader->matched() > 0;
+    const bool got_state = !leader || arrivals.size() > 0;
+    if (have_ann && matched && got_state) break;
+    if (std::chrono::steady_clock::now() > wait_until) {
+      std::string missing = !have_ann ? "no announce" : !matched ? "state topic not matched" : "no state sample";
+      err(std::string("no compatible ") + peer_name + " within " + std::to_string(o.peer_timeout_s) + " s (" + missing + ")");
+      return kExitNoPeer;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  say(std::string(peer_name) + " compatible (" + model_pair(sc) + ", lambda " + std::to_string(sc.gains.lambda) + ")");
+
+  // ---- output
+  std::unique_ptr<sim::CsvLog> csv;
+  std::vector<std::string> header;
+  try {
+    if (!o.log_dir.empty()) {
+      std::filesystem::create_directories(o.log_dir);
+      csv = std::make_unique<sim::CsvLog>(o.log_dir + "/log.csv", leader ? ndof : peer_dof, leader ? peer_dof : ndof, nx);
+      header = csv->header();
+    }
+  } catch (const std::exception& e) {
+    err(std::string("--log: ") + e.what());
+    return kExitUsage;
+  }
+  sim::SummaryBuilder summary(sc.name, sim::full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(),
+                              !sc.walls.empty());
+  const auto log_every = static_cast<std::int64_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
+
+  // Rows are assembled in the loop (own history + the peer's sample of the same instant)
+  // and summarised / written by this thread, so file I/O never stalls a tick.
+  RecordRing<sim::TickRecord> rows(4096);
+  std::atomic<bool> writer_stop{false};
+  std::uint64_t rows_written = 0;
+  std::thread writer([&] {
+    sim::TickRecord r;
+    for (;;) {
+      bool any = false;
+      while (rows.try_pop(r)) {
+        any = true;
+        summary.add(r);
+        const auto k = static_cast<std::int64_t>(std::llround(r.t_s / dt));
+        if (csv && k % log_every == 0) csv->write(r);
+        ++rows_written;
+      }
+      if (!any) {
+        if (writer_stop.load(std::memory_order_acquire)) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    }
+  });
+
+  // ---- real-time set-up of this (the loop) thread
+  runtime::RealtimeOptions rto;
+  rto.lock_memory = o.mlock;
+  rto.fifo_priority = o.fifo_priority;
+  rto.cpu = o.cpu;
+  const runtime::RealtimeReport rtr = runtime::apply_realtime(rto);
+  if (!rtr.problems.empty()) err("warning: " + rtr.problems);
+
+  // ---- loop state, all allocated here
+  const auto H = static_cast<std::size_t>(std::ceil((std::max(sc.delay_leader_to_follower_s, sc.delay_follower_to_leader_s) +
+                                                     o.late_margin_s + 1.0) / dt));
+  std::vector<HistoryEntry> history(H);
+  for (auto& h : history) {
+    h.rec.q = VecQ::Zero(ndof);
+    h.rec.qdot = VecQ::Zero(ndof);
+    h.rec.tau = VecQ::Zero(ndof);
+    h.rec.X = h.rec.Xdot = h.rec.e = h.rec.force = VecX::Zero(nx);
+  }
+  sim::SideRecord remote_rec;
+  remote_rec.present = false;
+  remote_rec.q = remote_rec.qdot = remote_rec.tau = VecQ::Zero(peer_dof);
+  remote_rec.X = remote_rec.Xdot = remote_rec.e = remote_rec.force = VecX::Zero(nx);
+  sim::TickRecord row;
+  row.reference = VecX::Zero(nx);
+  std::vector<ModeEvent> events(256);
+  std::size_t n_events = 0;
+  std::uint64_t events_dropped = 0;
+  delay::Histogram one_way(20e-6, 100000);
+  InboundStream stream(period_ns, static_cast<std::int64_t>(std::llround((tbar_in + o.late_margin_s) * 1e9)));
+  GateConfig gc;
+  gc.hold_timeout_s = o.hold_timeout_s;
+  gc.resync_speed_m_s = o.resync_speed_m_s;
+  gc.hold_tracks_self = leader;
+  HoldGate gate(gc, nx);
+  VecX rX = VecX::Zero(nx), rXdot = VecX::Zero(nx), rF = VecX::Zero(nx);
+  bool have_remote = false;
+  std::int64_t last_arrival_ns = 0;
+  std::uint64_t accepted = 0, rows_unassembled = 0, rows_dropped = 0, incompatible_announces = 0;
+  bool peer_compatible = true;
+  double max_speed_resync = 0.0, max_speed_run = 0.0, hold_time_s = 0.0;
+  control::StateMsg ref;
+  ref.X = VecX::Zero(nx);
+  ref.Xdot = VecX::Zero(nx);
+  TaskSpaceState out{};
+  out.role = o.role;
+  out.session_id = o.session_id;
+  out.period_ns = period_ns;
+  out.dim = static_cast<std::uint8_t>(nx);
+
+  std::int64_t E = 0;  // session epoch (CLOCK_REALTIME ns)
+  bool have_E = false, session = false, diverged = false, shutdown_seen = false;
+  double late_start_s = 0.0, t = 0.0, shutdown_t = 0.0;
+  std::string divergence_reason;
+  auto record_event = [&](GateMode to, GateCause cause, double silence) {
+    if (n_events < events.size()) events[n_events++] = ModeEvent{t, realtime_ns(), to, cause, silence};
+    else ++events_dropped;
+  };
+  auto assemble = [&](const TaskSpaceState& m) {
+    const auto g = static_cast<std::int64_t>(std::llround(static_cast<double>(m.stamp_ns - E) / static_cast<double>(period_ns)));
+    const double ts = static_cast<double>(g) * dt;
+    if (g < 0 || ts >= sc.duration_s - 0.5 * dt) return;
+    const HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
+    if (h.grid != g) {
+      ++rows_unassembled;
+      return;
+    }
+    for (int i = 0; i < nx; ++i) {
+      remote_rec.X[i] = m.x[static_cast<std::size_t>(i)];
+      remote_rec.Xdot[i] = m.xdot[static_cast<std::size_t>(i)];
+      remote_rec.force[i] = m.force[static_cast<std::size_t>(i)];
+    }
+    row.t_s = ts;
+    row.leader = leader ? h.rec : remote_rec;
+    row.follower = leader ? remote_rec : h.rec;
+    row.reference = row.leader.X;
+    row.sync_error_m = (row.follower.X - row.leader.X).norm();
+    row.penetration_m = leader ? 0.0 : h.penetration_m;
+    if (!rows.try_push(row)) ++rows_dropped;
+  };
+
+  runtime::PeriodicLoop loop(period_ns);
+  const std::int64_t rt_off = realtime_ns() - runtime::monotonic_ns();
+  loop.start();
+  std::int64_t first_deadline = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::int64_t stream_wait_deadline =
+      runtime::monotonic_ns() + static_cast<std::int64_t>(std::llround(o.peer_timeout_s * 1e9));
+  for (std::uint64_t tick = 0;; ++tick) {
+    (void)loop.wait_next();
+    const std::int64_t dl = loop.deadline_ns();
+    if (tick == 0) first_deadline = dl;
+    const std::int64_t now_rt = dl + rt_off;  // nominal tick time: stamps sit on the grid
+    out.seq = 1 + static_cast<std::uint64_t>((dl - first_deadline) / period_ns);
+    if (leader && !have_E) {
+      E = now_rt + static_cast<std::int64_t>(std::llround(preroll_s(own_ann) * 1e9));
+      have_E = true;
+    }
+
+    Arrival a;
+    while (arrivals.try_pop(a)) {
+      const StreamVerdict v = stream.accept(a.msg, a.arrival_ns);
+      if (!v.accepted) continue;
+      ++accepted;
+      one_way.add(v.age_s);
+      if (v.new_stream && !leader && !have_E) {
+        E = stream.origin_ns() + static_cast<std::int64_t>(std::llround(preroll_s(peer_ann) * 1e9));
+        have_E = true;
+      }
+      rX = to_vecx(a.msg.x, nx);
+      rXdot = to_vecx(a.msg.xdot, nx);
+      rF = to_vecx(a.msg.force, nx);
+      have_remote = true;
+      last_arrival_ns = a.arrival_ns;
+      if (have_E) assemble(a.msg);
+    }
+    if (tick % 100 == 0) {  // a peer that restarted announces again; refuse its stream if incompatible
+      transport::SessionAnnounce an;
+      if (announce_reader->take_latest(an)) {
+        const bool ok = !check_compatible(own_ann, an);
+        if (!ok) ++incompatible_announces;
+        peer_compatible = ok;
+      }
+    }
+
+    if (have_E) t = static_cast<double>(now_rt - E) * 1e-9;
+    if (!session && have_E && now_rt >= E - period_ns / 2) {
+      session = true;
+      late_start_s = t;
+      gate.start(robot.X());
+      record_event(GateMode::run, GateCause::session_start, 0.0);
+      loop.stats().reset();
+    }
+    if (!session && !have_E && runtime::monotonic_ns() > stream_wait_deadline) {
+      err(std::string("no state stream from the ") + peer_name + " within " + std::to_string(o.peer_timeout_s) + " s");
+      writer_stop = true;
+      writer.join();
+      return kExitNoPeer;
+    }
+    if (runtime::shutdown_requested() && !shutdown_seen) {
+      shutdown_seen = true;
+      shutdown_t = t;
+    }
+
+    robot.measure(session ? t : 0.0);
+    if (session) {
+      GateInput in;
+      in.silence_s = have_remote ? static_cast<double>(realtime_ns() - last_arrival_ns) * 1e-9 : 1e9;
+      in.peer_matched = state_reader->matched() > 0;
+      in.peer_alive = peer_compatible;
+      in.shutdown = shutdown_seen && !leader;
+      in.remote_X = have_remote ? &rX : nullptr;
+      in.remote_Xdot = have_remote ? &rXdot : nullptr;
+      in.own_X = &robot.X();
+      const GateOutput& gout = gate.update(in, dt);
+      if (gout.changed) record_event(gout.mode, gout.cause, in.silence_s);
+      ref.X = gout.X_ref;
+      ref.Xdot = gout.Xdot_ref;
+      const double speed = robot.Xdot().norm();
+      if (gout.mode == GateMode::resync) max_speed_resync = std::max(max_speed_resync, speed);
+      if (gout.mode == GateMode::run) max_speed_run = std::max(max_speed_run, speed);
+      if (gout.mode == GateMode::hold) hold_time_s += dt;
+      const control::LawOutput& lo = side.step(t, robot.q(), robot.qdot(), ref, dt);
+      robot.command(lo.tau);
+      const auto g = static_cast<std::int64_t>(std::llround(static_cast<double>(now_rt - E) / static_cast<double>(period_ns)));
+      if (g >= 0) {
+        HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
+        h.grid = g;
+        h.rec.present = true;
+        h.rec.q = robot.q();
+        h.rec.qdot = robot.qdot();
+        h.rec.tau = lo.tau;
+        h.rec.X = robot.X();
+        h.rec.Xdot = robot.Xdot();
+        h.rec.e = lo.e;
+        h.rec.force = robot.force();
+        h.rec.robust_inside = lo.robust_layer.inside;
+        h.rec.disturbance_inside = lo.disturbance_layer.inside;
+        h.penetration_m = robot.penetration_m();
+      }
+      if (!robot.healthy(sc.divergence_limit) || !lo.tau.allFinite()) {
+        diverged = true;
+        divergence_reason = std::string(me) + " state or torque left the bounds at t=" + std::to_string(t) + " s";
+      }
+    }
+    out.stamp_ns = now_rt;
+    fill(out.x, robot.X());
+    fill(out.xdot, robot.Xdot());
+    fill(out.force, robot.force());
+    (void)state_writer->write(out);
+    if (session) robot.advance(t, dt);
+
+    if (diverged) break;
+    if (session && t >= sc.duration_s + tail_s) break;
+    if (shutdown_seen && (leader || !session || t - shutdown_t >= o.shutdown_hold_s)) break;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  writer_stop.store(true, std::memory_order_release);
+  writer.join();
+
+  // ---- summary: teleop_sim's fields from the assembled rows, plus the node's own
+  const double sim_time = std::clamp(t, 0.0, sc.duration_s);
+  nlohmann::json j = summary.finish(sim_time, wall_s, diverged, divergence_reason);
+  j["lambda_T_bar"] = sc.gains.lambda * (sc.delay_leader_to_follower_s + sc.delay_follower_to_leader_s);
+  const runtime::LoopStats& ls = loop.stats();
+  nlohmann::json rej;
+  const transport::RejectCounters& rc = state_reader->rejects();
+  std::uint64_t total_rej = 0;
+  for (std::size_t i = 0; i < transport::kRejectReasonCount; ++i) {
+    const auto r = static_cast<transport::RejectReason>(i);
+    rej[transport::to_string(r)] = rc.count(r);
+    total_rej += rc.count(r);
+  }
+  for (std::size_t i = 0; i < kStreamRejectCount; ++i) {
+    const auto r = static_cast<StreamReject>(i);
+    rej[to_string(r)] = rej.value(to_string(r), std::uint64_t{0}) + stream.rejected(r);
+    total_rej += stream.rejected(r);
+  }
+  rej["queue_full"] = rej.value("queue_full", std::uint64_t{0}) + arrival_drops.load();
+  total_rej += arrival_drops.load();
+  rej["total"] = total_rej;
+  nlohmann::json ev = nlohmann::json::array();
+  std::uint64_t holds = 0, resyncs = 0;
+  for (std::size_t i = 0; i < n_events; ++i) {
+    const ModeEvent& e = events[i];
+    holds += e.to == GateMode::hold ? 1 : 0;
+    resyncs += e.to == GateMode::resync ? 1 : 0;
+    ev.push_back({{"t_s", e.t_s}, {"realtime_ns", e.rt_ns}, {"to", to_string(e.to)}, {"cause", to_string(e.cause)},
+                  {"silence_ms", e.silence_s * 1e3}});
+  }
+  auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  j["node"] = {
+      {"role", transport::role_name(o.role)},
+      {"dds", o.dds},
+      {"domain", o.domain},
+      {"session_id", o.session_id},
+      {"session", {{"epoch_realtime_ns", E}, {"preroll_s", preroll_s(own_ann)}, {"late_start_ms", late_start_s * 1e3},
+                   {"started", session}, {"end_t_s", t}, {"tail_s", tail_s}}},
+      {"loop", {{"rate_hz", sc.control_rate_hz}, {"ticks", ls.count()}, {"jitter_us", {{"p50", ls.percentile_us(0.5)},
+                {"p99", ls.percentile_us(0.99)}, {"max", ls.max_us()}, {"mean", ls.mean_us()}}},
+                {"missed_deadlines", ls.missed()}, {"overruns", ls.overruns()},
+                {"missed_fraction", ls.count() ? static_cast<double>(ls.missed()) / static_cast<double>(ls.count() + ls.missed()) : 0.0}}},
+      {"realtime", {{"fifo", rtr.fifo}, {"mlock", rtr.memory_locked}, {"pinned", rtr.pinned},
+                    {"timer_slack_1ns", rtr.timer_slack_set}, {"problems", rtr.problems}}},
+      {"rejects", rej},
+      {"accepted", accepted},
+      {"peer_streams", stream.streams()},
+      {"incompatible_announces", incompatible_announces},
+      {"one_way_delay_s", {{"count", one_way.count()}, {"mean", finite_or_null(one_way.count() ? one_way.mean() : NAN)},
+                           {"min", finite_or_null(one_way.min())}, {"p50", finite_or_null(one_way.percentile(0.5))},
+                           {"p99", finite_or_null(one_way.percentile(0.99))}, {"max", finite_or_null(one_way.max())},
+                           {"configured_s", tbar_in}}},
+      {"holds", holds},
+      {"resyncs", resyncs},
+      {"hold_time_s", hold_time_s},
+      {"max_tip_speed_m_s", {{"run", max_speed_run}, {"resync", max_speed_resync}}},
+      {"resync_speed_limit_m_s", o.resync_speed_m_s},
+      {"hold_timeout_s", o.hold_timeout_s},
+      {"mode_changes", ev},
+      {"mode_changes_dropped", events_dropped},
+      {"rows", {{"written", rows_written}, {"unassembled", rows_unassembled}, {"dropped", rows_dropped}}},
+      {"supervisor", "node HoldGate (minimal hold/resync; core/monitor Supervisor not wired yet)"},
+  };
+  if (!o.log_dir.empty()) {
+    std::ofstream(o.log_dir + "/summary.json") << j.dump(2) << "\n";
+    csv.reset();  // flush before gnuplot reads it
+    if (o.plots && sc.output.plots && !header.empty()) (void)sim::write_plots(o.log_dir, header, sc);
+  }
+  say("session " + std::string(session ? "ended" : "never started") + ": sync error rms " +
+      std::to_string(j["sync_error_m"]["rms"].get<double>()) + " m, loop jitter p99 " +
+      std::to_string(ls.percentile_us(0.99)) + " us, rejects " + std::to_string(total_rej) + ", holds " +
+      std::to_string(holds) + (o.log_dir.empty() ? "" : ", written to " + o.log_dir));
+  if (diverged) {
+    err(divergence_reason);
+    return kExitDiverged;
+  }
+  return kExitOk;
+}
+
+}  // namespace teleop::node
