@@ -1,0 +1,256 @@
+// teleop_delay: the DDS relay between the leader's domain and the follower's domain that
+// injects the link behaviour of one profile file (delay, jitter, trace, loss, duplication,
+// reordering, bandwidth; per topic and direction, seeded). Samples are forwarded unchanged
+// (source stamps and sequence numbers preserved); the listener threads stamp each arrival
+// and hand it over lock-free; one relay thread releases samples at their scheduled times.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "teleop/delay/delay_line.hpp"
+#include "teleop/delay_emulator/profile.hpp"
+#include "teleop/runtime/periodic_loop.hpp"
+#include "teleop/runtime/realtime.hpp"
+#include "teleop/runtime/shutdown.hpp"
+#include "teleop/transport/participant.hpp"
+#include "teleop/transport/topics.hpp"
+
+namespace {
+
+using namespace teleop;
+
+enum Exit : int { kOk = 0, kInternal = 1, kUsage = 2, kTransport = 6 };
+
+template <class T>
+struct Stamped {
+  T msg;
+  std::int64_t recv_ns = 0;  // CLOCK_MONOTONIC on the listener thread
+};
+
+class ChannelBase {
+ public:
+  virtual ~ChannelBase() = default;
+  virtual void pump(std::int64_t now_ns) noexcept = 0;
+  [[nodiscard]] virtual std::optional<std::int64_t> next_release_ns() const noexcept = 0;
+  [[nodiscard]] virtual nlohmann::json stats() const = 0;
+  [[nodiscard]] virtual const std::string& name() const noexcept = 0;
+};
+
+template <class T>
+class Channel final : public ChannelBase {
+ public:
+  Channel(std::string name, const delay::LinkProfile& link, transport::Participant& from, transport::Participant& to,
+          const std::string& topic, const transport::TopicQos& qos)
+      : name_(std::move(name)), link_(link), line_(link, 16384), lateness_(5e-6, 200000), in_flight_(20e-6, 100000) {
+    transport::ReaderOptions ro;
+    ro.rules.check_seq = false;  // relay everything as it came, duplicates and all
+    ro.queue = false;
+    writer_.emplace(to.make_writer<T>(topic, qos));
+    reader_.emplace(from.make_reader<T>(topic, qos, ro, [this](const T& m) {
+      if (!in_.try_push(Stamped<T>{m, runtime::monotonic_ns()})) in_drops_.fetch_add(1, std::memory_order_relaxed);
+    }));
+  }
+
+  void pump(std::int64_t now_ns) noexcept override {
+    Stamped<T> s;
+    while (in_.try_pop(s)) (void)line_.push(s.recv_ns, s.msg, sizeof(T));
+    while (auto r = line_.pop(now_ns)) {
+      if (!writer_->write(r->sample)) ++write_failures_;
+      const std::int64_t done = runtime::monotonic_ns();
+      lateness_.add(static_cast<double>(done - r->release_ns) * 1e-9);
+      in_flight_.add(static_cast<double>(done - r->send_ns) * 1e-9);
+    }
+  }
+  std::optional<std::int64_t> next_release_ns() const noexcept override { return line_.next_release_ns(); }
+  const std::string& name() const noexcept override { return name_; }
+
+  nlohmann::json stats() const override {
+    const auto& c = line_.counters();
+    const auto& h = line_.delay_histogram();
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    return {{"channel", name_},
+            {"sent", c.sent},
+            {"delivered", c.delivered},
+            {"lost", c.lost},
+            {"queue_dropped", c.queue_dropped},
+            {"overflow", c.overflow},
+            {"duplicated", c.duplicated},
+            {"order_clamped", c.order_clamped},
+            {"listener_drops", in_drops_.load()},
+            {"write_failures", write_failures_},
+            {"reader_rejects", reader_->rejects().total_rejected()},
+            {"loss_rate", c.loss_rate()},
+            {"configured", {{"delay_s", link_.delay_s}, {"mean_delay_s", delay::expected_mean_delay_s(link_)},
+                            {"loss_rate", delay::expected_loss_rate(link_.loss)}, {"duplicate_p", link_.duplicate_p},
+                            {"reorder", link_.allow_reorder}, {"seed", link_.seed}}},
+            {"scheduled_delay_s", {{"mean", num(h.count() ? h.mean() : NAN)}, {"p50", num(h.percentile(0.5))},
+                                   {"p99", num(h.percentile(0.99))}, {"max", num(h.max())}, {"stddev", h.stddev()}}},
+            {"delivered_delay_s", {{"mean", num(in_flight_.count() ? in_flight_.mean() : NAN)},
+                                   {"p50", num(in_flight_.percentile(0.5))}, {"p99", num(in_flight_.percentile(0.99))},
+                                   {"max", num(in_flight_.max())}}},
+            {"release_lateness_us", {{"p50", num(lateness_.percentile(0.5) * 1e6)},
+                                     {"p99", num(lateness_.percentile(0.99) * 1e6)}, {"max", num(lateness_.max() * 1e6)}}}};
+  }
+
+ private:
+  std::string name_;
+  delay::LinkProfile link_;
+  transport::SpscRing<Stamped<T>, 1024> in_;
+  std::atomic<std::uint64_t> in_drops_{0};
+  std::uint64_t write_failures_ = 0;
+  delay::DelayLine<T> line_;
+  delay::Histogram lateness_;   // written - scheduled release: the relay's own timing error
+  delay::Histogram in_flight_;  // written - received: the delay it actually added
+  // Reader last: destroyed first, so no callback runs into a dead channel.
+  std::optional<transport::Writer<T>> writer_;
+  std::optional<transport::Reader<T>> reader_;
+};
+
+void print_table(const nlohmann::json& chans) {
+  std::printf("%-26s %8s %9s %6s %5s %7s %10s %10s %10s %9s\n", "channel", "sent", "delivered", "lost", "dup",
+              "loss%", "cfg_ms", "sched_p50", "deliv_p99", "late_p99us");
+  for (const auto& c : chans) {
+    auto g = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };
+    std::printf("%-26s %8llu %9llu %6llu %5llu %7.3f %10.3f %10.3f %10.3f %9.1f\n", c["channel"].get<std::string>().c_str(),
+                static_cast<unsigned long long>(c["sent"].get<std::uint64_t>()),
+                static_cast<unsigned long long>(c["delivered"].get<std::uint64_t>()),
+                static_cast<unsigned long long>(c["lost"].get<std::uint64_t>()),
+                static_cast<unsigned long long>(c["duplicated"].get<std::uint64_t>()), 100.0 * c["loss_rate"].get<double>(),
+                1e3 * c["configured"]["mean_delay_s"].get<double>(), 1e3 * g(c["scheduled_delay_s"]["p50"]),
+                1e3 * g(c["delivered_delay_s"]["p99"]), g(c["release_lateness_us"]["p99"]));
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"teleop_delay: DDS relay between the leader's and the follower's domains that injects delay, "
+               "jitter, loss, duplication and reordering from one profile file."};
+  app.footer(
+      "Examples:\n"
+      "  teleop_delay --profile deploy/profiles/dissertation.yaml --leader-domain 0 --leader-dds fastdds \\\n"
+      "               --follower-domain 1 --follower-dds cyclonedds --json out/delay.json\n"
+      "  teleop_delay --profile deploy/profiles/lossy.yaml --seed 7 --duration 30\n"
+      "Exit codes: 0 done (duration or SIGINT/SIGTERM; statistics printed), 1 internal error,\n"
+      "  2 bad command line or profile (file, field, reason), 6 DDS failure.");
+  std::string profile_file, leader_dds = "fastdds", follower_dds = "cyclonedds", json_file;
+  int leader_domain = 0, follower_domain = 1, fifo = 0;
+  double duration_s = 0.0, stats_interval_s = 0.0;
+  std::optional<std::uint64_t> seed;
+  bool quiet = false;
+  app.add_option("--profile", profile_file, "link profile YAML (deploy/profiles/)")->required()->check(CLI::ExistingFile);
+  app.add_option("--leader-domain", leader_domain, "DDS domain of the leader")->capture_default_str();
+  app.add_option("--follower-domain", follower_domain, "DDS domain of the follower")->capture_default_str();
+  app.add_option("--leader-dds", leader_dds, "vendor on the leader's domain")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
+  app.add_option("--follower-dds", follower_dds, "vendor on the follower's domain")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
+  app.add_option("--seed", seed, "override the profile's seed (every direction derives its own from it)");
+  app.add_option("--duration", duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")->capture_default_str();
+  app.add_option("--stats-interval", stats_interval_s, "print the statistics table every S seconds (0: only at the end)");
+  app.add_option("--json", json_file, "write the final statistics as JSON to this file");
+  app.add_option("--fifo", fifo, "SCHED_FIFO priority of the relay thread (0: normal)")->check(CLI::Range(0, 99));
+  app.add_flag("-q,--quiet", quiet, "only the final JSON line on stdout");
+  CLI11_PARSE(app, argc, argv);
+  if (leader_domain == follower_domain) {
+    std::cerr << "teleop_delay: --leader-domain and --follower-domain must differ (the relay would feed itself)\n";
+    return kUsage;
+  }
+  runtime::install_shutdown_handlers();
+
+  delay_emulator::EmulatorProfile prof;
+  try {
+    prof = delay_emulator::load_profile(profile_file, seed);
+  } catch (const delay_emulator::ProfileError& e) {
+    std::cerr << "teleop_delay: " << e.what() << "\n";
+    return kUsage;
+  }
+
+  std::vector<std::unique_ptr<ChannelBase>> chans;
+  std::optional<transport::Participant> pl, pf;
+  try {
+    transport::ParticipantOptions ol, of;
+    ol.vendor = *transport::parse_vendor(leader_dds);
+    ol.domain_id = leader_domain;
+    ol.name = "teleop_delay_leader_side";
+    of.vendor = *transport::parse_vendor(follower_dds);
+    of.domain_id = follower_domain;
+    of.name = "teleop_delay_follower_side";
+    pl.emplace(ol);
+    pf.emplace(of);
+    using transport::Role;
+    for (const auto& [cls, link] : prof.topics) {
+      for (const Role from : {Role::leader, Role::follower}) {
+        const bool l2f = from == Role::leader;
+        const delay::LinkProfile& lp = l2f ? link.links.leader_to_follower : link.links.follower_to_leader;
+        transport::Participant& src = l2f ? *pl : *pf;
+        transport::Participant& dst = l2f ? *pf : *pl;
+        const std::string name = cls + (l2f ? " leader->follower" : " follower->leader");
+        if (cls == "state")
+          chans.push_back(std::make_unique<Channel<transport::TaskSpaceState>>(name, lp, src, dst, transport::topics::state(from), link.qos));
+        else if (cls == "announce")
+          chans.push_back(std::make_unique<Channel<transport::SessionAnnounce>>(name, lp, src, dst, transport::topics::announce(from), link.qos));
+        else if (cls == "monitor")
+          chans.push_back(std::make_unique<Channel<transport::MonitorReport>>(name, lp, src, dst, transport::topics::monitor(from), link.qos));
+      }
+    }
+  } catch (const transport::TransportError& e) {
+    std::cerr << "teleop_delay: transport: " << e.what() << "\n";
+    return kTransport;
+  }
+  runtime::RealtimeOptions rto;
+  rto.fifo_priority = fifo;
+  const auto rtr = runtime::apply_realtime(rto);
+  if (!rtr.problems.empty()) std::cerr << "teleop_delay: warning: " << rtr.problems << "\n";
+  if (!quiet)
+    std::printf("teleop_delay: profile %s (%s), seed %llu, leader %s domain %d <-> follower %s domain %d, %zu channels\n",
+                prof.name.c_str(), profile_file.c_str(), static_cast<unsigned long long>(prof.seed), leader_dds.c_str(),
+                leader_domain, follower_dds.c_str(), follower_domain, chans.size());
+  std::fflush(stdout);
+
+  // The relay thread: wake at the earliest scheduled release, or every 100 us to take in
+  // new arrivals (their receipt time was stamped by the listener, so polling adds no delay
+  // error beyond the wake-up latency).
+  constexpr std::int64_t kPollNs = 100'000;
+  const std::int64_t t0 = runtime::monotonic_ns();
+  std::int64_t next_stats = t0 + static_cast<std::int64_t>(stats_interval_s * 1e9);
+  while (!runtime::shutdown_requested()) {
+    const std::int64_t now = runtime::monotonic_ns();
+    if (duration_s > 0 && now - t0 >= static_cast<std::int64_t>(duration_s * 1e9)) break;
+    for (auto& c : chans) c->pump(now);
+    if (stats_interval_s > 0 && now >= next_stats && !quiet) {
+      nlohmann::json a = nlohmann::json::array();
+      for (auto& c : chans) a.push_back(c->stats());
+      print_table(a);
+      next_stats += static_cast<std::int64_t>(stats_interval_s * 1e9);
+    }
+    std::int64_t wake = runtime::monotonic_ns() + kPollNs;
+    for (auto& c : chans)
+      if (auto r = c->next_release_ns()) wake = std::min(wake, *r);
+    timespec ts{static_cast<time_t>(wake / 1'000'000'000), static_cast<long>(wake % 1'000'000'000)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  }
+
+  nlohmann::json j;
+  j["profile"] = prof.name;
+  j["profile_file"] = profile_file;
+  j["seed"] = prof.seed;
+  j["leader"] = {{"dds", leader_dds}, {"domain", leader_domain}};
+  j["follower"] = {{"dds", follower_dds}, {"domain", follower_domain}};
+  j["run_s"] = static_cast<double>(runtime::monotonic_ns() - t0) * 1e-9;
+  j["channels"] = nlohmann::json::array();
+  for (auto& c : chans) j["channels"].push_back(c->stats());
+  if (!quiet) print_table(j["channels"]);
+  if (!json_file.empty()) std::ofstream(json_file) << j.dump(2) << "\n";
+  std::printf("%s\n", j.dump().c_str());
+  chans.clear();  // endpoints before their participants
+  return kOk;
+}
