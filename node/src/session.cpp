@@ -152,7 +152,7 @@ int run_node(const NodeOptions& o) {
   const transport::SessionAnnounce own_ann = make_announce(sc, o.role, o.session_id, nx);
 
   // ---- transport: the DDS threads only push into `arrivals` (lock-free); the loop pops.
-  transport::SpscRing<Arrival, 256> arrivals;
+  transport::SpscRing<Arrival, 1024> arrivals;
   std::atomic<std::uint64_t> arrival_drops{0};
   std::optional<transport::Participant> part;
   std::optional<transport::Reader<TaskSpaceState>> state_reader;
@@ -203,6 +203,8 @@ int run_node(const NodeOptions& o) {
     if (announce_reader->take_latest(a)) {
       if (auto mm = check_compatible(own_ann, a)) {
         err(std::string("refused ") + peer_name + ": incompatible session: " + mm->message());
+        // Keep our announce up a little longer so the peer can see it and refuse too.
+        std::this_thread::sleep_for(std::chrono::duration<double>(std::min(2.0, o.peer_timeout_s)));
         return kExitIncompatible;
       }
       peer_ann = a;
@@ -343,7 +345,8 @@ int run_node(const NodeOptions& o) {
   runtime::PeriodicLoop loop(period_ns);
   const std::int64_t rt_off = realtime_ns() - runtime::monotonic_ns();
   loop.start();
-  std::int64_t first_deadline = 0;
+  std::int64_t first_deadline = 0, g_prev = INT64_MIN, steps = 1;
+  std::uint64_t caught_up = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   const std::int64_t stream_wait_deadline =
       runtime::monotonic_ns() + static_cast<std::int64_t>(std::llround(o.peer_timeout_s * 1e9));
@@ -403,53 +406,65 @@ int run_node(const NodeOptions& o) {
       shutdown_t = t;
     }
 
-    robot.measure(session ? t : 0.0);
-    if (session) {
-      GateInput in;
-      in.silence_s = have_remote ? static_cast<double>(realtime_ns() - last_arrival_ns) * 1e-9 : 1e9;
-      in.peer_matched = state_reader->matched() > 0;
-      in.peer_alive = peer_compatible;
-      in.shutdown = shutdown_seen && !leader;
-      in.remote_X = have_remote ? &rX : nullptr;
-      in.remote_Xdot = have_remote ? &rXdot : nullptr;
-      in.own_X = &robot.X();
-      const GateOutput& gout = gate.update(in, dt);
-      if (gout.changed) record_event(gout.mode, gout.cause, in.silence_s);
-      ref.X = gout.X_ref;
-      ref.Xdot = gout.Xdot_ref;
-      const double speed = robot.Xdot().norm();
-      if (gout.mode == GateMode::resync) max_speed_resync = std::max(max_speed_resync, speed);
-      if (gout.mode == GateMode::run) max_speed_run = std::max(max_speed_run, speed);
-      if (gout.mode == GateMode::hold) hold_time_s += dt;
-      const control::LawOutput& lo = side.step(t, robot.q(), robot.qdot(), ref, dt);
-      robot.command(lo.tau);
-      const auto g = static_cast<std::int64_t>(std::llround(static_cast<double>(now_rt - E) / static_cast<double>(period_ns)));
-      if (g >= 0) {
-        HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
-        h.grid = g;
-        h.rec.present = true;
-        h.rec.q = robot.q();
-        h.rec.qdot = robot.qdot();
-        h.rec.tau = lo.tau;
-        h.rec.X = robot.X();
-        h.rec.Xdot = robot.Xdot();
-        h.rec.e = lo.e;
-        h.rec.force = robot.force();
-        h.rec.robust_inside = lo.robust_layer.inside;
-        h.rec.disturbance_inside = lo.disturbance_layer.inside;
-        h.penetration_m = robot.penetration_m();
+    // Ticks the loop had to skip (overrun) are caught up here, each a full closed-loop control
+    // tick with the newest peer state, so the simulated plant stays on the wall clock and the
+    // loop never runs open (up to 100 ticks; beyond that time is lost and counted as missed).
+    const auto g_now = have_E ? static_cast<std::int64_t>(std::llround(static_cast<double>(now_rt - E) / static_cast<double>(period_ns))) : 0;
+    steps = session ? std::clamp<std::int64_t>(g_prev == INT64_MIN ? 1 : g_now - g_prev, 1, 100) : 1;
+    if (session) g_prev = g_now;
+    if (steps > 1) caught_up += static_cast<std::uint64_t>(steps - 1);
+    for (std::int64_t k = 0; k < steps; ++k) {
+      const std::int64_t g = g_now - (steps - 1 - k);
+      const double tk = static_cast<double>(g) * dt;
+      robot.measure(session ? tk : 0.0);
+      if (session) {
+        GateInput in;
+        in.silence_s = have_remote ? static_cast<double>(realtime_ns() - last_arrival_ns) * 1e-9 : 1e9;
+        in.peer_matched = state_reader->matched() > 0;
+        in.peer_alive = peer_compatible;
+        in.shutdown = shutdown_seen && !leader;
+        in.remote_X = have_remote ? &rX : nullptr;
+        in.remote_Xdot = have_remote ? &rXdot : nullptr;
+        in.own_X = &robot.X();
+        const GateOutput& gout = gate.update(in, dt);
+        if (gout.changed) record_event(gout.mode, gout.cause, in.silence_s);
+        ref.X = gout.X_ref;
+        ref.Xdot = gout.Xdot_ref;
+        const double speed = robot.Xdot().norm();
+        if (gout.mode == GateMode::resync) max_speed_resync = std::max(max_speed_resync, speed);
+        if (gout.mode == GateMode::run) max_speed_run = std::max(max_speed_run, speed);
+        if (gout.mode == GateMode::hold) hold_time_s += dt;
+        const control::LawOutput& lo = side.step(tk, robot.q(), robot.qdot(), ref, dt);
+        robot.command(lo.tau);
+        if (g >= 0) {
+          HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
+          h.grid = g;
+          h.rec.present = true;
+          h.rec.q = robot.q();
+          h.rec.qdot = robot.qdot();
+          h.rec.tau = lo.tau;
+          h.rec.X = robot.X();
+          h.rec.Xdot = robot.Xdot();
+          h.rec.e = lo.e;
+          h.rec.force = robot.force();
+          h.rec.robust_inside = lo.robust_layer.inside;
+          h.rec.disturbance_inside = lo.disturbance_layer.inside;
+          h.penetration_m = robot.penetration_m();
+        }
+        if (!robot.healthy(sc.divergence_limit) || !lo.tau.allFinite()) {
+          diverged = true;
+          divergence_reason = std::string(me) + " state or torque left the bounds at t=" + std::to_string(tk) + " s";
+        }
       }
-      if (!robot.healthy(sc.divergence_limit) || !lo.tau.allFinite()) {
-        diverged = true;
-        divergence_reason = std::string(me) + " state or torque left the bounds at t=" + std::to_string(t) + " s";
+      if (k == steps - 1) {
+        out.stamp_ns = now_rt;
+        fill(out.x, robot.X());
+        fill(out.xdot, robot.Xdot());
+        fill(out.force, robot.force());
+        (void)state_writer->write(out);
       }
+      if (session) robot.advance(tk, dt);
     }
-    out.stamp_ns = now_rt;
-    fill(out.x, robot.X());
-    fill(out.xdot, robot.Xdot());
-    fill(out.force, robot.force());
-    (void)state_writer->write(out);
-    if (session) robot.advance(t, dt);
 
     if (diverged) break;
     if (session && t >= sc.duration_s + tail_s) break;
@@ -499,7 +514,7 @@ int run_node(const NodeOptions& o) {
                    {"started", session}, {"end_t_s", t}, {"tail_s", tail_s}}},
       {"loop", {{"rate_hz", sc.control_rate_hz}, {"ticks", ls.count()}, {"jitter_us", {{"p50", ls.percentile_us(0.5)},
                 {"p99", ls.percentile_us(0.99)}, {"max", ls.max_us()}, {"mean", ls.mean_us()}}},
-                {"missed_deadlines", ls.missed()}, {"overruns", ls.overruns()},
+                {"missed_deadlines", ls.missed()}, {"overruns", ls.overruns()}, {"caught_up_ticks", caught_up},
                 {"missed_fraction", ls.count() ? static_cast<double>(ls.missed()) / static_cast<double>(ls.count() + ls.missed()) : 0.0}}},
       {"realtime", {{"fifo", rtr.fifo}, {"mlock", rtr.memory_locked}, {"pinned", rtr.pinned},
                     {"timer_slack_1ns", rtr.timer_slack_set}, {"problems", rtr.problems}}},

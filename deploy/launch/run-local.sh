@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# The README's main command: follower + delay emulator + leader as three processes on this
+# host (leader on Fast DDS in domain 0, follower on Cyclone DDS in domain 1, teleop_delay
+# between them with the dissertation's T_r = 0.3 s / T_s = 0.4 s), then a summary table
+# and the plots in the output folder.
+#
+#   deploy/launch/run-local.sh [--scenario FILE] [--profile FILE] [--duration S] [--out DIR]
+#                              [--leader-dds V] [--follower-dds V] [-- extra node options]
+# Exit code: the follower's (0 ok; see docs/nodes.md), or 1 when a process failed to start.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+# shellcheck source=common.sh
+source "$here/common.sh"
+
+scenario="$root/sim/scenarios/spatial_rtsbt.yaml"
+profile="$root/deploy/profiles/dissertation.yaml"
+duration=""
+out="$root/out/run-$(date -u +%Y%m%d-%H%M%S)"
+leader_dds=fastdds
+follower_dds=cyclonedds
+extra=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --scenario) scenario="$2"; shift 2 ;;
+    --profile) profile="$2"; shift 2 ;;
+    --duration) duration="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --leader-dds) leader_dds="$2"; shift 2 ;;
+    --follower-dds) follower_dds="$2"; shift 2 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --) shift; extra=("$@"); break ;;
+    *) echo "run-local.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
+  esac
+done
+build="$(teleop_find_build "$root")"
+mkdir -p "$out"
+dur_args=()
+[[ -n "$duration" ]] && dur_args=(--duration "$duration")
+scen_s="${duration:-$(awk '/^duration_s:/{print $2}' "$scenario")}"
+echo "teleop: scenario $(basename "$scenario") (${scen_s} s), profile $(basename "$profile"), leader $leader_dds / follower $follower_dds; output $out"
+
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; }
+trap cleanup INT TERM
+
+"$build/delay_emulator/teleop_delay" --profile "$profile" --leader-domain 0 --leader-dds "$leader_dds" \
+  --follower-domain 1 --follower-dds "$follower_dds" --json "$out/delay.json" -q >"$out/delay.log" 2>&1 &
+delay_pid=$!; pids+=("$delay_pid")
+"$build/follower/teleop_follower" --config "$scenario" --dds "$follower_dds" --domain 1 --log "$out/follower" \
+  "${dur_args[@]}" "${extra[@]}" >"$out/follower.log" 2>&1 &
+follower_pid=$!; pids+=("$follower_pid")
+"$build/leader/teleop_leader" --config "$scenario" --dds "$leader_dds" --domain 0 --log "$out/leader" --no-plots \
+  "${dur_args[@]}" "${extra[@]}" >"$out/leader.log" 2>&1 &
+leader_pid=$!; pids+=("$leader_pid")
+
+rc_l=0; rc_f=0
+wait "$leader_pid" || rc_l=$?
+wait "$follower_pid" || rc_f=$?
+kill -TERM "$delay_pid" 2>/dev/null || true
+wait "$delay_pid" || true
+echo "leader exit $rc_l, follower exit $rc_f"
+if [[ $rc_f -ne 0 || $rc_l -ne 0 ]]; then
+  tail -n 5 "$out/leader.log" "$out/follower.log" >&2
+fi
+teleop_print_table "$out"
+exit "$rc_f"
