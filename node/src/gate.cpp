@@ -80,7 +80,7 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
       model::VecX step = *in.remote_X - held_;
       const double n = step.norm();
       const double max_step = c_.resync_speed_m_s * dt;
-      if (n <= c_.resync_tolerance_m) {
+      if (n <= max_step) {  // the last step is bounded too: no snap onto the peer
         held_ = *in.remote_X;
         out_.X_ref = *in.remote_X;
         out_.Xdot_ref = *in.remote_Xdot;

@@ -19,8 +19,9 @@ enum class GateCause : std::uint8_t { none, session_start, peer_silent, peer_unm
 
 struct GateConfig {
   double hold_timeout_s = 0.05;    // silence of the peer's stream that triggers hold (= state deadline QoS)
-  double resync_speed_m_s = 0.1;   // max speed of the reference while resynchronising
-  double resync_tolerance_m = 0.005;  // resync ends when the ramp is this close to the peer state
+  // Max speed of the reference while resynchronising; resync ends when the ramp reaches the
+  // peer (a peer moving faster than this is followed at this speed until it slows down).
+  double resync_speed_m_s = 0.1;
   bool hold_tracks_self = false;   // leader: hold reference follows its own tip (no coupling force)
 };
 

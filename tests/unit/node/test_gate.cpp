@@ -1,0 +1,98 @@
+#include <gtest/gtest.h>
+
+#include "teleop/node/gate.hpp"
+
+namespace {
+using namespace teleop;
+using model::VecX;
+
+VecX v3(double x, double y, double z) {
+  VecX v(3);
+  v << x, y, z;
+  return v;
+}
+
+struct Rig {
+  node::GateConfig cfg;
+  std::unique_ptr<node::HoldGate> gate;
+  VecX own = v3(0, 0, -1), rX = v3(0.5, 0, -1), rXd = v3(0, 0, 0);
+  explicit Rig(bool leader = false) {
+    cfg.hold_timeout_s = 0.05;
+    cfg.resync_speed_m_s = 0.1;
+    cfg.hold_tracks_self = leader;
+    gate = std::make_unique<node::HoldGate>(cfg, 3);
+    gate->start(own);
+  }
+  const node::GateOutput& tick(double silence, bool matched = true, bool shutdown = false) {
+    node::GateInput in;
+    in.silence_s = silence;
+    in.peer_matched = matched;
+    in.shutdown = shutdown;
+    in.remote_X = &rX;
+    in.remote_Xdot = &rXd;
+    in.own_X = &own;
+    return gate->update(in, 1e-3);
+  }
+};
+
+TEST(HoldGate, RunPassesThePeerStateThrough) {
+  Rig r;
+  const auto& o = r.tick(0.001);
+  EXPECT_EQ(o.mode, node::GateMode::run);
+  EXPECT_TRUE(o.X_ref.isApprox(r.rX));
+}
+
+TEST(HoldGate, SilenceBeyondTheTimeoutHoldsAtTheOwnPosition) {
+  Rig r;
+  EXPECT_EQ(r.tick(0.049).mode, node::GateMode::run);
+  const auto& o = r.tick(0.051);
+  EXPECT_EQ(o.mode, node::GateMode::hold);
+  EXPECT_EQ(o.cause, node::GateCause::peer_silent);
+  EXPECT_TRUE(o.changed);
+  EXPECT_TRUE(o.X_ref.isApprox(r.own));
+  EXPECT_EQ(o.Xdot_ref.norm(), 0.0);
+  r.own = v3(0.1, 0, -1);  // the follower's hold point stays fixed
+  EXPECT_TRUE(r.tick(1.0).X_ref.isApprox(v3(0, 0, -1)));
+}
+
+TEST(HoldGate, LostMatchHoldsWithItsCause) {
+  Rig r;
+  EXPECT_EQ(r.tick(0.0, false).cause, node::GateCause::peer_unmatched);
+}
+
+TEST(HoldGate, LeaderHoldFollowsItsOwnTipSoNoCouplingForce) {
+  Rig r(true);
+  (void)r.tick(1.0);
+  r.own = v3(0.2, 0.1, -1);
+  EXPECT_TRUE(r.tick(1.0).X_ref.isApprox(r.own));
+}
+
+TEST(HoldGate, PeerBackRampsAtTheResyncSpeedThenRuns) {
+  Rig r;
+  (void)r.tick(1.0);  // hold at own = (0, 0, -1); the peer is 0.5 m away
+  const auto& o = r.tick(0.0);
+  EXPECT_EQ(o.mode, node::GateMode::resync);
+  VecX prev = o.X_ref;
+  int ticks = 1;
+  double max_step = 0.0;
+  while (r.gate->mode() == node::GateMode::resync && ticks < 100000) {
+    const auto& oo = r.tick(0.0);
+    max_step = std::max(max_step, (oo.X_ref - prev).norm());
+    prev = oo.X_ref;
+    ++ticks;
+  }
+  EXPECT_EQ(r.gate->mode(), node::GateMode::run);
+  EXPECT_LE(max_step, 0.1 * 1e-3 + 1e-12);              // never faster than 0.1 m/s
+  EXPECT_NEAR(ticks * 1e-3, 0.5 / 0.1, 0.01);  // and not slower either
+  EXPECT_TRUE(r.tick(0.0).X_ref.isApprox(r.rX));
+}
+
+TEST(HoldGate, ShutdownHolds) {
+  Rig r;
+  const auto& o = r.tick(0.0, true, true);
+  EXPECT_EQ(o.mode, node::GateMode::hold);
+  EXPECT_EQ(o.cause, node::GateCause::shutdown);
+  EXPECT_EQ(r.tick(0.0, true, true).mode, node::GateMode::hold);  // no resync while shutting down
+}
+
+}  // namespace
