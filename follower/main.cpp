@@ -2,11 +2,13 @@
 // through bridge/) runs the RTSBT follower law in real time against the leader's delayed
 // state; it holds when the leader is lost and resynchronises without a jump when one returns.
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
 
 #include "teleop/node/options.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"teleop_follower: the follower node of a bilateral teleoperation session over DDS."};
+  CLI::App app{"teleop_follower: the follower node of a bilateral teleoperation session over DDS.", "teleop_follower"};
   app.footer(
       "Examples:\n"
       "  teleop_follower --config sim/scenarios/spatial_rtsbt.yaml --dds cyclonedds --domain 1 --log out/follower\n"
@@ -23,5 +25,10 @@ int main(int argc, char** argv) {
   app.add_option("--shutdown-hold", o.shutdown_hold_s, "seconds to hold after SIGINT/SIGTERM before exiting")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  return teleop::node::run_node(o);
+  try {
+    return teleop::node::run_node(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", app.get_name().c_str(), e.what());
+    return 1;
+  }
 }

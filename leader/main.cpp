@@ -2,11 +2,13 @@
 // InputDevice; a haptic device can implement the same interface) runs the RTSBT leader law
 // at the scenario's control rate against the follower's delayed state over DDS.
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
 
 #include "teleop/node/options.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"teleop_leader: the leader node of a bilateral teleoperation session over DDS."};
+  CLI::App app{"teleop_leader: the leader node of a bilateral teleoperation session over DDS.", "teleop_leader"};
   app.footer(
       "Examples:\n"
       "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --dds fastdds --domain 0 --log out/leader\n"
@@ -18,5 +20,10 @@ int main(int argc, char** argv) {
   o.role = teleop::transport::Role::leader;
   teleop::node::add_node_options(app, o);
   CLI11_PARSE(app, argc, argv);
-  return teleop::node::run_node(o);
+  try {
+    return teleop::node::run_node(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", app.get_name().c_str(), e.what());
+    return 1;
+  }
 }
