@@ -4,8 +4,9 @@
 add_library(teleop_monitor STATIC
   src/supervisor.cpp
   src/names.cpp
+  src/config_yaml.cpp
 )
 add_library(teleop::monitor ALIAS teleop_monitor)
 target_include_directories(teleop_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(teleop_monitor PUBLIC teleop::model)
+target_link_libraries(teleop_monitor PUBLIC teleop::model teleop::delay)
 teleop_warnings(teleop_monitor)

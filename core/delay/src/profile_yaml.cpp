@@ -8,80 +8,13 @@
 #include <stdexcept>
 
 #include "teleop/delay/trace.hpp"
+#include "teleop/delay/yaml_fields.hpp"
 
 namespace teleop::delay {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& file, const std::string& field, const std::string& why) {
-  throw std::runtime_error(file + ": " + field + ": " + why);
-}
-
-struct Ctx {
-  const std::string& file;
-  std::string field;
-  Ctx sub(const std::string& key) const { return Ctx{file, field.empty() ? key : field + "." + key}; }
-  [[noreturn]] void error(const std::string& why) const { fail(file, field, why); }
-};
-
-void check_keys(const YAML::Node& n, const Ctx& c, std::initializer_list<const char*> allowed) {
-  if (!n.IsMap()) c.error("expected a map");
-  for (const auto& kv : n) {
-    const auto key = kv.first.as<std::string>();
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
-    if (!ok) {
-      std::string list;
-      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-      c.sub(key).error("unknown field (allowed: " + list + ")");
-    }
-  }
-}
-
-double as_double(const YAML::Node& n, const Ctx& c) {
-  try {
-    const double v = n.as<double>();
-    if (!std::isfinite(v)) c.error("must be finite");
-    return v;
-  } catch (const YAML::Exception&) {
-    c.error("expected a number");
-  }
-}
-
-std::optional<double> opt_double(const YAML::Node& m, const Ctx& c, const char* key) {
-  if (const auto n = m[key]) return as_double(n, c.sub(key));
-  return std::nullopt;
-}
-
-// A time given as `<key>_s` or `<key>_ms`; returns seconds.
-std::optional<double> opt_time(const YAML::Node& m, const Ctx& c, const std::string& key) {
-  const auto ns = m[key + "_s"];
-  const auto nms = m[key + "_ms"];
-  if (ns && nms) c.sub(key + "_s").error("give either " + key + "_s or " + key + "_ms, not both");
-  if (ns) return as_double(ns, c.sub(key + "_s"));
-  if (nms) return as_double(nms, c.sub(key + "_ms")) * 1e-3;
-  return std::nullopt;
-}
-
-double nonneg(double v, const Ctx& c) {
-  if (v < 0.0) c.error("must be >= 0");
-  return v;
-}
-
-double prob(const YAML::Node& m, const Ctx& c, const char* key, double def) {
-  const auto v = opt_double(m, c, key);
-  if (!v) return def;
-  if (*v < 0.0 || *v > 1.0) c.sub(key).error("probability must be in [0, 1]");
-  return *v;
-}
-
-bool as_bool(const YAML::Node& n, const Ctx& c) {
-  try {
-    return n.as<bool>();
-  } catch (const YAML::Exception&) {
-    c.error("expected true or false");
-  }
-}
+using namespace yaml;
 
 JitterConfig parse_jitter(const YAML::Node& n, const Ctx& c) {
   check_keys(n, c, {"kind", "min_s", "min_ms", "max_s", "max_ms", "sigma_s", "sigma_ms", "scale_s", "scale_ms",
@@ -197,27 +130,35 @@ LinkProfiles parse_link_profiles(const YAML::Node& section, const std::string& f
   return out;
 }
 
+PlayoutConfig parse_playout_config(const YAML::Node& node, const std::string& file, const std::string& field) {
+  PlayoutConfig pc;
+  if (!node || node.IsNull()) return pc;
+  const Ctx c{file, field};
+  check_keys(node, c, {"delay_s", "delay_ms", "period_s", "period_ms", "bridge", "max_extrapolation_s",
+                       "max_extrapolation_ms", "gap_factor", "interpolate", "discard_late", "delay_slew", "capacity"});
+  pc.delay_s = nonneg(opt_time(node, c, "delay").value_or(pc.delay_s), c.sub("delay_s"));
+  pc.period_s = positive(opt_time(node, c, "period").value_or(pc.period_s), c.sub("period_s"));
+  if (const auto b = node["bridge"]) {
+    const std::string v = as_string(b, c.sub("bridge"));
+    if (v == "hold") pc.bridge = BridgeMode::kHold;
+    else if (v == "extrapolate") pc.bridge = BridgeMode::kExtrapolate;
+    else c.sub("bridge").error("unknown bridge '" + v + "' (hold, extrapolate)");
+  }
+  pc.max_extrapolation_s =
+      nonneg(opt_time(node, c, "max_extrapolation").value_or(pc.max_extrapolation_s), c.sub("max_extrapolation_s"));
+  pc.gap_factor = positive(opt_double(node, c, "gap_factor").value_or(pc.gap_factor), c.sub("gap_factor"));
+  pc.interpolate = opt_bool(node, c, "interpolate").value_or(pc.interpolate);
+  pc.discard_late = opt_bool(node, c, "discard_late").value_or(pc.discard_late);
+  pc.delay_slew = positive(opt_double(node, c, "delay_slew").value_or(pc.delay_slew), c.sub("delay_slew"));
+  if (const auto n = node["capacity"]) {
+    pc.capacity = as_count(n, c.sub("capacity"));
+    if (pc.capacity < 2) c.sub("capacity").error("must be >= 2");
+  }
+  return pc;
+}
+
 LinkProfiles load_link_profiles(const std::string& file, const std::string& section) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(file + ": cannot open");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(file + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  YAML::Node n = root;
-  std::size_t start = 0;
-  while (start <= section.size() && !section.empty()) {
-    const auto dot = section.find('.', start);
-    const auto key = section.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    const YAML::Node& cn = n;
-    if (!cn.IsMap() || !cn[key]) fail(file, section, "section not found");
-    n.reset(cn[key]);  // reset: operator= would overwrite the parent node's content
-    if (dot == std::string::npos) break;
-    start = dot + 1;
-  }
-  return parse_link_profiles(n, file, section);
+  return parse_link_profiles(yaml::at_path(yaml::load_file(file), file, section), file, section);
 }
 
 }  // namespace teleop::delay

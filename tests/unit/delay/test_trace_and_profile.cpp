@@ -102,3 +102,17 @@ TEST(Profile, ErrorsNameFileFieldAndReason) {
   check("p8.yaml", "other: 1\n", "link: section not found");
   check("p9.yaml", "link:\n  leader_to_follower:\n    jitter: {kind: uniform, min_ms: 5, max_ms: 1}\n", "max >= min");
 }
+
+TEST(Profile, PlayoutSettingsParsedAndChecked) {
+  const auto pc = parse_playout_config(
+      YAML::Load("{bridge: extrapolate, max_extrapolation_ms: 15, interpolate: true, capacity: 512, period_ms: 2}"),
+      "s.yaml", "playout");
+  EXPECT_EQ(pc.bridge, BridgeMode::kExtrapolate);
+  EXPECT_DOUBLE_EQ(pc.max_extrapolation_s, 0.015);
+  EXPECT_TRUE(pc.interpolate);
+  EXPECT_EQ(pc.capacity, 512u);
+  EXPECT_DOUBLE_EQ(pc.period_s, 0.002);
+  const std::string e =
+      error_of([] { (void)parse_playout_config(YAML::Load("{bridge: wait}"), "s.yaml", "playout"); });
+  EXPECT_NE(e.find("s.yaml: playout.bridge: unknown bridge 'wait'"), std::string::npos) << e;
+}

@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "teleop/delay/link_profile.hpp"
+#include "teleop/delay/playout_buffer.hpp"
 
 namespace teleop::delay {
 
@@ -27,6 +28,12 @@ struct LinkProfiles {
 // absent: an ideal link). Default seeds 1 and 2 so the directions are independent.
 [[nodiscard]] LinkProfiles parse_link_profiles(const YAML::Node& section, const std::string& file,
                                                const std::string& field);
+
+// Playout-buffer settings (docs/delay.md): delay_s/_ms (optional: Tbar_i is usually set by the
+// caller from the scenario's bound), period, bridge (hold | extrapolate), max_extrapolation,
+// gap_factor, interpolate, discard_late, delay_slew, capacity. Absent node: defaults.
+[[nodiscard]] PlayoutConfig parse_playout_config(const YAML::Node& node, const std::string& file,
+                                                 const std::string& field);
 
 // Loads `file` and parses the section at dotted path `section` (e.g. "link").
 [[nodiscard]] LinkProfiles load_link_profiles(const std::string& file, const std::string& section);

@@ -40,6 +40,9 @@ struct DissipationCounters {
   std::uint64_t samples = 0, windows = 0, violations = 0, events = 0, restarts = 0;
   double worst_excess = -INFINITY;  // max of dv - allowed over checked windows
   double worst_ratio = -INFINITY;   // max of (dv - int rhs) / tolerance (> 1: violation)
+  // Tightness where the right-hand side is well above the tolerance: max of
+  // (dv - int rhs) / |int rhs|; near 0 the inequality is nearly an equality there.
+  double worst_relative = -INFINITY;
 };
 
 class DissipationCheck {
@@ -100,6 +103,7 @@ class DissipationCheck {
     ++c_.windows;
     c_.worst_excess = std::max(c_.worst_excess, r.excess());
     c_.worst_ratio = std::max(c_.worst_ratio, (r.dv - rhs) / r.tolerance);
+    if (std::abs(rhs) > 10.0 * r.tolerance) c_.worst_relative = std::max(c_.worst_relative, (r.dv - rhs) / std::abs(rhs));
     if (r.violated) {
       ++c_.violations;
       if (!prev_violated_) ++c_.events;

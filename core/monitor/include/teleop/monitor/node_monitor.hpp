@@ -39,6 +39,7 @@ struct MonitorSummary {
   std::uint64_t dissipation_windows_violated = 0;
   std::uint64_t dissipation_windows = 0;
   double dissipation_worst_ratio = 0.0;      // max (dV - int rhs) / tolerance; > 1 is a violation
+  double dissipation_worst_relative = 0.0;   // max (dV - int rhs) / |int rhs| (tightness)
   std::uint64_t bound_violations = 0;        // episodes
   double bound_radius = 0.0, bound_max_ratio = 0.0;
   std::uint64_t precondition_violations = 0; // definite delay violations + ticks with lambda Tbar >= 1
@@ -119,6 +120,7 @@ class NodeMonitor {
     s.dissipation_windows_violated = d.violations;
     s.dissipation_windows = d.windows;
     s.dissipation_worst_ratio = d.windows ? d.worst_ratio : 0.0;
+    s.dissipation_worst_relative = std::isfinite(d.worst_relative) ? d.worst_relative : 0.0;
     s.bound_violations = bound_.events();
     s.bound_radius = bound_.radius();
     s.bound_max_ratio = bound_.max_ratio();
