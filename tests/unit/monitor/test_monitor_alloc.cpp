@@ -81,6 +81,12 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
     EXPECT_EQ(scope.count(), 0u);
   }
   SupervisorInputs in = node.supervisor_inputs(true, true);
+  const MonitorReportValues rep = node.report();
+  EXPECT_TRUE(rep.violation_flags & kBitDelayPremise);
+  EXPECT_TRUE(rep.violation_flags & kBitLate);
+  EXPECT_FALSE(rep.violation_flags & kBitNonFinite);
+  EXPECT_DOUBLE_EQ(rep.storage[6], 1.4);
+  EXPECT_DOUBLE_EQ(rep.storage[0], node.last_assembled().v1);
   EXPECT_FALSE(in.non_finite);
   EXPECT_FALSE(in.precondition_violation);
   EXPECT_DOUBLE_EQ(in.late_rate, 1.0);
@@ -95,4 +101,6 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
   in = node.supervisor_inputs(true, true);
   EXPECT_TRUE(in.precondition_violation);
   EXPECT_TRUE(in.non_finite);
+  EXPECT_TRUE(node.report().violation_flags & kBitGainPremise);
+  EXPECT_TRUE(node.report().violation_flags & kBitNonFinite);
 }

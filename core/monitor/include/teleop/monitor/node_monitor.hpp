@@ -6,6 +6,7 @@
 // construction.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "teleop/model/types.hpp"
@@ -44,6 +45,24 @@ struct MonitorSummary {
   double bound_radius = 0.0, bound_max_ratio = 0.0;
   std::uint64_t precondition_violations = 0; // definite delay violations + ticks with lambda Tbar >= 1
   std::uint64_t late_samples = 0;
+};
+
+// Bits of MonitorReport.violation_flags (the IDL leaves their meaning to the monitor).
+enum ViolationBit : std::uint32_t {
+  kBitDissipation = 1u << 0,   // last dissipation window violated
+  kBitBound = 1u << 1,         // ultimate bound violated (after dwell)
+  kBitGainPremise = 1u << 2,   // lambda Tbar >= 1
+  kBitDelayPremise = 1u << 3,  // last peer sample's delay definitely above Tbar_i
+  kBitLate = 1u << 4,          // any late sample in the late window
+  kBitNonFinite = 1u << 5,
+};
+
+// What MonitorReport carries from the monitor: storage[8] in this order, the flags, the count.
+struct MonitorReportValues {
+  // v1, v2, z^T Q z, ||z||, bound radius, late rate, lambda, (dV - int rhs) / tol of the last window
+  std::array<double, 8> storage{};
+  std::uint32_t violation_flags = 0;
+  std::uint32_t violation_count = 0;  // dissipation + bound episodes + precondition violations
 };
 
 class NodeMonitor {
@@ -85,6 +104,7 @@ class NodeMonitor {
     sum_.v1_max = std::max(sum_.v1_max, v.v1);
     sum_.v1_last = v.v1;
     sum_.v2_last = v.v2;
+    last_ = v;
     // V_2: valid with or without external forces (their power terms cancel exactly).
     last_diss_ = diss_.push(v.t, v.v2, v.zqz, cfg_.params.xi, v.zoh, valid);
     last_bound_ = bound_.push(v.t, v.z_norm);
@@ -94,7 +114,7 @@ class NodeMonitor {
   // Every sample received from the peer: its measured one-way delay and whether it was late.
   void on_peer_delay(double delay_s, double uncertainty_s, bool late) noexcept {
     const Side peer = cfg_.side == Side::kLeader ? Side::kFollower : Side::kLeader;
-    (void)pre_.push_delay(peer, delay_s, uncertainty_s);
+    last_delay_state_ = pre_.push_delay(peer, delay_s, uncertainty_s);
     late_.push(late);
     if (late) ++sum_.late_samples;
   }
@@ -128,6 +148,25 @@ class NodeMonitor {
     return s;
   }
 
+  [[nodiscard]] MonitorReportValues report() const noexcept {
+    MonitorReportValues r;
+    const double tol_ratio = last_diss_.checked && last_diss_.tolerance > 0.0
+                                 ? (last_diss_.dv - (last_diss_.allowed - last_diss_.tolerance)) / last_diss_.tolerance
+                                 : 0.0;
+    r.storage = {last_.v1, last_.v2, last_.zqz, last_.z_norm, bound_.radius(), late_.rate(), cfg_.params.lambda, tol_ratio};
+    const SupervisorInputs in = supervisor_inputs(true, true);
+    if (last_diss_.violated) r.violation_flags |= kBitDissipation;
+    if (last_bound_.violated) r.violation_flags |= kBitBound;
+    if (!gains_ok_) r.violation_flags |= kBitGainPremise;
+    if (last_delay_state_ == PremiseState::kViolated) r.violation_flags |= kBitDelayPremise;
+    if (late_.count() > 0) r.violation_flags |= kBitLate;
+    if (in.non_finite) r.violation_flags |= kBitNonFinite;
+    const MonitorSummary s = summary();
+    r.violation_count = static_cast<std::uint32_t>(s.dissipation_violations + s.bound_violations + s.precondition_violations);
+    return r;
+  }
+
+  [[nodiscard]] const AssembledStorage& last_assembled() const noexcept { return last_; }
   [[nodiscard]] const DissipationResult& last_dissipation() const noexcept { return last_diss_; }
   [[nodiscard]] const BoundResult& last_bound() const noexcept { return last_bound_; }
   [[nodiscard]] const PreconditionCounters& preconditions() const noexcept { return pre_.counters(); }
@@ -145,6 +184,8 @@ class NodeMonitor {
   DissipationResult last_diss_;
   BoundResult last_bound_;
   MonitorSummary sum_;
+  AssembledStorage last_;
+  PremiseState last_delay_state_ = PremiseState::kHolds;
   bool gains_ok_ = true, local_finite_ = true, peer_finite_ = true;
 };
 
