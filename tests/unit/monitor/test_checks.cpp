@@ -149,3 +149,13 @@ TEST(WindowedRate, CountsOverTheLastN) {
   for (int i = 0; i < 3; ++i) r.push(false);
   EXPECT_DOUBLE_EQ(r.rate(), 0.0);
 }
+
+TEST(DissipationCheck, SamplesFasterThanConfiguredAreReportedNotSilentlyUnchecked) {
+  DissipationConfig c;
+  c.window_s = 0.05;
+  c.period_s = 1e-3;
+  DissipationCheck d(c);
+  for (int k = 0; k < 2000; ++k) (void)d.push(k * 1e-4, 1.0, 0.0, 0.0);  // 10 kHz into a 1 kHz-sized ring
+  EXPECT_EQ(d.counters().windows, 0u);
+  EXPECT_GT(d.counters().short_history, 0u);
+}

@@ -92,6 +92,7 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
   EXPECT_DOUBLE_EQ(in.late_rate, 1.0);
   EXPECT_EQ(node.summary().precondition_violations, 2000u);  // 0.41 s > Tbar_s = 0.4 s
   EXPECT_EQ(node.summary().late_samples, 2000u);
+  EXPECT_FALSE(node.summary().history_truncated);
   RtsbtParams p = c.params;
   p.lambda = 1.5;  // lambda Tbar = 1.05
   node.set_params(p);

@@ -38,6 +38,7 @@ struct DissipationResult {
 
 struct DissipationCounters {
   std::uint64_t samples = 0, windows = 0, violations = 0, events = 0, restarts = 0;
+  std::uint64_t short_history = 0;  // ring full before covering W: samples come faster than 2x period_s
   double worst_excess = -INFINITY;  // max of dv - allowed over checked windows
   double worst_ratio = -INFINITY;   // max of (dv - int rhs) / tolerance (> 1: violation)
   // Tightness where the right-hand side is well above the tolerance: max of
@@ -48,7 +49,7 @@ struct DissipationCounters {
 class DissipationCheck {
  public:
   explicit DissipationCheck(const DissipationConfig& cfg)
-      : cfg_(cfg), ring_(static_cast<std::size_t>(std::ceil(cfg.window_s / cfg.period_s)) + 8) {}
+      : cfg_(cfg), ring_(2 * static_cast<std::size_t>(std::ceil(cfg.window_s / cfg.period_s)) + 16) {}
 
   // One assembled sample. valid = false (lambda changing, not in run mode, ...) restarts.
   DissipationResult push(double t, double v, double zqz, double xi, double zoh = 0.0, bool valid = true) noexcept {
@@ -90,7 +91,10 @@ class DissipationCheck {
       head_ = (head_ + 1) % ring_.size();
       --size_;
     }
-    if (size_ < 2 || at(0).t > start + 1e-12) return r;
+    if (size_ < 2 || at(0).t > start + 1e-12) {
+      if (size_ == ring_.size()) ++c_.short_history;
+      return r;
+    }
     const Entry& j = at(0);
     const Entry& k = back();
     r.checked = true;

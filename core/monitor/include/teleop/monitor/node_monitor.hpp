@@ -45,6 +45,8 @@ struct MonitorSummary {
   double bound_radius = 0.0, bound_max_ratio = 0.0;
   std::uint64_t precondition_violations = 0; // definite delay violations + ticks with lambda Tbar >= 1
   std::uint64_t late_samples = 0;
+  bool history_truncated = false;            // a window outgrew its buffer (max_delay_s too small)
+  std::uint64_t dissipation_short_history = 0;
 };
 
 // Bits of MonitorReport.violation_flags (the IDL leaves their meaning to the monitor).
@@ -145,6 +147,8 @@ class NodeMonitor {
     s.bound_radius = bound_.radius();
     s.bound_max_ratio = bound_.max_ratio();
     s.precondition_violations = pre_.counters().delay_violations + pre_.counters().gain_violations;
+    s.history_truncated = side_.history_truncated();
+    s.dissipation_short_history = d.short_history;
     return s;
   }
 
