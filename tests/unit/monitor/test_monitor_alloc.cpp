@@ -43,7 +43,7 @@ TEST(MonitorAllocation, EveryStepFunctionAllocatesNothing) {
     const LocalTerms& lt = side.step(t, SideSignals{s, m, d, e, e, x, x, e, 0.0});
     as.push_local(t, x, lt);
     const auto a = as.assemble(t - 0.4, x, lt);
-    sink += diss.push(t, a.value.v2, a.value.zqz, p.xi, a.value.zoh).dv;
+    sink += diss.push(t, a.value.v2, a.value.zqz, p.xi, a.value.unmodelled).dv;
     sink += bound.push(t, a.value.z_norm).ratio;
     (void)pre.push_delay(Side::kLeader, 0.2, 1e-4);
     sink += pre.gains_ok();

@@ -7,7 +7,8 @@
 //         (g = -z^T Q z + xi, Delta^2 its second difference);
 //   interp: error of V at each window end from interpolating local records to the peer's
 //         stamp, |Delta^2 V| / 8 per end;
-//   zoh: int of the sampled-data mismatch power the controllers report;
+//   unmodelled: int of the power the controllers report as outside the proof's closed loop
+//         (zero-order hold of the torque, torque limits; see storage_terms.hpp);
 //   abs_tol + rel_tol max|V| for rounding and the O(h^2) error of V's own window integrals.
 // Fixed-capacity ring of cumulative sums: O(1) amortised per sample, no allocation.
 #pragma once
@@ -52,7 +53,7 @@ class DissipationCheck {
       : cfg_(cfg), ring_(2 * static_cast<std::size_t>(std::ceil(cfg.window_s / cfg.period_s)) + 16) {}
 
   // One assembled sample. valid = false (lambda changing, not in run mode, ...) restarts.
-  DissipationResult push(double t, double v, double zqz, double xi, double zoh = 0.0, bool valid = true) noexcept {
+  DissipationResult push(double t, double v, double zqz, double xi, double unmodelled = 0.0, bool valid = true) noexcept {
     DissipationResult r;
     ++c_.samples;
     const double g = -zqz + xi;
@@ -66,12 +67,12 @@ class DissipationCheck {
     e.t = t;
     e.v = v;
     e.g = g;
-    e.zoh = zoh;
+    e.unmodelled = unmodelled;
     if (size_ > 0) {
       const Entry& p = back();
       const double h = t - p.t;
       e.cum_g = p.cum_g + 0.5 * h * (g + p.g);
-      e.cum_zoh = p.cum_zoh + 0.5 * h * (zoh + p.zoh);
+      e.cum_unmodelled = p.cum_unmodelled + 0.5 * h * (unmodelled + p.unmodelled);
       e.cum_quad = p.cum_quad;
       if (size_ > 1) {
         const Entry& pp = at(size_ - 2);
@@ -100,7 +101,7 @@ class DissipationCheck {
     r.checked = true;
     r.dv = k.v - j.v;
     const double rhs = k.cum_g - j.cum_g;
-    r.tolerance = (k.cum_quad - j.cum_quad) + (k.cum_zoh - j.cum_zoh) + (k.d2v + j.d2v) / 8.0 + cfg_.abs_tol +
+    r.tolerance = (k.cum_quad - j.cum_quad) + (k.cum_unmodelled - j.cum_unmodelled) + (k.d2v + j.d2v) / 8.0 + cfg_.abs_tol +
                   cfg_.rel_tol * std::max(std::abs(k.v), std::abs(j.v));
     r.allowed = rhs + r.tolerance;
     r.violated = r.dv > r.allowed;
@@ -120,8 +121,8 @@ class DissipationCheck {
 
  private:
   struct Entry {
-    double t = 0, v = 0, g = 0, zoh = 0, d2v = 0;
-    double cum_g = 0, cum_zoh = 0, cum_quad = 0;
+    double t = 0, v = 0, g = 0, unmodelled = 0, d2v = 0;
+    double cum_g = 0, cum_unmodelled = 0, cum_quad = 0;
   };
   [[nodiscard]] const Entry& at(std::size_t i) const noexcept { return ring_[(head_ + i) % ring_.size()]; }
   [[nodiscard]] const Entry& back() const noexcept { return at(size_ - 1); }

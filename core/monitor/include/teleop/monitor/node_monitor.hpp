@@ -108,7 +108,7 @@ class NodeMonitor {
     sum_.v2_last = v.v2;
     last_ = v;
     // V_2: valid with or without external forces (their power terms cancel exactly).
-    last_diss_ = diss_.push(v.t, v.v2, v.zqz, cfg_.params.xi, v.zoh, valid);
+    last_diss_ = diss_.push(v.t, v.v2, v.zqz, cfg_.params.xi, v.unmodelled, valid);
     last_bound_ = bound_.push(v.t, v.z_norm);
     return a;
   }

@@ -29,7 +29,7 @@ struct AssembledStorage {
   double cross = 0.0;       // lambda ebar^T k_p ebar
   double zqz = 0.0;         // z^T Q z
   double z_norm = 0.0;      // ||z||
-  double zoh = 0.0;         // sampled-data mismatch power, both sides
+  double unmodelled = 0.0;  // unmodelled power reported by both sides, W
   double port = 0.0;        // port_r + port_s
 };
 
@@ -105,7 +105,7 @@ class StorageAssembler {
     v.v2 = v.v1 - v.port;
     v.zqz = mine.zqz + peer_terms.zqz;
     v.z_norm = std::sqrt(std::max(0.0, mine.z2 + peer_terms.z2));
-    v.zoh = mine.zoh + peer_terms.zoh;
+    v.unmodelled = mine.unmodelled + peer_terms.unmodelled;
     out.status = std::isfinite(v.v2) && std::isfinite(v.zqz) ? AssembleStatus::kOk : AssembleStatus::kNonFinite;
     return out;
   }

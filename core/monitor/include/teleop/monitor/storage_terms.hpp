@@ -11,7 +11,9 @@
 //   plain    = 1/2 k_J int_{t-T_i}^t |Xdot_i|^2 dsigma
 //   port     = int_0^t F_in^T r_i dsigma            (V_2 = V_1 - port_r - port_s)
 //   zqz      = side i's part of z^T Q z (Q as in rtsbt_params.hpp); z2 = its part of ||z||^2
-//   zoh      = sampled-data mismatch power the caller reports, 1/2 |s_k^T (tau_k - tau_{k-1})|
+//   unmodelled = power the proof's closed loop does not contain, reported by the controller:
+//                1/2 |s_k^T (tau_k - tau_{k-1})|          (torque held over a tick: zero-order hold)
+//              + max(0, s_k^T (tau_applied,k - tau_law,k)) (torque/rate limits changed the law's torque)
 // Tbar_i / T_i: the delay side i's own state suffers on its way to the peer (the follower's
 // X_s travels with T_s). The k_J window must equal the actual delay T_i for (4.16) to cancel;
 // with the playout buffer T_i = Tbar_i, which is the default.
@@ -36,13 +38,13 @@ struct LocalTerms {
   double port = 0.0;
   double zqz = 0.0;
   double z2 = 0.0;
-  double zoh = 0.0;
+  double unmodelled = 0.0;
 
   static constexpr std::size_t kPacked = 8;
   // This side's part of V_1 without the cross term.
   [[nodiscard]] double v1_local() const noexcept { return kinetic + coupling + weighted + plain; }
   [[nodiscard]] std::array<double, kPacked> pack() const noexcept {
-    return {kinetic, coupling, weighted, plain, port, zqz, z2, zoh};
+    return {kinetic, coupling, weighted, plain, port, zqz, z2, unmodelled};
   }
   [[nodiscard]] static LocalTerms unpack(const std::array<double, kPacked>& a) noexcept {
     return LocalTerms{a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]};
@@ -65,7 +67,7 @@ struct SideSignals {
   const model::VecX& xdot;     // Xdot_i
   const model::VecX& r;        // r_i = J_i s_i
   const model::VecX& f_in;     // external force entering with + sign (see above); zero if none
-  double zoh_power = 0.0;      // optional sampled-data mismatch, W
+  double unmodelled_power = 0.0;      // optional, W (see the header comment)
 };
 
 class SideStorage {
@@ -102,7 +104,7 @@ class SideStorage {
     terms_.zqz = in.s.dot(in.damping * in.s) + lam * lam * p_.k_p * in.e.squaredNorm() +
                  0.5 * p_.k_J * in.edot.squaredNorm() + p_.k_p * (1.0 - lam * p_.tbar()) * xd2;
     terms_.z2 = in.s.squaredNorm() + in.e.squaredNorm() + in.edot.squaredNorm() + xd2;
-    terms_.zoh = in.zoh_power;
+    terms_.unmodelled = in.unmodelled_power;
     return terms_;
   }
 
