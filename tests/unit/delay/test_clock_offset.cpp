@@ -87,3 +87,13 @@ TEST(ClockOffset, UncertaintyGrowsWithAgeByTheDriftBound) {
   ASSERT_TRUE(e0 && e1);
   EXPECT_NEAR(e1->uncertainty_s - e0->uncertainty_s, 100e-6 * 10.0, 1e-7);
 }
+
+TEST(ClockOffset, StaleExchangesLeaveTheWindow) {
+  ClockOffsetConfig cfg;
+  cfg.min_samples = 1;
+  cfg.max_age_s = 5.0;
+  ClockOffsetEstimator est(cfg);
+  exchange(est, 0, 1000, 50e-6, 0, 50e-6);
+  EXPECT_TRUE(est.estimate(4'000'000'000LL));
+  EXPECT_FALSE(est.estimate(6'000'000'000LL));  // older than max_age: no estimate rather than a stale one
+}

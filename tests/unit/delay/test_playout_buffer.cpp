@@ -198,3 +198,16 @@ TEST(PlayoutBuffer, WithEstimatedClockOffsetTrueDelayStaysWithinPeriodPlusUncert
     EXPECT_LT(true_delay, 0.05 + 1e-3 + e->uncertainty_s);
   }
 }
+
+TEST(PlayoutBuffer, OverflowIsCountedAndNothingIsOverwritten) {
+  PlayoutConfig pc;
+  pc.delay_s = 1.0;
+  pc.capacity = 4;
+  PlayoutBuffer<double> buf(pc);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(buf.push(k * kMs, k * kMs, k), PlayoutPush::kAccepted);
+  EXPECT_EQ(buf.push(4 * kMs, 4 * kMs, 4.0), PlayoutPush::kOverflow);
+  EXPECT_EQ(buf.counters().overflow, 1u);
+  double out = -1;
+  (void)buf.output(1000 * kMs, out);
+  EXPECT_EQ(out, 0.0);  // the oldest sample is still there and due first
+}

@@ -59,3 +59,22 @@ TEST(LambdaScheduler, SupervisorFactorDegradesLambda) {
   EXPECT_NEAR(s.state().lambda, 0.5, 1e-12);
   EXPECT_NEAR(s.state().tbar_allowed, 0.95 / 0.5, 1e-12);
 }
+
+TEST(LambdaScheduler, SuddenDelayJumpIsReportedUntilLambdaCatchesUp) {
+  LambdaSchedulerConfig c;
+  c.lambda_nominal = 1.4;
+  LambdaScheduler s(c);
+  for (int k = 0; k < 100; ++k) s.step(1e-3, 0.7);
+  EXPECT_TRUE(s.state().premise_ok);
+  const auto& st = s.step(1e-3, 1.0);  // lambda Tbar = 1.4: premise broken until lambda drops
+  EXPECT_FALSE(st.premise_ok);
+  EXPECT_FALSE(st.settled);
+  EXPECT_LT(st.tbar_allowed, 1.0);  // do not raise the playout delay to 1.0 yet
+  int k = 0;
+  while (!s.state().premise_ok && k < 5000) {
+    s.step(1e-3, 1.0);
+    ++k;
+  }
+  EXPECT_LT(k, 1000);
+  EXPECT_GT(k, 10);  // bounded rate: not instantaneous
+}
