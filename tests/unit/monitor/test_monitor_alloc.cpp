@@ -93,6 +93,9 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
   EXPECT_EQ(node.summary().precondition_violations, 2000u);  // 0.41 s > Tbar_s = 0.4 s
   EXPECT_EQ(node.summary().late_samples, 2000u);
   EXPECT_FALSE(node.summary().history_truncated);
+  node.on_reported_own_delay(0.31, 1e-4);  // leader -> follower above Tbar_r = 0.3
+  EXPECT_EQ(node.preconditions().delay_violations, 2001u);
+  EXPECT_NEAR(node.preconditions().max_delay_s[0], 0.31, 1e-12);
   RtsbtParams p = c.params;
   p.lambda = 1.5;  // lambda Tbar = 1.05
   node.set_params(p);

@@ -121,6 +121,12 @@ class NodeMonitor {
     if (late) ++sum_.late_samples;
   }
 
+  // The other direction (this node's own state to the peer): the delay the peer measured
+  // and reported (e.g. in its MonitorReport). Counts toward the precondition check only.
+  void on_reported_own_delay(double delay_s, double uncertainty_s) noexcept {
+    (void)pre_.push_delay(cfg_.side, delay_s, uncertainty_s);
+  }
+
   [[nodiscard]] SupervisorInputs supervisor_inputs(bool peer_alive, bool peer_synced,
                                                    bool other_non_finite = false) const noexcept {
     SupervisorInputs in;
