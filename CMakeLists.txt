@@ -58,3 +58,20 @@ endforeach()
 if(TELEOP_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# Installation (used by the container image): every user-facing executable that exists,
+# the scenarios and the deployment profiles.
+include(GNUInstallDirs)
+set(TELEOP_EXECUTABLES
+  teleop_leader teleop_follower teleop_delay teleop_sim_app teleop_ping teleop_model_tool
+  teleop_calibrate teleop_pneumatic_emulator teleop_natnet_emulator)
+foreach(exe IN LISTS TELEOP_EXECUTABLES)
+  if(TARGET ${exe})
+    install(TARGETS ${exe} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
+foreach(dir sim/scenarios deploy/profiles deploy/qos deploy/dds)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir})
+    install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/teleop/${dir})
+  endif()
+endforeach()

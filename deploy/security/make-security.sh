@@ -102,13 +102,13 @@ XML
       <propertiesPolicy>
         <properties>
           <property><name>dds.sec.auth.plugin</name><value>builtin.PKI-DH</value></property>
-          <property><name>dds.sec.auth.builtin.PKI-DH.identity_ca</name><value>file:${OUT}/ca.pem</value></property>
-          <property><name>dds.sec.auth.builtin.PKI-DH.identity_certificate</name><value>file:${OUT}/${node}/identity.pem</value></property>
-          <property><name>dds.sec.auth.builtin.PKI-DH.private_key</name><value>file:${OUT}/${node}/identity.key</value></property>
+          <property><name>dds.sec.auth.builtin.PKI-DH.identity_ca</name><value>file://${OUT}/ca.pem</value></property>
+          <property><name>dds.sec.auth.builtin.PKI-DH.identity_certificate</name><value>file://${OUT}/${node}/identity.pem</value></property>
+          <property><name>dds.sec.auth.builtin.PKI-DH.private_key</name><value>file://${OUT}/${node}/identity.key</value></property>
           <property><name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value></property>
-          <property><name>dds.sec.access.builtin.Access-Permissions.permissions_ca</name><value>file:${OUT}/ca.pem</value></property>
-          <property><name>dds.sec.access.builtin.Access-Permissions.governance</name><value>file:${OUT}/governance.p7s</value></property>
-          <property><name>dds.sec.access.builtin.Access-Permissions.permissions</name><value>file:${OUT}/${node}/permissions.p7s</value></property>
+          <property><name>dds.sec.access.builtin.Access-Permissions.permissions_ca</name><value>file://${OUT}/ca.pem</value></property>
+          <property><name>dds.sec.access.builtin.Access-Permissions.governance</name><value>file://${OUT}/governance.p7s</value></property>
+          <property><name>dds.sec.access.builtin.Access-Permissions.permissions</name><value>file://${OUT}/${node}/permissions.p7s</value></property>
           <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
         </properties>
       </propertiesPolicy>
@@ -125,15 +125,15 @@ XML
     <Security>
       <Authentication>
         <Library path="dds_security_auth" initFunction="init_authentication" finalizeFunction="finalize_authentication"/>
-        <IdentityCertificate>file:${OUT}/${node}/identity.pem</IdentityCertificate>
-        <IdentityCA>file:${OUT}/ca.pem</IdentityCA>
-        <PrivateKey>file:${OUT}/${node}/identity.key</PrivateKey>
+        <IdentityCertificate>file://${OUT}/${node}/identity.pem</IdentityCertificate>
+        <IdentityCA>file://${OUT}/ca.pem</IdentityCA>
+        <PrivateKey>file://${OUT}/${node}/identity.key</PrivateKey>
       </Authentication>
       <AccessControl>
         <Library path="dds_security_ac" initFunction="init_access_control" finalizeFunction="finalize_access_control"/>
-        <Governance>file:${OUT}/governance.p7s</Governance>
-        <PermissionsCA>file:${OUT}/ca.pem</PermissionsCA>
-        <Permissions>file:${OUT}/${node}/permissions.p7s</Permissions>
+        <Governance>file://${OUT}/governance.p7s</Governance>
+        <PermissionsCA>file://${OUT}/ca.pem</PermissionsCA>
+        <Permissions>file://${OUT}/${node}/permissions.p7s</Permissions>
       </AccessControl>
       <Cryptographic>
         <Library path="dds_security_crypto" initFunction="init_crypto" finalizeFunction="finalize_crypto"/>

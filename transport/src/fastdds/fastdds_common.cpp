@@ -43,6 +43,9 @@ void apply(Qos& qos, const TopicQos& q, bool shm) {
 }  // namespace
 
 dds::DomainParticipantQos participant_qos(const ParticipantOptions& o) {
+  // The XML profiles (FASTRTPS_DEFAULT_PROFILES_FILE) are loaded lazily by create_participant;
+  // without this the default QoS read below would ignore them (security, transports).
+  (void)dds::DomainParticipantFactory::get_instance()->load_profiles();
   dds::DomainParticipantQos pqos = dds::DomainParticipantFactory::get_instance()->get_default_participant_qos();
   pqos.name(o.name);
   // A user profile file governs the transports; otherwise SHM off means UDPv4 only.
