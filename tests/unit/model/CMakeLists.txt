@@ -3,3 +3,9 @@ teleop_add_gtest(test_model_properties SOURCES test_model_properties.cpp LIBS te
 teleop_add_gtest(test_elbow SOURCES test_elbow.cpp LIBS teleop::model)
 teleop_add_gtest(test_spatial_pcc SOURCES test_spatial_pcc.cpp LIBS teleop::model)
 teleop_add_gtest(test_planar SOURCES test_planar.cpp LIBS teleop::model)
+if(TARGET teleop_model_tool)
+  teleop_add_gtest(test_teleop_model_tool SOURCES test_teleop_model_tool.cpp
+    LIBS teleop::model nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_teleop_model_tool PRIVATE TELEOP_MODEL_EXE="$<TARGET_FILE:teleop_model_tool>")
+  add_dependencies(test_teleop_model_tool teleop_model_tool)
+endif()
