@@ -117,19 +117,31 @@ void Elbow2::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& 
 }
 
 void Elbow2::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
+  MatXQ unused;
+  body_point_rate(q, VecQ::Zero(2), body, s, p, Jp, unused);
+}
+
+void Elbow2::body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                             MatXQ& Jpdot) const {
   const double l1 = p_.length[0], l2 = p_.length[1];
   const double c1 = std::cos(q[0]), s1 = std::sin(q[0]);
   const double c12 = std::cos(q[0] + q[1]), s12 = std::sin(q[0] + q[1]);
+  const double w1 = qdot[0], w12 = qdot[0] + qdot[1];
   p.resize(2);
   Jp.setZero(2, 2);
+  Jpdot.setZero(2, 2);
   if (body <= 0) {
     p << s * l1 * c1, s * l1 * s1;
     Jp(0, 0) = -s * l1 * s1;
     Jp(1, 0) = s * l1 * c1;
+    Jpdot(0, 0) = -s * l1 * c1 * w1;
+    Jpdot(1, 0) = -s * l1 * s1 * w1;
     return;
   }
-  p << l1 * c1 + s * l2 * c12, l1 * s1 + s * l2 * s12;
-  Jp << -l1 * s1 - s * l2 * s12, -s * l2 * s12, l1 * c1 + s * l2 * c12, s * l2 * c12;
+  const double m2 = s * l2;
+  p << l1 * c1 + m2 * c12, l1 * s1 + m2 * s12;
+  Jp << -l1 * s1 - m2 * s12, -m2 * s12, l1 * c1 + m2 * c12, m2 * c12;
+  Jpdot << -l1 * c1 * w1 - m2 * c12 * w12, -m2 * c12 * w12, -l1 * s1 * w1 - m2 * s12 * w12, -m2 * s12 * w12;
 }
 
 }  // namespace teleop::model

@@ -132,13 +132,28 @@ void Elbow3::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& 
 }
 
 void Elbow3::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
+  MatXQ unused;
+  body_point_rate(q, VecQ::Zero(3), body, s, p, Jp, unused);
+}
+
+void Elbow3::body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                             MatXQ& Jpdot) const {
   const auto b = static_cast<std::size_t>(std::clamp(body, 0, 2));
   Chain c;
-  chain(q, VecQ::Zero(3), c);
+  chain(q, qdot, c);
   const Vector3d pt = c.start[b] + s * (c.o[b + 1] - c.start[b]);
+  Vector3d ptd = Vector3d::Zero();
+  for (std::size_t k = 0; k <= b; ++k) ptd += c.R[k].col(2).cross(pt - c.o[k]) * qdot[static_cast<int>(k)];
+  PointColumns<3> j, jd;
+  const int n = static_cast<int>(b) + 1;
+  columns(c, n, pt, ptd, false, j, jd);
   p = pt;
   Jp.setZero(3, 3);
-  for (std::size_t k = 0; k <= b; ++k) Jp.col(static_cast<int>(k)) = c.R[k].col(2).cross(pt - c.o[k]);
+  Jpdot.setZero(3, 3);
+  for (int k = 0; k < n; ++k) {
+    Jp.col(k) = j[static_cast<std::size_t>(k)];
+    Jpdot.col(k) = jd[static_cast<std::size_t>(k)];
+  }
 }
 
 }  // namespace teleop::model

@@ -151,18 +151,30 @@ void FemPlant::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ
 }
 
 void FemPlant::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
+  MatXQ unused;
+  body_point_rate(q, VecQ::Zero(q.size()), body, s, p, Jp, unused);
+}
+
+void FemPlant::body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                               MatXQ& Jpdot) const {
   const int N = p_.links_per_segment, nl = dof();
   body = std::clamp(body, 0, num_segments() - 1);
   Chain c;
-  chain(q, VecQ::Zero(nl), c);
+  chain(q, qdot, c);
   const double x = std::clamp(s, 0.0, 1.0) * N;
   const int within = std::min(static_cast<int>(std::floor(x)), N - 1);
   const int l = body * N + within;
   const auto ul = static_cast<std::size_t>(l);
-  const Vec2 pt = c.o[ul] + (x - within) * (c.o[ul + 1] - c.o[ul]);
+  const double r = x - within;
+  const Vec2 pt = c.o[ul] + r * (c.o[ul + 1] - c.o[ul]);
+  const Vec2 ptd = c.od[ul] + r * (c.od[ul + 1] - c.od[ul]);
   p = pt;
   Jp.setZero(2, nl);
-  for (int k = 0; k <= l; ++k) Jp.col(k) = planar::S(pt - c.o[static_cast<std::size_t>(k)]);
+  Jpdot.setZero(2, nl);
+  for (int k = 0; k <= l; ++k) {
+    Jp.col(k) = planar::S(pt - c.o[static_cast<std::size_t>(k)]);
+    Jpdot.col(k) = planar::S(ptd - c.od[static_cast<std::size_t>(k)]);
+  }
 }
 
 Eigen::MatrixXd FemPlant::transmission_matrix() const {

@@ -169,19 +169,29 @@ void PlanarPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Vec
 }
 
 void PlanarPcc::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
+  MatXQ unused;
+  body_point_rate(q, VecQ::Zero(q.size()), body, s, p, Jp, unused);
+}
+
+void PlanarPcc::body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                                MatXQ& Jpdot) const {
   const int n = dof();
   body = std::clamp(body, 0, n - 1);
   std::array<planar::Coord, kMaxDof> co;
   planar::Frame f{p_.base_position, Vec2::Zero(), p_.base_angle, 0.0};
   Vec2 pt, pd;
   for (int i = 0; i <= body; ++i) {
-    planar::segment_point(p_.segments[static_cast<std::size_t>(i)].length, q[i], 0.0, i == body ? s : 1.0, f, pt,
-                          pd, co[static_cast<std::size_t>(i)]);
-    f = {pt, pd, f.beta + q[i], 0.0};
+    planar::segment_point(p_.segments[static_cast<std::size_t>(i)].length, q[i], qdot[i], i == body ? s : 1.0, f,
+                          pt, pd, co[static_cast<std::size_t>(i)]);
+    f = {pt, pd, f.beta + q[i], f.betad + qdot[i]};
   }
   p = pt;
   Jp.setZero(2, n);
-  for (int a = 0; a <= body; ++a) Jp.col(a) = planar::S(pt) + co[static_cast<std::size_t>(a)].c;
+  Jpdot.setZero(2, n);
+  for (int a = 0; a <= body; ++a) {
+    Jp.col(a) = planar::S(pt) + co[static_cast<std::size_t>(a)].c;
+    Jpdot.col(a) = planar::S(pd) + co[static_cast<std::size_t>(a)].cd;
+  }
 }
 
 }  // namespace teleop::model

@@ -253,25 +253,32 @@ void SpatialPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Ve
 }
 
 void SpatialPcc::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
+  MatXQ unused;
+  body_point_rate(q, VecQ::Zero(q.size()), body, s, p, Jp, unused);
+}
+
+void SpatialPcc::body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                                 MatXQ& Jpdot) const {
   const int n = static_cast<int>(p_.segments.size());
   body = std::clamp(body, 0, n - 1);
-  const VecQ zero = VecQ::Zero(q.size());
   std::array<CoordTwist, kMaxDof> tw;
   Frame f{base_R_, p_.base_position, Vector3d::Zero(), Vector3d::Zero()};
   for (int i = 0; i < body; ++i) {
     Frame e;
-    segment_point(i, 1.0, f, q, zero, e, tw[static_cast<std::size_t>(2 * i)],
+    segment_point(i, 1.0, f, q, qdot, e, tw[static_cast<std::size_t>(2 * i)],
                   tw[static_cast<std::size_t>(2 * i + 1)]);
     f = e;
   }
   Frame e;
-  segment_point(body, s, f, q, zero, e, tw[static_cast<std::size_t>(2 * body)],
+  segment_point(body, s, f, q, qdot, e, tw[static_cast<std::size_t>(2 * body)],
                 tw[static_cast<std::size_t>(2 * body + 1)]);
   p = e.o;
   Jp.setZero(3, 2 * n);
+  Jpdot.setZero(3, 2 * n);
   for (int a = 0; a < 2 * body + 2; ++a) {
     const auto& t = tw[static_cast<std::size_t>(a)];
     Jp.col(a) = t.W.cross(e.o) + t.V;
+    Jpdot.col(a) = t.Wd.cross(e.o) + t.W.cross(e.vo) + t.Vd;
   }
 }
 

@@ -190,18 +190,52 @@ TEST_P(EveryPreset, BodyPointJacobianMatchesFiniteDifference) {
   }
 }
 
+TEST_P(EveryPreset, BodyPointRateIsTheDerivativeOfTheJacobian) {
+  const int n = model->dof();
+  const VecQ q = random_q(GetParam(), n, rng), qd = random_v(n, rng);
+  const double h = 1e-6;
+  for (int body = 0; body < model->num_bodies(); ++body) {
+    for (double s : {0.0, 0.61, 1.0}) {
+      VecX p, p0;
+      MatXQ jp, jp0, jpd, jpp, jpm;
+      model->body_point_rate(q, qd, body, s, p, jp, jpd);
+      model->body_point(q, body, s, p0, jp0);
+      EXPECT_LT((p - p0).norm(), 1e-14);
+      EXPECT_LT((jp - jp0).norm(), 1e-14);
+      model->body_point(q + h * qd, body, s, p0, jpp);
+      model->body_point(q - h * qd, body, s, p0, jpm);
+      const MatXQ fd = (jpp - jpm) / (2 * h);
+      EXPECT_LT((fd - jpd).norm(), 1e-7 * (1.0 + fd.norm())) << "body " << body << " s " << s;
+      // The interface's numerical default agrees with the exact override.
+      MatXQ jpd_default;
+      model->Model::body_point_rate(q, qd, body, s, p0, jp0, jpd_default);
+      EXPECT_LT((jpd_default - jpd).norm(), 1e-6 * (1.0 + fd.norm()));
+    }
+  }
+}
+
+TEST_P(EveryPreset, CheckSizesNamesTheWrongArgument) {
+  const int n = model->dof();
+  EXPECT_EQ(check_sizes(*model, n, n), "");
+  EXPECT_EQ(check_sizes(*model, n + 1, n),
+            "wrong argument size for q: expected " + std::to_string(n) + ", got " + std::to_string(n + 1));
+  EXPECT_NE(check_sizes(*model, n, 0).find("qdot"), std::string::npos);
+}
+
 TEST_P(EveryPreset, EvaluationAllocatesNothing) {
   const int n = model->dof();
   Data d = model->make_data();
   const VecQ q = random_q(GetParam(), n, rng), qd = random_v(n, rng), v = random_v(n, rng), a = random_v(n, rng);
   VecX p;
-  MatXQ jp;
+  MatXQ jp, jpd;
   teleop::testing::AllocationScope scope;
   for (int k = 0; k < 3; ++k) {
     model->compute_kinematics(d, q, qd);
     model->compute_dynamics(d, q, qd);
     model->compute_regressor(d, q, qd, v, a);
     model->body_point(q, model->num_bodies() - 1, 0.5, p, jp);
+    model->body_point_rate(q, qd, model->num_bodies() - 1, 0.5, p, jp, jpd);
+    model->Model::body_point_rate(q, qd, 0, 0.5, p, jp, jpd);
   }
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_TRUE(d.M.allFinite());

@@ -35,6 +35,8 @@ class Elbow3 final : public BasisModel {
   void compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const override;
   // Point on link `body` (0..2) at fraction s of its length a_i.
   void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const override;
+  void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                       MatXQ& Jpdot) const override;
 
  protected:
   void compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& qdot) const override;

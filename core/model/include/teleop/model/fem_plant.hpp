@@ -34,6 +34,8 @@ class FemPlant final : public BasisModel {
   void compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const override;
   // Segment `body` at arc fraction s: along its chain of links.
   void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const override;
+  void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                       MatXQ& Jpdot) const override;
 
   [[nodiscard]] int num_segments() const { return static_cast<int>(p_.segments.size()); }
   // A in tau_sim = A tau_s (2.5.1): (n N) x n, ones on each segment's rows.

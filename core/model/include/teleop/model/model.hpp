@@ -63,6 +63,36 @@ class Model {
   // Position of a point on body i (0-based) at arc fraction s in [0, 1], and its
   // Jacobian d p / d q (task_dim x dof). Used by collision avoidance (App. A.4).
   virtual void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const = 0;
+
+  // body_point plus Jpdot = d/dt Jp along qdot (for d/dt of collision-avoidance sub-tasks).
+  // This default differentiates body_point numerically along qdot (no allocation); the
+  // models in core/model override it with the exact derivative.
+  virtual void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                               MatXQ& Jpdot) const {
+    body_point(q, body, s, p, Jp);
+    const double qn = qdot.norm();
+    Jpdot.setZero(Jp.rows(), Jp.cols());
+    if (qn == 0.0) return;
+    const double step = 1e-6 / qn;
+    VecX pp, pm;
+    MatXQ jpp, jpm;
+    body_point(q + step * qdot, body, s, pp, jpp);
+    body_point(q - step * qdot, body, s, pm, jpm);
+    Jpdot = (jpp - jpm) / (2.0 * step);
+  }
 };
+
+// Argument check for the boundary (start-up, config, tools): empty when q and qdot fit the
+// model, else one message such as "wrong argument size for q: expected 4, got 3".
+[[nodiscard]] inline std::string check_sizes(const Model& m, Eigen::Index q_size, Eigen::Index qdot_size) {
+  if (q_size != m.dof()) {
+    return "wrong argument size for q: expected " + std::to_string(m.dof()) + ", got " + std::to_string(q_size);
+  }
+  if (qdot_size != m.dof()) {
+    return "wrong argument size for qdot: expected " + std::to_string(m.dof()) + ", got " +
+           std::to_string(qdot_size);
+  }
+  return {};
+}
 
 }  // namespace teleop::model

@@ -31,6 +31,8 @@ class PlanarPcc final : public BasisModel {
   [[nodiscard]] std::unique_ptr<Model> with_params(const VecP& theta) const override;
   void compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const override;
   void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const override;
+  void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
+                       MatXQ& Jpdot) const override;
 
  protected:
   void compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& qdot) const override;
