@@ -163,6 +163,18 @@ void Augmented::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Vec
   }
 }
 
+double Augmented::potential_energy(const VecQ& q) const {
+  Ends en;
+  ends(p_, q, VecQ::Zero(q.size()), en);
+  const auto n = p_.segments.size();
+  double P = -p_.tip_mass * p_.gravity.dot(en.e[n]);
+  for (std::size_t i = 0; i < n; ++i) {
+    P -= p_.segments[i].mass * p_.gravity.dot(0.5 * (en.e[i] + en.e[i + 1]));
+    P += 0.5 * p_.segments[i].stiffness * q[static_cast<int>(i)] * q[static_cast<int>(i)];
+  }
+  return P;
+}
+
 void Augmented::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
   MatXQ unused;
   body_point_rate(q, VecQ::Zero(q.size()), body, s, p, Jp, unused);

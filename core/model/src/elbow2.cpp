@@ -116,6 +116,8 @@ void Elbow2::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& 
   }
 }
 
+double Elbow2::potential_energy(const VecQ&) const { return 0.0; }  // horizontal plane
+
 void Elbow2::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
   MatXQ unused;
   body_point_rate(q, VecQ::Zero(2), body, s, p, Jp, unused);

@@ -131,6 +131,17 @@ void Elbow3::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& 
   }
 }
 
+double Elbow3::potential_energy(const VecQ& q) const {
+  Chain c;
+  chain(q, VecQ::Zero(3), c);
+  const double m[2] = {p_.m2, p_.m3};
+  double P = 0.0;
+  for (std::size_t link = 1; link < 3; ++link) {
+    P -= m[link - 1] * p_.gravity.dot(0.5 * (c.start[link] + c.o[link + 1]));
+  }
+  return P;
+}
+
 void Elbow3::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
   MatXQ unused;
   body_point_rate(q, VecQ::Zero(3), body, s, p, Jp, unused);

@@ -150,6 +150,19 @@ void FemPlant::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ
   bd.setOnes(nl);
 }
 
+double FemPlant::potential_energy(const VecQ& q) const {
+  const int nl = dof(), N = p_.links_per_segment;
+  Chain c;
+  chain(q, VecQ::Zero(nl), c);
+  double P = 0.5 * p_.joint_stiffness * q.head(nl).squaredNorm();
+  for (int l = 0; l < nl; ++l) {
+    const auto ul = static_cast<std::size_t>(l);
+    const double m = p_.segments[static_cast<std::size_t>(l / N)].mass / N;
+    P -= m * p_.gravity.dot(0.5 * (c.o[ul] + c.o[ul + 1]));
+  }
+  return P;
+}
+
 void FemPlant::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
   MatXQ unused;
   body_point_rate(q, VecQ::Zero(q.size()), body, s, p, Jp, unused);

@@ -168,6 +168,24 @@ void PlanarPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Vec
   }
 }
 
+double PlanarPcc::potential_energy(const VecQ& q) const {
+  planar::Frame f{p_.base_position, Vec2::Zero(), p_.base_angle, 0.0};
+  planar::Coord co;
+  double P = 0.0;
+  for (int i = 0; i < dof(); ++i) {
+    const auto& seg = p_.segments[static_cast<std::size_t>(i)];
+    Vec2 p, pd;
+    for (std::size_t k = 0; k < quad_.nodes.size(); ++k) {
+      planar::segment_point(seg.length, q[i], 0.0, quad_.nodes[k], f, p, pd, co);
+      P -= seg.mass * quad_.weights[k] * p_.gravity.dot(p);  // (3.2.2) P_g, width terms cancel
+    }
+    P += 0.5 * seg.stiffness * q[i] * q[i];
+    planar::segment_point(seg.length, q[i], 0.0, 1.0, f, p, pd, co);
+    f = {p, pd, f.beta + q[i], 0.0};
+  }
+  return P;
+}
+
 void PlanarPcc::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
   MatXQ unused;
   body_point_rate(q, VecQ::Zero(q.size()), body, s, p, Jp, unused);

@@ -252,6 +252,27 @@ void SpatialPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Ve
   }
 }
 
+double SpatialPcc::potential_energy(const VecQ& q) const {
+  const int n = static_cast<int>(p_.segments.size());
+  const VecQ zero = VecQ::Zero(q.size());
+  CoordTwist t0, t1;
+  Frame f{base_R_, p_.base_position, Vector3d::Zero(), Vector3d::Zero()};
+  double P = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const auto& seg = p_.segments[static_cast<std::size_t>(i)];
+    for (std::size_t k = 0; k < quad_.nodes.size(); ++k) {
+      Frame e;
+      segment_point(i, quad_.nodes[k], f, q, zero, e, t0, t1);
+      P -= seg.mass * quad_.weights[k] * p_.gravity.dot(e.o);  // (4.2.2) P_g, cross-section terms cancel
+    }
+    P += 0.5 * seg.stiffness * q[2 * i] * q[2 * i];
+    Frame e;
+    segment_point(i, 1.0, f, q, zero, e, t0, t1);
+    f = e;
+  }
+  return P;
+}
+
 void SpatialPcc::body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const {
   MatXQ unused;
   body_point_rate(q, VecQ::Zero(q.size()), body, s, p, Jp, unused);

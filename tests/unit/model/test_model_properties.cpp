@@ -111,6 +111,22 @@ TEST_P(EveryPreset, GravityIsAGradient) {
   EXPECT_LT((dG - dG.transpose()).norm(), 1e-6 * (1.0 + dG.norm()));
 }
 
+TEST_P(EveryPreset, PotentialGradientIsGravityPlusElasticTorque) {
+  const int n = model->dof();
+  const auto q = random_q(GetParam(), n, rng);
+  const auto e = evaluate(*model, q, q);
+  const double h = 1e-6;
+  Eigen::VectorXd grad(n);
+  for (int i = 0; i < n; ++i) {
+    VecQ qp = q, qm = q;
+    qp[i] += h;
+    qm[i] -= h;
+    grad[i] = (model->potential_energy(qp) - model->potential_energy(qm)) / (2 * h);
+  }
+  const Eigen::VectorXd expect = e.G + e.Kq;
+  EXPECT_LT((grad - expect).norm(), 1e-7 * (1.0 + expect.norm()));
+}
+
 TEST_P(EveryPreset, RegressorReproducesDynamicsExactly) {
   const int n = model->dof();
   for (int k = 0; k < kSamples; ++k) {
@@ -274,6 +290,87 @@ TEST_P(EveryPreset, KineticEnergyConservedUnderRk4) {
     qd += dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
   }
   EXPECT_LT(std::abs(energy(q, qd) - e0) / e0, 1e-6);
+}
+
+// The same robots under gravity (the planar presets are horizontal): G is the gradient of
+// potential_energy and T + P is conserved without damping.
+std::vector<std::shared_ptr<Model>> gravity_models() {
+  std::vector<std::shared_ptr<Model>> v;
+  v.push_back(make_preset("spatial2_sim"));
+  v.push_back(make_preset("elbow3_sim"));
+  auto pp = planar3_sim_params();
+  pp.gravity = Eigen::Vector2d(1.0, -9.81);
+  v.push_back(std::make_shared<PlanarPcc>("planar_g", pp));
+  auto ap = augmented3_sim_params();
+  ap.gravity = Eigen::Vector2d(0.0, -9.81);
+  v.push_back(std::make_shared<Augmented>("augmented_g", ap));
+  auto fp = fem3_sim_params();
+  fp.gravity = Eigen::Vector2d(0.0, -9.81);
+  v.push_back(std::make_shared<FemPlant>("fem_g", fp));
+  return v;
+}
+
+TEST(UnderGravity, GravityTorqueIsThePotentialGradient) {
+  std::mt19937 rng(5);
+  for (const auto& m : gravity_models()) {
+    const int n = m->dof();
+    const auto q = random_q(std::string(m->name()), n, rng);
+    const auto e = evaluate(*m, q, q);
+    ASSERT_GT(e.G.norm(), 0.1) << m->name();
+    const double h = 1e-6;
+    Eigen::VectorXd grad(n);
+    for (int i = 0; i < n; ++i) {
+      VecQ qp = q, qm = q;
+      qp[i] += h;
+      qm[i] -= h;
+      grad[i] = (m->potential_energy(qp) - m->potential_energy(qm)) / (2 * h);
+    }
+    EXPECT_LT((grad - e.G - e.Kq).norm(), 1e-7 * (1.0 + e.G.norm())) << m->name();
+  }
+}
+
+// Fast swings under gravity need small RK4 steps; a model inconsistency (G not the
+// gradient of P, a wrong C) would leave a drift floor that does not shrink with the step,
+// so the test asks for either a tiny drift or fourth-order convergence.
+TEST(UnderGravity, TotalEnergyConservedWithoutDamping) {
+  std::mt19937 rng(9);
+  for (const auto& m : gravity_models()) {
+    const int n = m->dof();
+    Data d = m->make_data();
+    auto accel = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+      m->compute_dynamics(d, VecQ(q), VecQ(qd));
+      const Eigen::VectorXd rhs = -(Eigen::MatrixXd(d.C) * qd) - Eigen::VectorXd(d.G) - Eigen::VectorXd(d.Kq);
+      return Eigen::VectorXd(Eigen::MatrixXd(d.M).ldlt().solve(rhs));
+    };
+    auto kinetic = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+      m->compute_dynamics(d, VecQ(q), VecQ(qd));
+      return 0.5 * qd.dot(Eigen::MatrixXd(d.M) * qd);
+    };
+    Eigen::VectorXd q0 = random_q(std::string(m->name()), n, rng), qd0 = 0.3 * random_v(n, rng);
+    if (m->name() == "spatial2_sim") q0 << 0.9, 0.3, 1.1, -0.4;
+    auto drift = [&](double dt) {
+      Eigen::VectorXd q = q0, qd = qd0;
+      const double e0 = kinetic(q, qd) + m->potential_energy(VecQ(q));
+      double swing = 0.0;
+      for (int k = 0; k < static_cast<int>(std::lround(1.0 / dt)); ++k) {
+        const auto k1v = accel(q, qd);
+        const Eigen::VectorXd k1q = qd;
+        const Eigen::VectorXd k2q = qd + 0.5 * dt * k1v;
+        const auto k2v = accel(q + 0.5 * dt * k1q, k2q);
+        const Eigen::VectorXd k3q = qd + 0.5 * dt * k2v;
+        const auto k3v = accel(q + 0.5 * dt * k2q, k3q);
+        const Eigen::VectorXd k4q = qd + dt * k3v;
+        const auto k4v = accel(q + dt * k3q, k4q);
+        q += dt / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q);
+        qd += dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+        swing = std::max(swing, kinetic(q, qd));
+      }
+      EXPECT_GT(swing, 1e-3) << m->name();  // the robot did move
+      return std::abs(kinetic(q, qd) + m->potential_energy(VecQ(q)) - e0) / swing;
+    };
+    const double coarse = drift(5e-4), fine = drift(2.5e-4);
+    EXPECT_TRUE(fine < 1e-6 || fine < coarse / 8.0) << m->name() << ": drift " << coarse << " -> " << fine;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Presets, EveryPreset, ::testing::ValuesIn(list_presets()),

@@ -32,6 +32,7 @@ class Augmented final : public BasisModel {
   void compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const override;
   // A point on the PCC arc of segment `body` (the augmented chain shares its kinematics).
   void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const override;
+  [[nodiscard]] double potential_energy(const VecQ& q) const override;
   void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
                        MatXQ& Jpdot) const override;
   // zeta(q) of (2.2): the RPPR joint values of every segment, 4 per segment.

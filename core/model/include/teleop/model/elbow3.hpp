@@ -35,6 +35,7 @@ class Elbow3 final : public BasisModel {
   void compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const override;
   // Point on link `body` (0..2) at fraction s of its length a_i.
   void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const override;
+  [[nodiscard]] double potential_energy(const VecQ& q) const override;
   void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
                        MatXQ& Jpdot) const override;
 

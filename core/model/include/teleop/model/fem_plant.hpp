@@ -34,6 +34,7 @@ class FemPlant final : public BasisModel {
   void compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const override;
   // Segment `body` at arc fraction s: along its chain of links.
   void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const override;
+  [[nodiscard]] double potential_energy(const VecQ& q) const override;
   void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
                        MatXQ& Jpdot) const override;
 

@@ -3,6 +3,7 @@
 // live in a Data workspace made once by make_data(). compute_*() never allocate.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -63,6 +64,13 @@ class Model {
   // Position of a point on body i (0-based) at arc fraction s in [0, 1], and its
   // Jacobian d p / d q (task_dim x dof). Used by collision avoidance (App. A.4).
   virtual void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const = 0;
+
+  // Potential energy P(q), gravity plus elastic: G = dP/dq (gravity part) and K q = the
+  // elastic part's gradient. For energy checks; NaN when a model does not provide it.
+  [[nodiscard]] virtual double potential_energy(const VecQ& q) const {
+    (void)q;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
 
   // body_point plus Jpdot = d/dt Jp along qdot (for d/dt of collision-avoidance sub-tasks).
   // This default differentiates body_point numerically along qdot (no allocation); the

@@ -31,6 +31,7 @@ class PlanarPcc final : public BasisModel {
   [[nodiscard]] std::unique_ptr<Model> with_params(const VecP& theta) const override;
   void compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const override;
   void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const override;
+  [[nodiscard]] double potential_energy(const VecQ& q) const override;
   void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
                        MatXQ& Jpdot) const override;
 

@@ -36,6 +36,7 @@ class SpatialPcc final : public BasisModel {
   void compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const override;
   // The point on the central axis of segment `body` at arc fraction s.
   void body_point(const VecQ& q, int body, double s, VecX& p, MatXQ& Jp) const override;
+  [[nodiscard]] double potential_energy(const VecQ& q) const override;
   void body_point_rate(const VecQ& q, const VecQ& qdot, int body, double s, VecX& p, MatXQ& Jp,
                        MatXQ& Jpdot) const override;
   // World rotation of the base frame, Rz(phi_base) Ry(alpha_base).
