@@ -24,10 +24,14 @@ target_compile_options(teleop_bridge_board PRIVATE -Wall -Wextra -Wpedantic)
 add_library(teleop_bridge
   src/serial_port.cpp
   src/pneumatic_link.cpp
+  src/torque_map.cpp
+  src/natnet_parser.cpp
+  src/natnet_client.cpp
+  src/configuration_estimator.cpp
 )
 add_library(teleop::bridge ALIAS teleop_bridge)
 target_include_directories(teleop_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(teleop_bridge PUBLIC teleop_bridge_protocol Eigen3::Eigen yaml-cpp
+target_link_libraries(teleop_bridge PUBLIC teleop_bridge_protocol teleop::model Eigen3::Eigen yaml-cpp
   PRIVATE Threads::Threads)
 teleop_warnings(teleop_bridge)
 

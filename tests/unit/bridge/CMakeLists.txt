@@ -29,3 +29,5 @@ if(NOT TARGET teleop_sim_emulators)
 endif()
 teleop_add_gtest(test_bridge_pneumatic_link SOURCES test_pneumatic_link.cpp
   LIBS teleop::bridge teleop::sim_emulators TIMEOUT 60)
+teleop_add_gtest(test_bridge_natnet SOURCES test_natnet.cpp LIBS teleop::bridge teleop::sim_emulators)
+target_include_directories(test_bridge_natnet PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

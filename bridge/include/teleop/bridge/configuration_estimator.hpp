@@ -1,0 +1,96 @@
+// Follower configuration q, qdot from motion capture. Planar: curvature per segment from
+// three labelled markers (2.6.1.2). Spatial: (theta, phi) per segment from the rigid-body
+// frames at its ends, R_rel = Rz(phi) Ry(theta) Rz(-phi) (4.2.1). Velocity: alpha-beta
+// tracker on the camera exposure times. Occlusion: hold the last estimate for hold_s, then
+// report stale so the supervisor holds. update() does not allocate.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "teleop/bridge/natnet_types.hpp"
+#include "teleop/model/types.hpp"
+
+namespace teleop::bridge {
+
+inline constexpr int kMaxEstimatedSegments = 12;
+
+// One marker cluster at a segment end (index 0 = base). Marker ids are NatNet's 32-bit
+// labelled-marker ids (model << 16 | marker).
+struct PlanarCluster {
+  std::int32_t backbone_marker{0};  // on the inextensible middle layer ("b")
+  std::int32_t lateral_marker{0};   // offset perpendicular to the backbone ("a")
+};
+
+struct PlanarEstimatorConfig {
+  std::vector<PlanarCluster> clusters;  // n_segments + 1
+  // +1 if the lateral markers sit on the side curvature bends toward when q > 0
+  // (left of the backbone, looking along it from the base, with z up); -1 otherwise.
+  int lateral_side{+1};
+  Eigen::Vector3d plane_normal{0, 0, 1};  // the table's normal in the mocap frame
+};
+
+struct SpatialEstimatorConfig {
+  std::vector<std::int32_t> rigid_bodies;  // n_segments + 1, index 0 = base
+  // Rotation from each rigid body's frame to the backbone frame (z along the tangent).
+  std::vector<Eigen::Quaterniond> body_to_backbone;  // empty = identity
+};
+
+struct EstimatorTiming {
+  double hold_s{0.1};           // keep the last estimate this long while markers are missing
+  double alpha{0.5};            // alpha-beta position gain
+  double beta{0.1};             // alpha-beta velocity gain (x dt)
+  double max_dt_s{0.1};         // a longer gap restarts the velocity estimate
+};
+
+enum class EstimateStatus : std::uint8_t { kNone, kFresh, kHeld, kStale };
+
+struct ConfigurationEstimate {
+  model::VecQ q;
+  model::VecQ qdot;
+  EstimateStatus status{EstimateStatus::kNone};
+  double stamp_s{0};       // exposure time of the last fresh measurement
+  double age_s{0};         // now - stamp_s
+  std::uint32_t rejected{0};  // frames whose markers failed the geometry check
+};
+
+// Geometry, exposed for tests: q_i from a (lateral at start), b (backbone at start), c
+// (backbone at end). (2.6.1.2): q = 2 (pi/2 - acos((a-b).(c-b) / (|a-b||c-b|))).
+[[nodiscard]] double planar_curvature(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                      const Eigen::Vector3d& c) noexcept;
+
+// (theta in [0, pi], phi) with Rz(phi) Ry(theta) Rz(-phi) = r; phi = phi_hint when theta ~ 0.
+[[nodiscard]] Eigen::Vector2d theta_phi_from_rotation(const Eigen::Matrix3d& r, double phi_hint) noexcept;
+
+class ConfigurationEstimator {
+ public:
+  explicit ConfigurationEstimator(PlanarEstimatorConfig cfg, EstimatorTiming timing = {});
+  explicit ConfigurationEstimator(SpatialEstimatorConfig cfg, EstimatorTiming timing = {});
+
+  [[nodiscard]] int dof() const noexcept { return dof_; }
+
+  // Feeds one frame measured at exposure time t_s (host clock).
+  void update(const natnet::FrameOfData& frame, double t_s) noexcept;
+  // The estimate as of now_s (ages it; held -> stale after hold_s).
+  [[nodiscard]] const ConfigurationEstimate& estimate(double now_s) noexcept;
+
+ private:
+  bool measure_planar(const natnet::FrameOfData& f, model::VecQ& q) noexcept;
+  bool measure_spatial(const natnet::FrameOfData& f, model::VecQ& q) noexcept;
+
+  bool planar_;
+  PlanarEstimatorConfig planar_cfg_;
+  SpatialEstimatorConfig spatial_cfg_;
+  EstimatorTiming timing_;
+  int dof_{0};
+  ConfigurationEstimate est_;
+  model::VecQ meas_;
+  bool have_{false};
+  bool last_frame_ok_{false};
+};
+
+}  // namespace teleop::bridge

@@ -1,0 +1,91 @@
+// NatNet client over UDP, unicast (NAT_CONNECT from the command socket, keep-alive about
+// once a second, frames arrive on that socket) or multicast (data socket bound to 1511 with
+// SO_REUSEADDR, joined to the group; commands still go from a separate socket). Frames are
+// parsed with the version from SERVERINFO and stamped with the camera mid-exposure time on
+// the host clock. open() throws at start-up; poll() neither allocates nor throws.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "teleop/bridge/clock_offset.hpp"
+#include "teleop/bridge/natnet_parser.hpp"
+#include "teleop/bridge/serial_port.hpp"  // Clock
+
+namespace teleop::bridge {
+
+struct NatNetConfig {
+  std::string server_address{"127.0.0.1"};
+  std::string local_address{"0.0.0.0"};  // interface for multicast and the command socket
+  bool multicast{false};
+  std::string multicast_group{natnet::kDefaultMulticastGroup};
+  std::uint16_t command_port{natnet::kCommandPort};
+  std::uint16_t data_port{natnet::kDataPort};
+  std::chrono::milliseconds keepalive_interval{1000};
+  std::chrono::milliseconds connect_retry{1000};  // resend NAT_CONNECT until SERVERINFO
+  // Used until SERVERINFO arrives (0.0 = drop frames until then).
+  natnet::Version assumed_version{0, 0, 0, 0};
+};
+
+struct NatNetStats {
+  std::uint32_t packets{0};
+  std::uint32_t frames{0};
+  std::uint32_t parse_errors{0};
+  std::uint32_t frames_before_server_info{0};
+  std::uint32_t frame_gaps{0};  // frame-number jumps (dropped frames upstream)
+  natnet::ParseError last_error{natnet::ParseError::kOk};
+};
+
+// A parsed frame with its host-clock stamps.
+struct StampedFrame {
+  natnet::FrameOfData frame;
+  Clock::time_point received{};
+  double exposure_host_s{0};   // camera mid-exposure on the host clock (seconds since epoch of Clock)
+  double latency_s{0};         // receive - mid-exposure, on the host clock
+  bool exposure_valid{false};  // needs SERVERINFO (tick rate) and one offset sample
+};
+
+class NatNetClient {
+ public:
+  explicit NatNetClient(NatNetConfig cfg);
+  ~NatNetClient();
+  NatNetClient(const NatNetClient&) = delete;
+  NatNetClient& operator=(const NatNetClient&) = delete;
+
+  void open();  // throws std::runtime_error naming the failing call
+  void close() noexcept;
+
+  // Receives every pending datagram (waiting at most `wait` for the first), sends
+  // connect/keep-alive when due. Returns true when `out` holds a new frame (the newest).
+  [[nodiscard]] bool poll(StampedFrame& out, std::chrono::milliseconds wait = std::chrono::milliseconds{0});
+
+  [[nodiscard]] const std::optional<natnet::ServerInfo>& server_info() const noexcept { return server_info_; }
+  [[nodiscard]] const NatNetStats& stats() const noexcept { return stats_; }
+  [[nodiscard]] const ClockOffsetEstimator& clock_offset() const noexcept { return offset_; }
+
+ private:
+  void send_command(std::uint16_t id, const void* payload, std::uint16_t bytes) noexcept;
+  bool handle(const std::uint8_t* data, std::size_t n, Clock::time_point now, StampedFrame& out) noexcept;
+
+  NatNetConfig cfg_;
+  int command_fd_{-1};
+  int data_fd_{-1};  // multicast only
+  std::optional<natnet::ServerInfo> server_info_;
+  NatNetStats stats_{};
+  ClockOffsetEstimator offset_;
+  Clock::time_point last_connect_{};
+  Clock::time_point last_keepalive_{};
+  bool sent_connect_{false};
+  std::int32_t last_frame_number_{0};
+  bool have_frame_{false};
+  natnet::FrameOfData scratch_{};  // parsed here, copied out only when whole
+  alignas(8) std::uint8_t buf_[65536];
+};
+
+[[nodiscard]] inline double to_seconds(Clock::time_point t) noexcept {
+  return std::chrono::duration<double>(t.time_since_epoch()).count();
+}
+
+}  // namespace teleop::bridge

@@ -1,0 +1,172 @@
+#include "teleop/bridge/natnet_client.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace teleop::bridge {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& what) {
+  throw std::runtime_error("natnet: " + what + ": " + std::strerror(errno));
+}
+
+in_addr parse_ipv4(const std::string& s, const char* field) {
+  in_addr a{};
+  if (::inet_pton(AF_INET, s.c_str(), &a) != 1) {
+    throw std::runtime_error(std::string("natnet: ") + field + " is not an IPv4 address: '" + s + "'");
+  }
+  return a;
+}
+
+}  // namespace
+
+NatNetClient::NatNetClient(NatNetConfig cfg) : cfg_(std::move(cfg)) {}
+
+NatNetClient::~NatNetClient() { close(); }
+
+void NatNetClient::close() noexcept {
+  if (command_fd_ >= 0) {
+    if (!cfg_.multicast && server_info_) send_command(natnet::kDisconnect, nullptr, 0);
+    ::close(command_fd_);
+  }
+  if (data_fd_ >= 0) ::close(data_fd_);
+  command_fd_ = data_fd_ = -1;
+}
+
+void NatNetClient::open() {
+  close();
+  const in_addr local = parse_ipv4(cfg_.local_address, "local_address");
+  (void)parse_ipv4(cfg_.server_address, "server_address");
+  command_fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (command_fd_ < 0) fail("socket(command)");
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr = local;
+  a.sin_port = 0;  // the server replies (and, unicast, streams) to wherever we sent from
+  if (::bind(command_fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) fail("bind(command)");
+  const int rcvbuf = 1 << 20;
+  ::setsockopt(command_fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
+
+  if (cfg_.multicast) {
+    const in_addr group = parse_ipv4(cfg_.multicast_group, "multicast_group");
+    data_fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (data_fd_ < 0) fail("socket(data)");
+    const int one = 1;
+    if (::setsockopt(data_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one)) != 0) fail("SO_REUSEADDR");
+    ::setsockopt(data_fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof(rcvbuf));
+    sockaddr_in d{};
+    d.sin_family = AF_INET;
+    d.sin_addr.s_addr = htonl(INADDR_ANY);
+    d.sin_port = htons(cfg_.data_port);
+    if (::bind(data_fd_, reinterpret_cast<sockaddr*>(&d), sizeof(d)) != 0) fail("bind(data port)");
+    ip_mreq m{};
+    m.imr_multiaddr = group;
+    m.imr_interface = local;
+    if (::setsockopt(data_fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &m, sizeof(m)) != 0) fail("IP_ADD_MEMBERSHIP");
+  }
+  sent_connect_ = false;
+}
+
+void NatNetClient::send_command(std::uint16_t id, const void* payload, std::uint16_t bytes) noexcept {
+  std::uint8_t pkt[natnet::kHeaderBytes + 300];
+  if (bytes > sizeof(pkt) - natnet::kHeaderBytes) return;
+  std::memcpy(pkt, &id, 2);
+  std::memcpy(pkt + 2, &bytes, 2);
+  if (bytes) std::memcpy(pkt + natnet::kHeaderBytes, payload, bytes);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(cfg_.command_port);
+  ::inet_pton(AF_INET, cfg_.server_address.c_str(), &to.sin_addr);
+  (void)::sendto(command_fd_, pkt, natnet::kHeaderBytes + bytes, 0, reinterpret_cast<sockaddr*>(&to), sizeof(to));
+}
+
+bool NatNetClient::handle(const std::uint8_t* data, std::size_t n, Clock::time_point now, StampedFrame& out) noexcept {
+  ++stats_.packets;
+  natnet::PacketView pv;
+  natnet::ParseError e = natnet::parse_packet({data, n}, pv);
+  if (e != natnet::ParseError::kOk) {
+    ++stats_.parse_errors;
+    stats_.last_error = e;
+    return false;
+  }
+  if (pv.message_id == natnet::kServerInfo) {
+    natnet::ServerInfo info;
+    e = natnet::parse_server_info(pv.payload, info);
+    if (e == natnet::ParseError::kOk) {
+      server_info_ = info;
+    } else {
+      ++stats_.parse_errors;
+      stats_.last_error = e;
+    }
+    return false;
+  }
+  if (pv.message_id != natnet::kFrameOfData) return false;
+  const natnet::Version v = server_info_ ? server_info_->natnet : cfg_.assumed_version;
+  if (v.major == 0) {
+    ++stats_.frames_before_server_info;
+    return false;
+  }
+  e = natnet::parse_frame(pv.payload, v, scratch_);
+  if (e != natnet::ParseError::kOk) {
+    ++stats_.parse_errors;
+    stats_.last_error = e;
+    return false;
+  }
+  out.frame = scratch_;
+  ++stats_.frames;
+  if (have_frame_ && out.frame.frame_number != last_frame_number_ + 1) ++stats_.frame_gaps;
+  have_frame_ = true;
+  last_frame_number_ = out.frame.frame_number;
+  out.received = now;
+  out.exposure_valid = false;
+  if (server_info_ && server_info_->clock_frequency_hz > 0) {
+    const double hz = static_cast<double>(server_info_->clock_frequency_hz);
+    const double host_rx = to_seconds(now);
+    offset_.add(host_rx, static_cast<double>(out.frame.transmit_ticks) / hz);
+    out.exposure_host_s = offset_.to_host(static_cast<double>(out.frame.camera_mid_exposure_ticks) / hz);
+    out.latency_s = host_rx - out.exposure_host_s;
+    out.exposure_valid = true;
+  }
+  return true;
+}
+
+bool NatNetClient::poll(StampedFrame& out, std::chrono::milliseconds wait) {
+  if (command_fd_ < 0) return false;
+  const auto now0 = Clock::now();
+  if (!server_info_ && (!sent_connect_ || now0 - last_connect_ >= cfg_.connect_retry)) {
+    // Motive answers NAT_CONNECT with SERVERINFO; the sender block names us and our version.
+    std::uint8_t sender[264] = {};
+    std::memcpy(sender, "teleop", 6);
+    sender[260] = 4;
+    sender[261] = 1;
+    send_command(natnet::kConnect, sender, sizeof(sender));
+    sent_connect_ = true;
+    last_connect_ = now0;
+  } else if (!cfg_.multicast && server_info_ && now0 - last_keepalive_ >= cfg_.keepalive_interval) {
+    send_command(natnet::kKeepAlive, nullptr, 0);
+    last_keepalive_ = now0;
+  }
+
+  pollfd fds[2] = {{command_fd_, POLLIN, 0}, {data_fd_, POLLIN, 0}};
+  const nfds_t nfds = data_fd_ >= 0 ? 2 : 1;
+  if (::poll(fds, nfds, static_cast<int>(wait.count())) <= 0) return false;
+  bool got = false;
+  for (nfds_t i = 0; i < nfds; ++i) {
+    for (int k = 0; k < 256; ++k) {  // drain, keep the newest frame
+      const ssize_t n = ::recv(fds[i].fd, buf_, sizeof(buf_), 0);
+      if (n <= 0) break;
+      got |= handle(buf_, static_cast<std::size_t>(n), Clock::now(), out);
+    }
+  }
+  return got;
+}
+
+}  // namespace teleop::bridge
