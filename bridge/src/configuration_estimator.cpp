@@ -42,6 +42,8 @@ ConfigurationEstimator::ConfigurationEstimator(PlanarEstimatorConfig cfg, Estima
   est_.q.setZero(dof_);
   est_.qdot.setZero(dof_);
   meas_.setZero(dof_);
+  last_meas_.setZero(dof_);
+  prev_meas_.setZero(dof_);
 }
 
 ConfigurationEstimator::ConfigurationEstimator(SpatialEstimatorConfig cfg, EstimatorTiming timing)
@@ -55,6 +57,8 @@ ConfigurationEstimator::ConfigurationEstimator(SpatialEstimatorConfig cfg, Estim
   est_.q.setZero(dof_);
   est_.qdot.setZero(dof_);
   meas_.setZero(dof_);
+  last_meas_.setZero(dof_);
+  prev_meas_.setZero(dof_);
 }
 
 bool ConfigurationEstimator::measure_planar(const natnet::FrameOfData& f, model::VecQ& q) noexcept {
@@ -81,7 +85,7 @@ bool ConfigurationEstimator::measure_planar(const natnet::FrameOfData& f, model:
   return true;
 }
 
-bool ConfigurationEstimator::measure_spatial(const natnet::FrameOfData& f, model::VecQ& q) noexcept {
+bool ConfigurationEstimator::measure_spatial(const natnet::FrameOfData& f, double t_s, model::VecQ& q) noexcept {
   const auto& ids = spatial_cfg_.rigid_bodies;
   Eigen::Matrix3d prev = Eigen::Matrix3d::Identity();
   for (std::size_t k = 0; k < ids.size(); ++k) {
@@ -96,8 +100,13 @@ bool ConfigurationEstimator::measure_spatial(const natnet::FrameOfData& f, model
       const int i = static_cast<int>(k) - 1;
       // (4.2.1): consecutive backbone frames differ by Rz(phi) Ry(theta) Rz(-phi).
       const Eigen::Matrix3d rel = prev.transpose() * r;
-      const double theta_prev = have_ ? est_.q[2 * i] : 0.0;
-      const double phi_prev = have_ ? est_.q[2 * i + 1] : 0.0;
+      // Extrapolate theta from the last two measurements: at a zero crossing the last value
+      // alone (~0) cannot tell which branch continues the motion.
+      double theta_prev = have_ ? last_meas_[2 * i] : 0.0;
+      if (have_two_ && last_meas_t_ > prev_meas_t_) {
+        theta_prev += (last_meas_[2 * i] - prev_meas_[2 * i]) * (t_s - last_meas_t_) / (last_meas_t_ - prev_meas_t_);
+      }
+      const double phi_prev = have_ ? last_meas_[2 * i + 1] : 0.0;
       const Eigen::Vector2d tp = theta_phi_from_rotation(rel, phi_prev);
       // (theta, phi) and (-theta, phi + pi) are the same bend. Take the one nearer the last
       // estimate (phi weighted by theta, as it matters less the straighter the segment), so
@@ -123,7 +132,7 @@ bool ConfigurationEstimator::measure_spatial(const natnet::FrameOfData& f, model
 }
 
 void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s) noexcept {
-  const bool ok = planar_ ? measure_planar(frame, meas_) : measure_spatial(frame, meas_);
+  const bool ok = planar_ ? measure_planar(frame, meas_) : measure_spatial(frame, t_s, meas_);
   last_frame_ok_ = ok;
   if (!ok) {
     ++est_.rejected;
@@ -142,6 +151,13 @@ void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s
       est_.qdot[i] += timing_.beta / dt * r;
     }
   }
+  if (have_) {
+    prev_meas_ = last_meas_;
+    prev_meas_t_ = last_meas_t_;
+    have_two_ = true;
+  }
+  last_meas_ = meas_;
+  last_meas_t_ = t_s;
   have_ = true;
   est_.stamp_s = t_s;
   est_.age_s = 0;

@@ -80,7 +80,7 @@ class ConfigurationEstimator {
 
  private:
   bool measure_planar(const natnet::FrameOfData& f, model::VecQ& q) noexcept;
-  bool measure_spatial(const natnet::FrameOfData& f, model::VecQ& q) noexcept;
+  bool measure_spatial(const natnet::FrameOfData& f, double t_s, model::VecQ& q) noexcept;
 
   bool planar_;
   PlanarEstimatorConfig planar_cfg_;
@@ -89,7 +89,10 @@ class ConfigurationEstimator {
   int dof_{0};
   ConfigurationEstimate est_;
   model::VecQ meas_;
+  model::VecQ last_meas_, prev_meas_;  // raw measurements, for branch selection
+  double last_meas_t_{0}, prev_meas_t_{0};
   bool have_{false};
+  bool have_two_{false};
   bool last_frame_ok_{false};
 };
 
