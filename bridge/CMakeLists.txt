@@ -25,6 +25,7 @@ add_library(teleop_bridge
   src/serial_port.cpp
   src/pneumatic_link.cpp
   src/torque_map.cpp
+  src/calibration_fit.cpp
   src/natnet_parser.cpp
   src/natnet_client.cpp
   src/configuration_estimator.cpp

@@ -12,3 +12,11 @@ target_include_directories(teleop_sim_emulators PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(teleop_sim_emulators PUBLIC teleop_bridge_board teleop_bridge
   PRIVATE util Threads::Threads)
 teleop_warnings(teleop_sim_emulators)
+
+add_executable(teleop_pneumatic_emulator apps/pneumatic_emulator_main.cpp)
+target_link_libraries(teleop_pneumatic_emulator PRIVATE teleop::sim_emulators CLI11::CLI11)
+teleop_warnings(teleop_pneumatic_emulator)
+
+add_executable(teleop_natnet_emulator apps/natnet_emulator_main.cpp)
+target_link_libraries(teleop_natnet_emulator PRIVATE teleop::sim_emulators CLI11::CLI11)
+teleop_warnings(teleop_natnet_emulator)
