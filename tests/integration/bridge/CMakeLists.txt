@@ -1,0 +1,30 @@
+# Multi-process and socket tests of the follower bridge against its emulators.
+if(NOT TARGET teleop_sim_emulators)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/sim/emulators ${PROJECT_BINARY_DIR}/sim_emulators_from_tests)
+endif()
+
+teleop_add_gtest(test_bridge_natnet_client SOURCES test_natnet_client.cpp
+  LIBS teleop::bridge teleop::sim_emulators LABELS integration TIMEOUT 60)
+
+teleop_add_gtest(test_bridge_rig_emulator SOURCES test_rig_emulator.cpp
+  LIBS teleop::bridge teleop::sim_emulators LABELS integration TIMEOUT 90)
+target_compile_definitions(test_bridge_rig_emulator PRIVATE
+  TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>")
+add_dependencies(test_bridge_rig_emulator teleop_pneumatic_emulator)
+
+# The calibration workflow through the command-line tools: emulator step responses ->
+# teleop_calibrate -> a calibration file the loader accepts.
+set(_dir ${CMAKE_CURRENT_BINARY_DIR}/calibration_workflow)
+add_test(NAME BridgeCalibrationWorkflow.EmulatorWritesStepResponses
+  COMMAND teleop_pneumatic_emulator --step-response-csv ${_dir}/steps.csv --segments 3)
+add_test(NAME BridgeCalibrationWorkflow.CalibrateFitsAndWritesYaml
+  COMMAND teleop_calibrate ${_dir}/steps.csv -o ${_dir}/calibration.yaml)
+add_test(NAME BridgeCalibrationWorkflow.CalibrateRejectsMalformedCsv
+  COMMAND teleop_calibrate ${CMAKE_CURRENT_SOURCE_DIR}/malformed_steps.csv -o ${_dir}/never.yaml)
+set_tests_properties(BridgeCalibrationWorkflow.EmulatorWritesStepResponses PROPERTIES
+  FIXTURES_SETUP bridge_steps LABELS integration)
+set_tests_properties(BridgeCalibrationWorkflow.CalibrateFitsAndWritesYaml PROPERTIES
+  FIXTURES_REQUIRED bridge_steps PASS_REGULAR_EXPRESSION "wrote .*calibration.yaml" LABELS integration)
+set_tests_properties(BridgeCalibrationWorkflow.CalibrateRejectsMalformedCsv PROPERTIES
+  WILL_FAIL TRUE LABELS integration)
+file(MAKE_DIRECTORY ${_dir})

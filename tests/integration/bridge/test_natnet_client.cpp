@@ -1,0 +1,162 @@
+// NatNetClient against the emulated Motive server over loopback UDP: connect, SERVERINFO,
+// frames in 3.1 and 4.1, camera mid-exposure stamped on the host clock, dropouts, multicast.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "teleop/bridge/natnet_client.hpp"
+#include "teleop/sim/emulators/natnet_server.hpp"
+#include "teleop/sim/emulators/rig_geometry.hpp"
+
+namespace tb = teleop::bridge;
+namespace em = teleop::sim::emulators;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct StreamResult {
+  std::uint32_t frames{0};
+  double worst_exposure_error_s{0};
+  double mean_latency_s{0};
+  tb::StampedFrame last;
+};
+
+// Publishes at ~100 Hz for `duration`, polling the client between frames.
+StreamResult stream(em::NatNetServer& server, tb::NatNetClient& client, std::chrono::milliseconds duration) {
+  StreamResult run;
+  em::RigGeometry g;
+  const double q[3] = {0.2, -0.1, 0.3};
+  teleop::bridge::natnet::FrameOfData truth;
+  em::planar_frame(g, q, truth);
+  std::vector<double> exposures;  // host seconds of every published frame, by frame number
+  const auto end = std::chrono::steady_clock::now() + duration;
+  auto next = std::chrono::steady_clock::now();
+  double latency_sum = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= next) {
+      server.publish(truth, now);
+      exposures.push_back(tb::to_seconds(now));
+      next += 10ms;
+    }
+    server.service(now);
+    tb::StampedFrame f;
+    if (client.poll(f, 1ms)) {
+      ++run.frames;
+      run.last = f;
+      const auto n = static_cast<std::size_t>(f.frame.frame_number);
+      if (f.exposure_valid && n >= 1 && n <= exposures.size() && client.clock_offset().samples() > 20) {
+        run.worst_exposure_error_s = std::max(run.worst_exposure_error_s, std::abs(f.exposure_host_s - exposures[n - 1]));
+        latency_sum += f.latency_s;
+      }
+    }
+  }
+  run.mean_latency_s = run.frames ? latency_sum / run.frames : 0;
+  return run;
+}
+
+em::NatNetServerConfig server_config(teleop::bridge::natnet::Version v) {
+  em::NatNetServerConfig c;
+  c.command_port = 0;  // ephemeral: tests never collide
+  c.version = v;
+  c.latency_s = 0.020;
+  c.noise_m = 0;
+  return c;
+}
+
+}  // namespace
+
+TEST(NatNetClient, UnicastConnectGetsServerInfoAndFrames41) {
+  em::NatNetServer server(server_config({4, 1, 0, 0}));
+  tb::NatNetConfig cc;
+  cc.command_port = server.command_port();
+  tb::NatNetClient client(cc);
+  client.open();
+  const StreamResult run = stream(server, client, 1500ms);
+  ASSERT_TRUE(client.server_info().has_value());
+  EXPECT_EQ(client.server_info()->natnet.major, 4);
+  EXPECT_EQ(client.server_info()->clock_frequency_hz, 10000000u);
+  EXPECT_GT(run.frames, 50u);
+  EXPECT_EQ(client.stats().parse_errors, 0u);
+  EXPECT_EQ(run.last.frame.labeled_marker_count, 8);
+  EXPECT_EQ(run.last.frame.rigid_body_count, 4);
+  EXPECT_EQ(server.clients(), 1u);
+}
+
+TEST(NatNetClient, ParsesNatNet31StreamToo) {
+  em::NatNetServer server(server_config({3, 1, 0, 0}));
+  tb::NatNetConfig cc;
+  cc.command_port = server.command_port();
+  tb::NatNetClient client(cc);
+  client.open();
+  const StreamResult run = stream(server, client, 800ms);
+  EXPECT_GT(run.frames, 20u);
+  EXPECT_EQ(client.stats().parse_errors, 0u);
+  EXPECT_EQ(run.last.frame.labeled_marker_count, 8);
+}
+
+TEST(NatNetClient, StampsCameraExposureOnHostClockNotReceiveTime) {
+  // The server's clock is 1000 s behind the host's and frames leave 20 ms after exposure.
+  em::NatNetServer server(server_config({4, 1, 0, 0}));
+  tb::NatNetConfig cc;
+  cc.command_port = server.command_port();
+  tb::NatNetClient client(cc);
+  client.open();
+  const StreamResult run = stream(server, client, 1500ms);
+  ASSERT_GT(run.frames, 50u);
+  // Stamping with the receive time would be >= 20 ms off; the offset estimate leaves the
+  // loopback latency's minimum (tens of microseconds) plus scheduling noise.
+  EXPECT_LT(run.worst_exposure_error_s, 0.005);
+  EXPECT_GT(run.mean_latency_s, 0.015);
+  EXPECT_NEAR(client.clock_offset().offset_s(), 1000.0, 0.005);
+}
+
+TEST(NatNetClient, DropoutsShowAsFrameGaps) {
+  auto sc = server_config({4, 1, 0, 0});
+  sc.dropout = 0.3;
+  em::NatNetServer server(sc);
+  tb::NatNetConfig cc;
+  cc.command_port = server.command_port();
+  tb::NatNetClient client(cc);
+  client.open();
+  const StreamResult run = stream(server, client, 800ms);
+  EXPECT_GT(server.frames_dropped(), 0u);
+  EXPECT_GT(client.stats().frame_gaps, 0u);
+  EXPECT_GT(run.frames, 10u);
+}
+
+TEST(NatNetClient, MulticastJoinReceivesFrames) {
+  auto sc = server_config({4, 1, 0, 0});
+  sc.multicast = true;
+  sc.data_port = static_cast<std::uint16_t>(30000 + ::getpid() % 20000);
+  sc.multicast_group = "239.255.42.99";
+  em::NatNetServer server(sc);
+  tb::NatNetConfig cc;
+  cc.command_port = server.command_port();
+  cc.multicast = true;
+  cc.data_port = sc.data_port;
+  cc.local_address = "127.0.0.1";
+  tb::NatNetClient client(cc);
+  try {
+    client.open();
+  } catch (const std::exception& e) {
+    GTEST_SKIP() << "no multicast on this host: " << e.what();
+  }
+  const StreamResult run = stream(server, client, 800ms);
+  if (run.frames == 0) GTEST_SKIP() << "multicast join succeeded but loopback delivery is disabled here";
+  EXPECT_EQ(client.stats().parse_errors, 0u);
+  EXPECT_TRUE(client.server_info().has_value());
+  EXPECT_TRUE(client.server_info()->multicast);
+}
+
+TEST(NatNetClient, OpenRejectsBadAddressNamingTheField) {
+  tb::NatNetConfig cc;
+  cc.server_address = "not-an-ip";
+  tb::NatNetClient client(cc);
+  try {
+    client.open();
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("server_address"), std::string::npos) << e.what();
+  }
+}

@@ -1,0 +1,168 @@
+// The rig in emulation, across processes: teleop_pneumatic_emulator (board on a pty + plant +
+// NatNet server) driven through PneumaticLink, observed through NatNetClient and the
+// configuration estimator; a curvature loop closed through both links tracks its setpoints.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "teleop/bridge/configuration_estimator.hpp"
+#include "teleop/bridge/natnet_client.hpp"
+#include "teleop/bridge/pneumatic_link.hpp"
+#include "teleop/bridge/torque_map.hpp"
+#include "teleop/sim/emulators/rig_geometry.hpp"
+
+extern char** environ;
+
+namespace tb = teleop::bridge;
+namespace em = teleop::sim::emulators;
+using namespace std::chrono_literals;
+
+namespace {
+
+class EmulatorProcess {
+ public:
+  explicit EmulatorProcess(std::vector<std::string> args) {
+    std::vector<char*> argv;
+    args.insert(args.begin(), TELEOP_PNEUMATIC_EMULATOR);
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (::posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
+  }
+  ~EmulatorProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);  // only the process this test started, by its pid
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
+  }
+  [[nodiscard]] bool running() const { return pid_ > 0; }
+
+ private:
+  pid_t pid_{-1};
+};
+
+struct Rig {
+  std::string link = (std::filesystem::temp_directory_path() / ("teleop_rig_" + std::to_string(::getpid()))).string();
+  std::uint16_t port = static_cast<std::uint16_t>(20000 + ::getpid() % 10000);
+  EmulatorProcess emulator{{"--link", link, "--segments", "2", "--boot-delay-ms", "200", "--natnet", "--natnet-port",
+                            std::to_string(port), "--rate", "120", "--noise", "0.0001", "--duration-s", "30"}};
+  tb::PneumaticLink link_{[this] {
+    tb::PneumaticConfig c;
+    c.device = link;
+    c.board = {100, 200, 1450, TPU_DUTY_FULL, 1000, 2};
+    c.reopen_interval = 100ms;
+    return c;
+  }()};
+  tb::NatNetClient mocap{[this] {
+    tb::NatNetConfig c;
+    c.command_port = port;
+    return c;
+  }()};
+  tb::ConfigurationEstimator estimator{[] {
+    tb::PlanarEstimatorConfig c;
+    em::RigGeometry g;
+    for (int k = 0; k <= 2; ++k) c.clusters.push_back({em::backbone_marker_id(g, k), em::lateral_marker_id(g, k)});
+    return c;
+  }()};
+
+  bool start() {
+    if (!emulator.running()) return false;
+    for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i) std::this_thread::sleep_for(20ms);
+    mocap.open();
+    return link_.connect(tb::Clock::now() + 5s);
+  }
+  // Services both links for `d`, calling `control(q, now)` at every fresh estimate.
+  template <class F>
+  void run(std::chrono::milliseconds d, F&& control) {
+    const auto end = tb::Clock::now() + d;
+    while (tb::Clock::now() < end) {
+      link_.service(tb::Clock::now());
+      tb::StampedFrame f;
+      if (mocap.poll(f, 2ms)) {
+        estimator.update(f.frame, f.exposure_valid ? f.exposure_host_s : tb::to_seconds(f.received));
+        const auto& e = estimator.estimate(tb::to_seconds(tb::Clock::now()));
+        if (e.status == tb::EstimateStatus::kFresh) control(e, tb::Clock::now());
+      }
+    }
+  }
+};
+
+}  // namespace
+
+TEST(RigEmulator, DutiesBendTheSegmentAndMocapSeesIt) {
+  Rig rig;
+  ASSERT_TRUE(rig.start()) << "link state " << tb::to_string(rig.link_.state());
+  const double duty[2] = {0.6, -0.4};
+  rig.run(2000ms, [&](const tb::ConfigurationEstimate&, tb::Clock::time_point now) {
+    (void)rig.link_.send_duties(duty, now);
+  });
+  const auto& e = rig.estimator.estimate(tb::to_seconds(tb::Clock::now()));
+  EXPECT_GT(e.q[0], 0.3);
+  EXPECT_LT(e.q[1], -0.2);
+  EXPECT_GT(rig.link_.telemetry().pressure_kpa[0], 50.0);  // compartment A of segment 0 filled
+  EXPECT_LT(rig.link_.telemetry().pressure_kpa[1], 1.0);   // its B compartment stays vented
+  EXPECT_EQ(rig.link_.telemetry().fault_bits, 0);
+  EXPECT_EQ(rig.mocap.stats().parse_errors, 0u);
+}
+
+TEST(RigEmulator, HostSilenceVentsAndThePlantRelaxes) {
+  Rig rig;
+  ASSERT_TRUE(rig.start());
+  const double duty[2] = {0.8, 0.8};
+  rig.run(1200ms, [&](const tb::ConfigurationEstimate&, tb::Clock::time_point now) {
+    (void)rig.link_.send_duties(duty, now);
+  });
+  const double bent = rig.estimator.estimate(tb::to_seconds(tb::Clock::now())).q[0];
+  ASSERT_GT(bent, 0.4);
+  // Stop servicing the serial link entirely: only the mocap keeps running.
+  const auto end = tb::Clock::now() + 2000ms;
+  while (tb::Clock::now() < end) {
+    tb::StampedFrame f;
+    if (rig.mocap.poll(f, 2ms)) rig.estimator.update(f.frame, f.exposure_host_s);
+  }
+  EXPECT_LT(std::abs(rig.estimator.estimate(tb::to_seconds(tb::Clock::now())).q[0]), 0.1);
+  rig.link_.service(tb::Clock::now(), 50ms);
+  rig.link_.service(tb::Clock::now(), 50ms);
+  EXPECT_EQ(rig.link_.telemetry().fault_bits, TPU_FAULT_HOST_SILENT);
+}
+
+TEST(RigEmulator, CurvatureLoopThroughBothLinksTracksSetpoints) {
+  Rig rig;
+  ASSERT_TRUE(rig.start());
+  // Nominal linear calibration (the controller does not know the plant's valve curve) plus
+  // integral action: what the follower's torque path does, minus the RTSBT law.
+  tb::Calibration cal;
+  tb::SegmentCalibration s;
+  s.a.coefficients = {0, 0.9, 0, 0};
+  s.b.coefficients = {0, 0.8, 0, 0};
+  cal.segments = {s, s};
+  const tb::TorqueToPwm map(cal);
+  const double setpoint[2] = {0.35, -0.25};
+  double integral[2] = {0, 0};
+  double last_t = 0;
+  rig.run(4000ms, [&](const tb::ConfigurationEstimate& e, tb::Clock::time_point now) {
+    const double t = tb::to_seconds(now);
+    const double dt = last_t > 0 ? std::min(t - last_t, 0.05) : 0.0;
+    last_t = t;
+    double duty[2];
+    for (int i = 0; i < 2; ++i) {
+      const double err = setpoint[i] - e.q[i];
+      integral[i] = std::clamp(integral[i] + 1.5 * err * dt, -0.5, 0.5);
+      const double tau = 1.0 * setpoint[i] + 0.5 * err + integral[i];  // k q* feed-forward (k = 1)
+      duty[i] = map.duty(i, tau);
+    }
+    (void)rig.link_.send_duties(duty, now);
+  });
+  const auto& e = rig.estimator.estimate(tb::to_seconds(tb::Clock::now()));
+  // Stated tolerance: 0.03 rad, the plant's hysteresis half-width.
+  EXPECT_NEAR(e.q[0], setpoint[0], 0.03);
+  EXPECT_NEAR(e.q[1], setpoint[1], 0.03);
+}
