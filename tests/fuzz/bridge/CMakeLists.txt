@@ -1,0 +1,58 @@
+# Fuzzing the serial deframer (+ the firmware's board logic) and the NatNet parser.
+# With clang: libFuzzer binaries (ASan + UBSan), built by custom commands so the rest of the
+# project keeps its compiler; a short time-boxed run and a corpus replay are tests.
+# Without clang: the same targets linked to a replay driver, so the corpus still runs.
+set(_src ${PROJECT_SOURCE_DIR}/bridge)
+set(_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+set(_proto_c ${_src}/protocol/tpu_protocol.c ${_src}/protocol/tpu_cobs.c ${_src}/protocol/tpu_crc16.c)
+set(_includes -I${_src}/include -I${_src}/protocol -I${_src}/firmware)
+set(TELEOP_FUZZ_SECONDS 20 CACHE STRING "libFuzzer -max_total_time per bridge fuzz target (seconds)")
+
+find_program(TELEOP_CLANG clang)
+find_program(TELEOP_CLANGXX clang++)
+
+# bridge_fuzz(<name> C_SOURCES ... CXX_SOURCES ... CORPUS <dir>)
+function(bridge_fuzz name)
+  cmake_parse_arguments(F "" "CORPUS" "C_SOURCES;CXX_SOURCES" ${ARGN})
+  if(TELEOP_CLANG AND TELEOP_CLANGXX)
+    set(_flags -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined)
+    set(_objs "")
+    foreach(c IN LISTS F_C_SOURCES)
+      get_filename_component(_base ${c} NAME_WE)
+      set(_o ${CMAKE_CURRENT_BINARY_DIR}/${name}_${_base}.o)
+      add_custom_command(OUTPUT ${_o}
+        COMMAND ${TELEOP_CLANG} ${_flags} -fsanitize=fuzzer-no-link -std=c99 ${_includes} -c ${c} -o ${_o}
+        DEPENDS ${c} IMPLICIT_DEPENDS C ${c} VERBATIM)
+      list(APPEND _objs ${_o})
+    endforeach()
+    set(_exe ${CMAKE_CURRENT_BINARY_DIR}/${name})
+    add_custom_command(OUTPUT ${_exe}
+      COMMAND ${TELEOP_CLANGXX} ${_flags} -fsanitize=fuzzer -std=c++20 ${_includes} ${F_CXX_SOURCES} ${_objs} -o ${_exe}
+      DEPENDS ${F_CXX_SOURCES} ${_objs} ${_src}/include/teleop/bridge/protocol.hpp
+              ${_src}/include/teleop/bridge/natnet_parser.hpp ${_src}/include/teleop/bridge/natnet_types.hpp
+              ${_src}/firmware/board.h ${_src}/protocol/tpu_protocol.h
+      COMMENT "clang libFuzzer: ${name}" VERBATIM)
+    add_custom_target(${name}_build ALL DEPENDS ${_exe})
+    set(_work ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
+    file(MAKE_DIRECTORY ${_work})
+    # New inputs go to the build tree; the committed seeds are read only.
+    add_test(NAME BridgeFuzz.${name}.ReplaysCorpus COMMAND ${_exe} -runs=0 ${F_CORPUS})
+    add_test(NAME BridgeFuzz.${name}.ShortRun
+      COMMAND ${_exe} -max_total_time=${TELEOP_FUZZ_SECONDS} -timeout=5 -rss_limit_mb=1024
+              -print_final_stats=1 ${_work} ${F_CORPUS})
+    set_tests_properties(BridgeFuzz.${name}.ShortRun PROPERTIES LABELS fuzz TIMEOUT 120)
+  else()
+    add_executable(${name} ${F_CXX_SOURCES} ${F_C_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+    target_include_directories(${name} PRIVATE ${_src}/include ${_src}/protocol ${_src}/firmware)
+    add_test(NAME BridgeFuzz.${name}.ReplaysCorpus COMMAND ${name} ${F_CORPUS})
+  endif()
+  set_tests_properties(BridgeFuzz.${name}.ReplaysCorpus PROPERTIES LABELS fuzz TIMEOUT 60)
+endfunction()
+
+bridge_fuzz(fuzz_bridge_deframer
+  C_SOURCES ${_proto_c} ${_src}/firmware/board.c
+  CXX_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_deframer.cpp
+  CORPUS ${_corpus}/deframer)
+bridge_fuzz(fuzz_bridge_natnet
+  CXX_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_natnet.cpp ${_src}/src/natnet_parser.cpp
+  CORPUS ${_corpus}/natnet)
