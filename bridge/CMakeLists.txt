@@ -29,6 +29,7 @@ add_library(teleop_bridge
   src/natnet_parser.cpp
   src/natnet_client.cpp
   src/configuration_estimator.cpp
+  src/hardware_plant.cpp
 )
 add_library(teleop::bridge ALIAS teleop_bridge)
 target_include_directories(teleop_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

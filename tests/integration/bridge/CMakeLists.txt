@@ -9,7 +9,8 @@ teleop_add_gtest(test_bridge_natnet_client SOURCES test_natnet_client.cpp
 teleop_add_gtest(test_bridge_rig_emulator SOURCES test_rig_emulator.cpp
   LIBS teleop::bridge teleop::sim_emulators LABELS integration TIMEOUT 90)
 target_compile_definitions(test_bridge_rig_emulator PRIVATE
-  TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>")
+  TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>"
+  TELEOP_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
 add_dependencies(test_bridge_rig_emulator teleop_pneumatic_emulator)
 
 # The calibration workflow through the command-line tools: emulator step responses ->

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "teleop/bridge/configuration_estimator.hpp"
+#include "teleop/bridge/hardware_plant.hpp"
 #include "teleop/bridge/natnet_client.hpp"
 #include "teleop/bridge/pneumatic_link.hpp"
 #include "teleop/bridge/torque_map.hpp"
@@ -165,4 +166,32 @@ TEST(RigEmulator, CurvatureLoopThroughBothLinksTracksSetpoints) {
   // Stated tolerance: 0.03 rad, the plant's hysteresis half-width.
   EXPECT_NEAR(e.q[0], setpoint[0], 0.03);
   EXPECT_NEAR(e.q[1], setpoint[1], 0.03);
+}
+
+TEST(RigEmulator, HardwarePlantFromConfigFileHoldsTorqueOverStiffness) {
+  // The follower's view: one config file, torques in, configuration out. With the fitted
+  // calibration, tau = k q* should settle near q* (open loop: within the hysteresis and fit).
+  const std::string link = (std::filesystem::temp_directory_path() / ("teleop_hw_" + std::to_string(::getpid()))).string();
+  const auto port = static_cast<std::uint16_t>(20000 + ::getpid() % 10000);
+  EmulatorProcess emulator({"--link", link, "--boot-delay-ms", "200", "--natnet", "--natnet-port",
+                            std::to_string(port), "--duration-s", "30"});
+  ASSERT_TRUE(emulator.running());
+  auto cfg = tb::load_hardware_config(std::string(TELEOP_BRIDGE_CONFIG_DIR) + "/rig_emulated.yaml");
+  cfg.serial.device = link;
+  cfg.natnet.command_port = port;
+  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i) std::this_thread::sleep_for(20ms);
+  tb::HardwarePlant plant(cfg);
+  ASSERT_TRUE(plant.start(tb::Clock::now() + 5s));
+  const double tau[3] = {0.4, -0.3, 0.2};
+  const auto end = tb::Clock::now() + 3000ms;
+  while (tb::Clock::now() < end) {
+    plant.step(tb::Clock::now(), tau);
+    std::this_thread::sleep_for(1ms);
+  }
+  const auto& e = plant.state();
+  EXPECT_EQ(plant.status().link, tb::LinkState::kReady);
+  EXPECT_EQ(plant.status().fault_bits, 0);
+  EXPECT_EQ(e.status, tb::EstimateStatus::kFresh);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(e.q[i], tau[i], 0.06) << i;  // hysteresis 0.03 + fit
+  EXPECT_GT(plant.status().duty_frames_sent, 200u);
 }

@@ -34,3 +34,5 @@ target_include_directories(test_bridge_natnet PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 teleop_add_gtest(test_bridge_estimation SOURCES test_estimation.cpp LIBS teleop::bridge teleop::sim_emulators)
 teleop_add_gtest(test_bridge_torque_map SOURCES test_torque_map.cpp LIBS teleop::bridge)
 teleop_add_gtest(test_bridge_calibration_fit SOURCES test_calibration_fit.cpp LIBS teleop::bridge teleop::sim_emulators)
+teleop_add_gtest(test_bridge_hardware_config SOURCES test_hardware_config.cpp LIBS teleop::bridge)
+target_compile_definitions(test_bridge_hardware_config PRIVATE TELEOP_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")

@@ -1,0 +1,177 @@
+#include "teleop/bridge/hardware_plant.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+namespace teleop::bridge {
+
+namespace {
+
+struct Ctx {
+  std::string file;
+  [[noreturn]] void fail(const std::string& field, const std::string& why) const {
+    throw std::runtime_error(file + ": " + field + ": " + why);
+  }
+  template <class T>
+  T get(const YAML::Node& parent, const std::string& key, const std::string& field, T fallback) const {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(field, "wrong type ('" + (n.IsScalar() ? n.Scalar() : std::string("non-scalar")) + "')");
+    }
+  }
+  template <class T>
+  T need(const YAML::Node& parent, const std::string& key, const std::string& field) const {
+    if (!parent[key]) fail(field, "missing");
+    return get<T>(parent, key, field, T{});
+  }
+};
+
+}  // namespace
+
+HardwarePlantConfig load_hardware_config(const std::string& path) {
+  Ctx c{path};
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error(path + ": cannot open file");
+  } catch (const YAML::ParserException& e) {
+    throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  HardwarePlantConfig h;
+  const YAML::Node s = root["serial"];
+  if (!s || !s.IsMap()) c.fail("serial", "missing or not a map");
+  h.serial.device = c.need<std::string>(s, "device", "serial.device");
+  h.serial.baud = c.get<int>(s, "baud", "serial.baud", 115200);
+  const double pressure_kpa = c.get<double>(s, "pressure_limit_kpa", "serial.pressure_limit_kpa", 145.0);
+  const double duty_limit = c.get<double>(s, "duty_limit", "serial.duty_limit", 1.0);
+  const double slew = c.get<double>(s, "duty_slew_per_10ms", "serial.duty_slew_per_10ms", 0.1);
+  const int pwm = c.get<int>(s, "pwm_hz", "serial.pwm_hz", 100);
+  const int wd = c.get<int>(s, "watchdog_ms", "serial.watchdog_ms", 200);
+  if (pwm < 31 || pwm > 2000) c.fail("serial.pwm_hz", "must be 31..2000 (16-bit timer, prescaler 8)");
+  if (wd < 20 || wd > 2000) c.fail("serial.watchdog_ms", "must be 20..2000");
+  if (!(pressure_kpa > 0 && pressure_kpa < 6553)) c.fail("serial.pressure_limit_kpa", "must be in (0, 6553)");
+  if (!(duty_limit >= 0 && duty_limit <= 1)) c.fail("serial.duty_limit", "must be in [0, 1]");
+  if (!(slew > 0 && slew <= 1)) c.fail("serial.duty_slew_per_10ms", "must be in (0, 1]");
+  h.serial.board.pwm_hz = static_cast<std::uint16_t>(pwm);
+  h.serial.board.watchdog_ms = static_cast<std::uint16_t>(wd);
+  h.serial.board.pressure_limit = static_cast<std::uint16_t>(std::lround(pressure_kpa * 10));
+  h.serial.board.duty_limit = static_cast<std::uint16_t>(std::lround(duty_limit * TPU_DUTY_FULL));
+  h.serial.board.duty_slew = static_cast<std::uint16_t>(std::max(1L, std::lround(slew * TPU_DUTY_FULL)));
+  h.serial.heartbeat_interval = std::chrono::milliseconds(c.get<int>(s, "heartbeat_ms", "serial.heartbeat_ms", wd / 4));
+
+  const YAML::Node n = root["natnet"];
+  if (!n || !n.IsMap()) c.fail("natnet", "missing or not a map");
+  h.natnet.server_address = c.get<std::string>(n, "server", "natnet.server", "127.0.0.1");
+  h.natnet.local_address = c.get<std::string>(n, "local", "natnet.local", "0.0.0.0");
+  h.natnet.multicast = c.get<bool>(n, "multicast", "natnet.multicast", false);
+  h.natnet.multicast_group = c.get<std::string>(n, "group", "natnet.group", natnet::kDefaultMulticastGroup);
+  h.natnet.command_port = c.get<std::uint16_t>(n, "command_port", "natnet.command_port", natnet::kCommandPort);
+  h.natnet.data_port = c.get<std::uint16_t>(n, "data_port", "natnet.data_port", natnet::kDataPort);
+
+  const std::string cal = c.need<std::string>(root, "calibration", "calibration");
+  std::filesystem::path cal_path(cal);
+  if (cal_path.is_relative()) cal_path = std::filesystem::path(path).parent_path() / cal_path;
+  h.calibration = load_calibration(cal_path.string());  // names its own file and field
+
+  const YAML::Node e = root["estimator"];
+  if (!e || !e.IsMap()) c.fail("estimator", "missing or not a map");
+  const std::string kind = c.need<std::string>(e, "kind", "estimator.kind");
+  if (kind == "planar") {
+    PlanarEstimatorConfig p;
+    const YAML::Node cl = e["clusters"];
+    if (!cl || !cl.IsSequence()) c.fail("estimator.clusters", "expected a list of [backbone_id, lateral_id]");
+    for (std::size_t i = 0; i < cl.size(); ++i) {
+      const std::string f = "estimator.clusters[" + std::to_string(i) + "]";
+      if (!cl[i].IsSequence() || cl[i].size() != 2) c.fail(f, "expected [backbone_id, lateral_id]");
+      try {
+        p.clusters.push_back({cl[i][0].as<std::int32_t>(), cl[i][1].as<std::int32_t>()});
+      } catch (const YAML::Exception&) {
+        c.fail(f, "marker ids must be integers");
+      }
+    }
+    p.lateral_side = c.get<int>(e, "lateral_side", "estimator.lateral_side", 1);
+    if (p.lateral_side != 1 && p.lateral_side != -1) c.fail("estimator.lateral_side", "must be 1 or -1");
+    if (p.clusters.size() != h.calibration.segments.size() + 1)
+      c.fail("estimator.clusters", "need segments + 1 = " + std::to_string(h.calibration.segments.size() + 1) +
+                                       " clusters (the calibration has " +
+                                       std::to_string(h.calibration.segments.size()) + " segments)");
+    h.estimator = p;
+  } else if (kind == "spatial") {
+    SpatialEstimatorConfig p;
+    const YAML::Node rb = e["rigid_bodies"];
+    if (!rb || !rb.IsSequence()) c.fail("estimator.rigid_bodies", "expected a list of rigid-body ids");
+    for (std::size_t i = 0; i < rb.size(); ++i) {
+      try {
+        p.rigid_bodies.push_back(rb[i].as<std::int32_t>());
+      } catch (const YAML::Exception&) {
+        c.fail("estimator.rigid_bodies[" + std::to_string(i) + "]", "must be an integer");
+      }
+    }
+    if (p.rigid_bodies.size() != h.calibration.segments.size() + 1)
+      c.fail("estimator.rigid_bodies", "need segments + 1 rigid bodies");
+    h.estimator = p;
+  } else {
+    c.fail("estimator.kind", "must be planar or spatial, got '" + kind + "'");
+  }
+  h.timing.hold_s = c.get<double>(e, "hold_s", "estimator.hold_s", 0.1);
+  h.timing.alpha = c.get<double>(e, "alpha", "estimator.alpha", 0.5);
+  h.timing.beta = c.get<double>(e, "beta", "estimator.beta", 0.1);
+  if (!(h.timing.hold_s >= 0)) c.fail("estimator.hold_s", "must be >= 0");
+  if (!(h.timing.alpha > 0 && h.timing.alpha <= 1)) c.fail("estimator.alpha", "must be in (0, 1]");
+  if (!(h.timing.beta > 0 && h.timing.beta < 2)) c.fail("estimator.beta", "must be in (0, 2)");
+  h.command_rate_hz = c.get<double>(root, "command_rate_hz", "command_rate_hz", 100.0);
+  if (!(h.command_rate_hz > 0 && h.command_rate_hz <= 1000)) c.fail("command_rate_hz", "must be in (0, 1000]");
+  h.serial.board.segments = static_cast<std::uint8_t>(h.calibration.segments.size());
+  if (h.calibration.segments.size() > TPU_MAX_SEGMENTS)
+    c.fail("calibration", "more than " + std::to_string(TPU_MAX_SEGMENTS) + " segments");
+  return h;
+}
+
+namespace {
+ConfigurationEstimator make_estimator(const HardwarePlantConfig& c) {
+  return std::visit([&](const auto& e) { return ConfigurationEstimator(e, c.timing); }, c.estimator);
+}
+}  // namespace
+
+HardwarePlant::HardwarePlant(HardwarePlantConfig cfg)
+    : cfg_(std::move(cfg)),
+      map_(cfg_.calibration),
+      link_(cfg_.serial),
+      mocap_(std::make_unique<NatNetClient>(cfg_.natnet)),
+      estimator_(make_estimator(cfg_)),
+      frame_(std::make_unique<StampedFrame>()) {
+  estimate_ = estimator_.estimate(0.0);
+}
+
+bool HardwarePlant::start(Clock::time_point deadline) {
+  mocap_->open();
+  return link_.connect(deadline);
+}
+
+void HardwarePlant::step(Clock::time_point now, std::span<const double> tau) noexcept {
+  link_.service(now);
+  if (mocap_->poll(*frame_)) {
+    const double t = frame_->exposure_valid ? frame_->exposure_host_s : to_seconds(frame_->received);
+    estimator_.update(frame_->frame, t);
+    status_.mocap_latency_s = frame_->exposure_valid ? frame_->latency_s : 0.0;
+  }
+  estimate_ = estimator_.estimate(to_seconds(now));
+  status_.link = link_.state();
+  status_.fault_bits = link_.telemetry().fault_bits;
+  status_.mocap = estimate_.status;
+  status_.mocap_age_s = estimate_.age_s;
+  if (now < next_command_) return;
+  next_command_ = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.command_rate_hz));
+  const int n = map_.segments();
+  for (int i = 0; i < n; ++i) duty_[static_cast<std::size_t>(i)] = i < static_cast<int>(tau.size()) ? map_.duty(i, tau[static_cast<std::size_t>(i)]) : 0.0;
+  if (link_.send_duties({duty_.data(), static_cast<std::size_t>(n)}, now) == LinkError::kOk) ++status_.duty_frames_sent;
+}
+
+}  // namespace teleop::bridge

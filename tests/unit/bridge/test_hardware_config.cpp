@@ -1,0 +1,76 @@
+// The follower's hardware-plant config file: the shipped example loads, errors name the
+// file and the field.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "teleop/bridge/hardware_plant.hpp"
+
+namespace tb = teleop::bridge;
+
+namespace {
+
+std::string config_with(const std::string& replace_from, const std::string& replace_to) {
+  std::ifstream in(std::string(TELEOP_BRIDGE_CONFIG_DIR) + "/rig_emulated.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find(replace_from);
+  if (at != std::string::npos) text.replace(at, replace_from.size(), replace_to);
+  const std::string cal = "calibration: calibration_emulated.yaml";
+  const auto c = text.find(cal);
+  if (c != std::string::npos)
+    text.replace(c, cal.size(), "calibration: " + std::string(TELEOP_BRIDGE_CONFIG_DIR) + "/calibration_emulated.yaml");
+  const auto p = (std::filesystem::temp_directory_path() / ("hw_cfg_" + std::to_string(::getpid()) + ".yaml")).string();
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    (void)tb::load_hardware_config(path);
+  } catch (const std::exception& e) {
+    std::filesystem::remove(path);
+    return e.what();
+  }
+  std::filesystem::remove(path);
+  return "";
+}
+
+}  // namespace
+
+TEST(HardwareConfig, ShippedEmulatorConfigLoads) {
+  const auto h = tb::load_hardware_config(std::string(TELEOP_BRIDGE_CONFIG_DIR) + "/rig_emulated.yaml");
+  EXPECT_EQ(h.serial.device, "/tmp/teleop_pneumatic");
+  EXPECT_EQ(h.serial.board.pwm_hz, 100);
+  EXPECT_EQ(h.serial.board.pressure_limit, 1450);
+  EXPECT_EQ(h.serial.board.segments, 3);
+  EXPECT_EQ(h.calibration.segments.size(), 3u);
+  ASSERT_TRUE(std::holds_alternative<tb::PlanarEstimatorConfig>(h.estimator));
+  EXPECT_EQ(std::get<tb::PlanarEstimatorConfig>(h.estimator).clusters[3].lateral_marker, 65544);
+}
+
+TEST(HardwareConfig, ErrorsNameFileAndField) {
+  auto p = config_with("pwm_hz: 100", "pwm_hz: 10");
+  auto e = error_of(p);
+  EXPECT_NE(e.find(p + ": serial.pwm_hz: must be 31..2000"), std::string::npos) << e;
+
+  p = config_with("kind: planar", "kind: cubist");
+  e = error_of(p);
+  EXPECT_NE(e.find("estimator.kind: must be planar or spatial"), std::string::npos) << e;
+
+  p = config_with("[65543, 65544]", "[65543]");
+  e = error_of(p);
+  EXPECT_NE(e.find("estimator.clusters[3]: expected [backbone_id, lateral_id]"), std::string::npos) << e;
+
+  p = config_with("calibration: calibration_emulated.yaml", "calibration: missing_calibration.yaml");
+  e = error_of(p);
+  EXPECT_NE(e.find("missing_calibration.yaml: cannot open file"), std::string::npos) << e;
+
+  p = config_with("  device: /tmp/teleop_pneumatic", "");
+  e = error_of(p);
+  EXPECT_NE(e.find("serial.device: missing"), std::string::npos) << e;
+
+  p = config_with("watchdog_ms: 200", "watchdog_ms: soon");
+  e = error_of(p);
+  EXPECT_NE(e.find("serial.watchdog_ms: wrong type ('soon')"), std::string::npos) << e;
+}
