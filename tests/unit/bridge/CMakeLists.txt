@@ -36,3 +36,6 @@ teleop_add_gtest(test_bridge_torque_map SOURCES test_torque_map.cpp LIBS teleop:
 teleop_add_gtest(test_bridge_calibration_fit SOURCES test_calibration_fit.cpp LIBS teleop::bridge teleop::sim_emulators)
 teleop_add_gtest(test_bridge_hardware_config SOURCES test_hardware_config.cpp LIBS teleop::bridge)
 target_compile_definitions(test_bridge_hardware_config PRIVATE TELEOP_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
+teleop_add_gtest(test_bridge_realtime_alloc SOURCES test_realtime_alloc.cpp
+  LIBS teleop::bridge teleop::sim_emulators teleop::test_alloc)
+target_include_directories(test_bridge_realtime_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,78 @@
+// The calls the follower makes from its 1 kHz loop allocate nothing: duty encoding and
+// sending, link servicing, deframing, NatNet parsing, estimation, torque->PWM.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "natnet_bytes.hpp"
+#include "teleop/bridge/configuration_estimator.hpp"
+#include "teleop/bridge/natnet_parser.hpp"
+#include "teleop/bridge/pneumatic_link.hpp"
+#include "teleop/bridge/torque_map.hpp"
+#include "teleop/sim/emulators/pty_board.hpp"
+#include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/sim/emulators/natnet_writer.hpp"
+#include "teleop/testing/alloc_counter.hpp"
+
+namespace tb = teleop::bridge;
+namespace em = teleop::sim::emulators;
+using namespace std::chrono_literals;
+using teleop::testing::AllocationScope;
+
+TEST(RealTimePath, LinkSendAndServiceDoNotAllocate) {
+  const std::string path = "/tmp/teleop_pty_alloc_" + std::to_string(::getpid());
+  em::PtyBoard board(em::PtyBoardConfig{path, 50});
+  tb::PneumaticConfig cfg;
+  cfg.device = path;
+  cfg.board.segments = 3;
+  tb::PneumaticLink link(cfg);
+  const auto t0 = tb::Clock::now();
+  auto ms = [&] { return static_cast<std::uint32_t>((tb::Clock::now() - t0) / 1ms); };
+  for (int i = 0; i < 3000 && link.state() != tb::LinkState::kReady; ++i) {
+    link.service(tb::Clock::now());
+    board.step(ms());
+    std::this_thread::sleep_for(1ms);
+  }
+  ASSERT_EQ(link.state(), tb::LinkState::kReady);
+  const double duty[3] = {0.3, -0.2, 0.1};
+  std::uint64_t allocations = 0;
+  for (int i = 0; i < 200; ++i) {
+    {
+      AllocationScope scope;
+      (void)link.send_duties(duty, tb::Clock::now());
+      link.service(tb::Clock::now());
+      allocations += scope.count();
+    }
+    board.step(ms());
+    std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_TRUE(link.telemetry().valid) << "telemetry must have flowed, or the loop proved nothing";
+}
+
+TEST(RealTimePath, ParseEstimateAndMapDoNotAllocate) {
+  em::RigGeometry g;
+  tb::PlanarEstimatorConfig pc;
+  for (int k = 0; k <= 3; ++k) pc.clusters.push_back({em::backbone_marker_id(g, k), em::lateral_marker_id(g, k)});
+  tb::ConfigurationEstimator est(pc);
+  tb::Calibration cal;
+  cal.segments.resize(3);
+  const tb::TorqueToPwm map(cal);
+  const double q[3] = {0.2, 0.1, -0.3};
+  tb::natnet::FrameOfData truth;
+  em::planar_frame(g, q, truth);
+  const auto pkt = em::write_frame_packet(truth, {4, 1, 0, 0});
+  static tb::natnet::FrameOfData parsed;
+  double sink = 0;
+  AllocationScope scope;
+  for (int i = 0; i < 100; ++i) {
+    tb::natnet::PacketView pv;
+    ASSERT_EQ(tb::natnet::parse_packet(pkt, pv), tb::natnet::ParseError::kOk);
+    ASSERT_EQ(tb::natnet::parse_frame(pv.payload, {4, 1, 0, 0}, parsed), tb::natnet::ParseError::kOk);
+    est.update(parsed, i * 0.008);
+    const auto& e = est.estimate(i * 0.008);
+    for (int s = 0; s < 3; ++s) sink += map.duty(s, e.q[s]);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_NE(sink, 0.0);
+}
