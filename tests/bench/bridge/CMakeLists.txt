@@ -1,0 +1,6 @@
+if(NOT TARGET teleop_sim_emulators)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/sim/emulators ${PROJECT_BINARY_DIR}/sim_emulators_from_tests)
+endif()
+add_executable(bench_bridge bench_bridge.cpp)
+target_link_libraries(bench_bridge PRIVATE teleop::bridge teleop::bridge_board teleop::sim_emulators)
+teleop_warnings(bench_bridge)
