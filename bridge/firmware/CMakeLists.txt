@@ -39,3 +39,13 @@ add_custom_target(teleop_pneumatic_firmware ALL DEPENDS ${_hex})
 set(TELEOP_FIRMWARE_ELF ${_elf} CACHE INTERNAL "pneumatic-unit firmware ELF")
 set(TELEOP_FIRMWARE_HEX ${_hex} CACHE INTERNAL "pneumatic-unit firmware Intel HEX")
 set(TELEOP_AVR_SIZE_EXE "${TELEOP_AVR_SIZE}" CACHE INTERNAL "avr-size")
+
+# Flashing (not part of the build): cmake --build <dir> --target flash_pneumatic_firmware
+# -DTELEOP_AVR_PORT=/dev/ttyACM0. Needs avrdude (apt install avrdude), not installed by default.
+find_program(TELEOP_AVRDUDE avrdude)
+set(TELEOP_AVR_PORT /dev/ttyACM0 CACHE STRING "serial port of the Arduino Mega for flashing")
+if(TELEOP_AVRDUDE)
+  add_custom_target(flash_pneumatic_firmware
+    COMMAND ${TELEOP_AVRDUDE} -p atmega2560 -c wiring -P ${TELEOP_AVR_PORT} -b 115200 -D -U flash:w:${_hex}:i
+    DEPENDS ${_hex} VERBATIM)
+endif()
