@@ -2,6 +2,7 @@
 // frames in 3.1 and 4.1, camera mid-exposure stamped on the host clock, dropouts, multicast.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <thread>
 
 #include "teleop/bridge/natnet_client.hpp"
@@ -32,6 +33,7 @@ StreamResult stream(em::NatNetServer& server, tb::NatNetClient& client, std::chr
   const auto end = std::chrono::steady_clock::now() + duration;
   auto next = std::chrono::steady_clock::now();
   double latency_sum = 0;
+  std::uint32_t latency_n = 0;
   while (std::chrono::steady_clock::now() < end) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= next) {
@@ -48,10 +50,11 @@ StreamResult stream(em::NatNetServer& server, tb::NatNetClient& client, std::chr
       if (f.exposure_valid && n >= 1 && n <= exposures.size() && client.clock_offset().samples() > 20) {
         run.worst_exposure_error_s = std::max(run.worst_exposure_error_s, std::abs(f.exposure_host_s - exposures[n - 1]));
         latency_sum += f.latency_s;
+        ++latency_n;
       }
     }
   }
-  run.mean_latency_s = run.frames ? latency_sum / run.frames : 0;
+  run.mean_latency_s = latency_n ? latency_sum / latency_n : 0;
   return run;
 }
 
@@ -104,6 +107,8 @@ TEST(NatNetClient, StampsCameraExposureOnHostClockNotReceiveTime) {
   client.open();
   const StreamResult run = stream(server, client, 1500ms);
   ASSERT_GT(run.frames, 50u);
+  std::printf("exposure time error: worst %.3f ms; mean exposure->receive latency %.3f ms\n",
+              run.worst_exposure_error_s * 1e3, run.mean_latency_s * 1e3);
   // Stamping with the receive time would be >= 20 ms off; the offset estimate leaves the
   // loopback latency's minimum (tens of microseconds) plus scheduling noise.
   EXPECT_LT(run.worst_exposure_error_s, 0.005);
