@@ -47,6 +47,33 @@ std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std
     }
     return std::make_unique<model::SpatialPcc>(spec.preset, p);
   }
+  if (spec.preset == "planar3_sim" || spec.preset == "planar3_exp") {
+    auto p = spec.preset == "planar3_sim" ? model::planar3_sim_params() : model::planar3_exp_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "quadrature_order") p.quadrature_order = static_cast<int>(v);
+      else if (k == "base_angle") p.base_angle = v;
+      else unknown(k, "quadrature_order, base_angle");
+    }
+    return std::make_unique<model::PlanarPcc>(spec.preset, p);
+  }
+  if (spec.preset == "fem3_sim") {
+    auto p = model::fem3_sim_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "links_per_segment") p.links_per_segment = static_cast<int>(v);
+      else if (k == "base_angle") p.base_angle = v;
+      else unknown(k, "links_per_segment, base_angle");
+    }
+    return std::make_unique<model::FemPlant>(spec.preset, p);
+  }
+  if (spec.preset == "augmented3_sim") {
+    auto p = model::augmented3_sim_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "tip_mass") p.tip_mass = v;
+      else if (k == "base_angle") p.base_angle = v;
+      else unknown(k, "tip_mass, base_angle");
+    }
+    return std::make_unique<model::Augmented>(spec.preset, p);
+  }
   if (!spec.options.empty()) unknown(spec.options.begin()->first, "");
   return model::make_preset(spec.preset);
 }

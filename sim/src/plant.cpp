@@ -1,6 +1,7 @@
 #include "teleop/sim/plant.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 namespace teleop::sim {
 
@@ -37,7 +38,32 @@ void Plant::accel(double t, const VecQ& q, const VecQ& qd, const VecQ& tau, cons
   qdd = ldlt.solve(rhs);
 }
 
+void Plant::implicit_damping_step(double t, double h, const VecQ& tau, const TipForce* f) noexcept {
+  model_->compute_dynamics(data_, q_, qdot_);
+  VecQ rhs = tau;
+  rhs -= data_.Kq;
+  rhs -= data_.G;
+  if (f != nullptr) {
+    VecX xd;
+    xd.noalias() = data_.J * qdot_;
+    const VecX F = f->force(t, data_.h, xd);
+    rhs.noalias() += data_.J.transpose() * F;
+  }
+  VecQ b;
+  b.noalias() = data_.M * qdot_;
+  b += h * rhs;
+  model::MatQ A = data_.M;
+  A += h * (data_.C + data_.B);
+  Eigen::PartialPivLU<model::MatQ> lu(A);  // C makes A non-symmetric
+  qdot_ = lu.solve(b);
+  q_ += h * qdot_;
+}
+
 void Plant::step(double t, double h, const VecQ& tau, const TipForce* f) noexcept {
+  if (integ_ == Integrator::kImplicitDamping) {
+    implicit_damping_step(t, h, tau, f);
+    return;
+  }
   if (integ_ == Integrator::kSemiImplicit) {
     VecQ a;
     accel(t, q_, qdot_, tau, f, a);

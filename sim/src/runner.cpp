@@ -12,6 +12,7 @@
 #include "teleop/sim/plant.hpp"
 #include "teleop/sim/plots.hpp"
 #include "teleop/sim/reference.hpp"
+#include "teleop/model/fem_plant.hpp"
 
 namespace teleop::sim {
 
@@ -30,20 +31,53 @@ struct Robot {
   std::unique_ptr<model::Model> controller_model;  // geometry for the law (Theta enters via Theta_hat)
   std::unique_ptr<Plant> plant;
   std::unique_ptr<Actuator> actuator;
+  const model::FemPlant* fem = nullptr;  // truth is the FEM plant: map q and tau (2.5.1)
+  VecQ q, qdot, tau_plant;               // measured in controller coordinates; torque in plant ones
+
+  void measure() noexcept {
+    if (fem) {
+      fem->to_curvatures(plant->q(), q);
+      fem->to_curvatures(plant->qdot(), qdot);
+    } else {
+      q = plant->q();
+      qdot = plant->qdot();
+    }
+  }
+  const VecQ& plant_torque(const VecQ& tau) noexcept {
+    if (!fem) return tau;
+    fem->to_joint_torques(tau, tau_plant);
+    return tau_plant;
+  }
 };
 
 Robot build_robot(const SideSpec& s, const std::string& where, const Scenario& sc, double dt) {
   Robot r;
-  auto truth = make_model(s.model, sc.file + ": " + where + ".model");
+  auto truth = s.plant_model ? make_model(*s.plant_model, sc.file + ": " + where + ".plant_model")
+                             : make_model(s.model, sc.file + ": " + where + ".model");
   ModelSpec geo = s.model;
   geo.params.clear();
   r.controller_model = make_model(geo, sc.file + ": " + where + ".model");
-  const int n = truth->dof();
+  const int n = r.controller_model->dof();
   if (static_cast<int>(s.q0.size()) != n)
     throw ScenarioError(sc.file + ": " + where + ".q0: expected " + std::to_string(n) + " entries for " +
-                        std::string(truth->name()) + ", got " + std::to_string(s.q0.size()));
-  r.plant = std::make_unique<Plant>(std::move(truth), to_vecq(s.q0, n), to_vecq(s.qdot0, n), sc.integrator);
+                        std::string(r.controller_model->name()) + ", got " + std::to_string(s.q0.size()));
+  VecQ q0 = to_vecq(s.q0, n), qd0 = to_vecq(s.qdot0, n);
+  r.fem = dynamic_cast<const model::FemPlant*>(truth.get());
+  if (r.fem) {
+    if (r.fem->num_segments() != n)
+      throw ScenarioError(sc.file + ": " + where + ".plant_model: FEM segments must match the controller's dof");
+    VecQ qs = VecQ::Zero(truth->dof()), qds = VecQ::Zero(truth->dof());
+    r.fem->from_curvatures(q0, qs);
+    r.fem->from_curvatures(qd0, qds);
+    q0 = qs;
+    qd0 = qds;
+    r.tau_plant = VecQ::Zero(truth->dof());
+  } else if (truth->dof() != n) {
+    throw ScenarioError(sc.file + ": " + where + ".plant_model: dof differs from the controller's model");
+  }
+  r.plant = std::make_unique<Plant>(std::move(truth), q0, qd0, sc.integrator);
   r.actuator = std::make_unique<Actuator>(s.actuator, n, dt);
+  r.measure();
   return r;
 }
 
@@ -120,8 +154,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   std::unique_ptr<CsvLog> log;
   if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
   if (!opt.out_dir.empty() && opt.write_log)
-    log = std::make_unique<CsvLog>(opt.out_dir + "/log.csv", teleop ? lead->plant->model().dof() : 0,
-                                   fol.plant->model().dof(), nx);
+    log = std::make_unique<CsvLog>(opt.out_dir + "/log.csv", teleop ? lead->controller_model->dof() : 0,
+                                   fol.controller_model->dof(), nx);
   const auto log_every = static_cast<std::size_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
 
   SummaryBuilder summary(sc.name, full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(),
@@ -137,6 +171,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     const double t = static_cast<double>(k) * dt;
     Plant& pf = *fol.plant;
     pf.update_kinematics();
+    fol.measure();
     msg_f.stamp_s = t;
     msg_f.seq = k;
     msg_f.X = pf.X();
@@ -148,17 +183,18 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     if (teleop) {
       Plant& pl = *lead->plant;
       pl.update_kinematics();
+      lead->measure();
       msg_l.stamp_s = t;
       msg_l.seq = k;
       msg_l.X = pl.X();
       msg_l.Xdot = pl.Xdot();
       l2f.send(msg_l);
-      ol = &lside->step(t, pl.q(), pl.qdot(), f2l.receive(t), dt);
-      of = &fside->step(t, pf.q(), pf.qdot(), l2f.receive(t), dt);
+      ol = &lside->step(t, lead->q, lead->qdot, f2l.receive(t), dt);
+      of = &fside->step(t, fol.q, fol.qdot, l2f.receive(t), dt);
       rec.reference = pl.X();
     } else {
       const control::RemoteState ref = reference_at(sc.reference, t);
-      of = &fside->law().step(pf.q(), pf.qdot(), ref, dt);
+      of = &fside->law().step(fol.q, fol.qdot, ref, dt);
       rec.reference = ref.X;
     }
     law_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
@@ -168,8 +204,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
 
     rec.t_s = t;
     rec.follower.present = true;
-    rec.follower.q = pf.q();
-    rec.follower.qdot = pf.qdot();
+    rec.follower.q = fol.q;
+    rec.follower.qdot = fol.qdot;
     rec.follower.tau = of->tau;
     rec.follower.X = pf.X();
     rec.follower.Xdot = pf.Xdot();
@@ -184,8 +220,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     if (teleop) {
       const Plant& pl = *lead->plant;
       rec.leader.present = true;
-      rec.leader.q = pl.q();
-      rec.leader.qdot = pl.qdot();
+      rec.leader.q = lead->q;
+      rec.leader.qdot = lead->qdot;
       rec.leader.tau = ol->tau;
       rec.leader.X = pl.X();
       rec.leader.Xdot = pl.Xdot();
@@ -216,8 +252,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     }
     for (int i = 0; i < sub; ++i) {
       const double ti = t + i * h;
-      pf.step(ti, h, fol.actuator->advance(h), &ftf);
-      if (teleop) lead->plant->step(ti, h, lead->actuator->advance(h), &op);
+      pf.step(ti, h, fol.plant_torque(fol.actuator->advance(h)), &ftf);
+      if (teleop) lead->plant->step(ti, h, lead->plant_torque(lead->actuator->advance(h)), &op);
     }
     if (opt.progress && k % progress_every == 0) opt.progress(static_cast<double>(k) / static_cast<double>(steps));
   }

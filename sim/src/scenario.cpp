@@ -152,6 +152,14 @@ void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind) {
     s.model.options = m.num_map("options");
     m.finish();
   }
+  if (auto pm = r.opt_sub("plant_model")) {
+    ModelSpec m;
+    m.preset = pm->str("preset");
+    m.params = pm->list("params");
+    m.options = pm->num_map("options");
+    pm->finish();
+    s.plant_model = m;
+  }
   s.q0 = r.list("q0");
   if (s.q0.empty()) r.fail("q0", "required key missing");
   s.qdot0 = r.list("qdot0");
@@ -288,7 +296,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   const auto integ = r.str("integrator", "rk4");
   if (integ == "rk4") sc.integrator = Integrator::kRk4;
   else if (integ == "semi_implicit") sc.integrator = Integrator::kSemiImplicit;
-  else r.fail("integrator", "expected rk4 or semi_implicit, got '" + integ + "'");
+  else if (integ == "implicit_damping") sc.integrator = Integrator::kImplicitDamping;
+  else r.fail("integrator", "expected rk4, semi_implicit or implicit_damping, got '" + integ + "'");
   const auto law = r.str("law", "rtsbt");
   if (law == "rtsbt") sc.law = control::LawKind::kRobust;
   else if (law == "atsbt") sc.law = control::LawKind::kAdaptive;

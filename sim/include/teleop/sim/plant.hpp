@@ -13,6 +13,10 @@ namespace teleop::sim {
 enum class Integrator {
   kRk4,           // classical 4-stage Runge-Kutta
   kSemiImplicit,  // symplectic Euler: qdot first, then q with the new qdot (1 stage)
+  // Linearly implicit Euler: (M + h (C + B)) qdot+ = M qdot + h (tau + J^T F - K q - G),
+  // q+ = q + h qdot+. One stage, and stable for any damping: the small-inertia modes of
+  // the 4.6 follower (B/M ~ 2e4 1/s) would need RK4 above 10 kHz.
+  kImplicitDamping,
 };
 
 // A force at the tip as a function of time and tip state (world frame, N).
@@ -40,6 +44,7 @@ class Plant {
   [[nodiscard]] bool finite() const noexcept { return q_.allFinite() && qdot_.allFinite(); }
 
  private:
+  void implicit_damping_step(double t, double h, const model::VecQ& tau, const TipForce* f) noexcept;
   void accel(double t, const model::VecQ& q, const model::VecQ& qd, const model::VecQ& tau, const TipForce* f,
              model::VecQ& qdd) noexcept;
 

@@ -30,7 +30,8 @@ struct ModelSpec {
 };
 
 struct SideSpec {
-  ModelSpec model;
+  ModelSpec model;                      // the controller's robot (and the truth unless plant_model)
+  std::optional<ModelSpec> plant_model;  // a different truth plant, e.g. fem3_sim (2.5.1)
   std::vector<double> q0, qdot0;  // qdot0 empty = zero
   control::LawParams law;         // lambda/k_r/k_J copied from Scenario::gains
   ActuatorParams actuator;
