@@ -1,0 +1,9 @@
+# The dissertation's claims on the shipped scenario files (sim/scenarios), in-process.
+teleop_add_gtest(test_sim_scenarios
+  SOURCES test_scenarios.cpp
+  LIBS teleop::sim
+  LABELS integration
+  TIMEOUT 300)
+target_compile_definitions(test_sim_scenarios PRIVATE TELEOP_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/sim/scenarios"
+                                                      TELEOP_SIM_EXE="$<TARGET_FILE:teleop_sim_app>")
+add_dependencies(test_sim_scenarios teleop_sim_app)
