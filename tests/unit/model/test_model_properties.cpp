@@ -69,6 +69,16 @@ TEST_P(EveryPreset, CoriolisTermMatchesLagrangian) {
   }
 }
 
+// Christoffel symbols are symmetric in their lower indices: C(q, x) y = C(q, y) x. With the
+// Lagrangian C qdot above this singles out the Christoffel C among all valid factorisations.
+TEST_P(EveryPreset, CoriolisMatrixIsTheChristoffelForm) {
+  const int n = model->dof();
+  const auto q = random_q(GetParam(), n, rng);
+  const auto x = random_v(n, rng), y = random_v(n, rng);
+  const Eigen::VectorXd cxy = evaluate(*model, q, x).C * y, cyx = evaluate(*model, q, y).C * x;
+  EXPECT_LT((cxy - cyx).norm(), 1e-12 * (1.0 + cxy.norm()));
+}
+
 TEST_P(EveryPreset, JacobianMatchesFiniteDifference) {
   const int n = model->dof();
   for (int k = 0; k < kSamples; ++k) {
