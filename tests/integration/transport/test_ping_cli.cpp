@@ -96,6 +96,22 @@ TEST(TransportPingCli, RawPingAgainstRawPongWorksAcrossVendors) {
   EXPECT_EQ(j.at("samples"), 100);
 }
 
+TEST(TransportPingCli, InterleavedPingReportsBothModesFromOneRun) {
+  Pong pong({"--dds", "cyclonedds", "--both"});
+  ASSERT_TRUE(pong.started());
+  const Result r = run(kPing + " ping --dds fastdds --interleave --domain " + domain() + " --samples 100 --json");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const auto nl = r.output.find('\n');
+  ASSERT_NE(nl, std::string::npos) << r.output;
+  const auto first = nlohmann::json::parse(r.output.substr(0, nl));
+  const auto second = nlohmann::json::parse(r.output.substr(nl + 1));
+  EXPECT_EQ(first.at("mode"), "transport");
+  EXPECT_EQ(second.at("mode"), "raw");
+  EXPECT_EQ(first.at("samples"), 100);
+  EXPECT_EQ(second.at("samples"), 100);
+  EXPECT_EQ(second.at("pong_dds"), "cyclonedds");
+}
+
 TEST(TransportPingCli, PingInAnotherModeThanThePongRefusesWithAReason) {
   Pong pong({"--dds", "cyclonedds"});  // transport mode
   ASSERT_TRUE(pong.started());
