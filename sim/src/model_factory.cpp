@@ -1,0 +1,117 @@
+#include "teleop/sim/model_factory.hpp"
+
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#if __has_include("teleop/model/presets.hpp")
+#include "teleop/model/presets.hpp"
+#define TELEOP_SIM_HAVE_PRESETS 1
+#endif
+
+namespace teleop::sim {
+
+namespace {
+std::map<std::string, ModelBuilder>& registry() {
+  static std::map<std::string, ModelBuilder> r;
+  return r;
+}
+std::mutex& registry_mutex() {
+  static std::mutex m;
+  return m;
+}
+#ifdef TELEOP_SIM_HAVE_PRESETS
+// Options a scenario may set on a core/model preset (fields of its parameter struct).
+std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std::string& where) {
+  auto unknown = [&](const std::string& key, const std::string& known) {
+    throw ScenarioError(where + ".options." + key + ": unknown option for preset '" + spec.preset + "' (known: " +
+                        (known.empty() ? std::string("none") : known) + ")");
+  };
+  if (spec.preset == "elbow3_sim") {
+    auto p = model::elbow3_sim_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "link_radius") p.link_radius = v;
+      else if (k == "alpha_base") p.alpha_base = v;
+      else if (k == "phi_base") p.phi_base = v;
+      else unknown(k, "link_radius, alpha_base, phi_base");
+    }
+    return std::make_unique<model::Elbow3>(spec.preset, p);
+  }
+  if (spec.preset == "spatial2_sim") {
+    auto p = model::spatial2_sim_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "quadrature_order") p.quadrature_order = static_cast<int>(v);
+      else if (k == "alpha_base") p.alpha_base = v;
+      else if (k == "phi_base") p.phi_base = v;
+      else unknown(k, "quadrature_order, alpha_base, phi_base");
+    }
+    return std::make_unique<model::SpatialPcc>(spec.preset, p);
+  }
+  if (spec.preset == "planar3_sim" || spec.preset == "planar3_exp") {
+    auto p = spec.preset == "planar3_sim" ? model::planar3_sim_params() : model::planar3_exp_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "quadrature_order") p.quadrature_order = static_cast<int>(v);
+      else if (k == "base_angle") p.base_angle = v;
+      else unknown(k, "quadrature_order, base_angle");
+    }
+    return std::make_unique<model::PlanarPcc>(spec.preset, p);
+  }
+  if (spec.preset == "fem3_sim") {
+    auto p = model::fem3_sim_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "links_per_segment") p.links_per_segment = static_cast<int>(v);
+      else if (k == "base_angle") p.base_angle = v;
+      else unknown(k, "links_per_segment, base_angle");
+    }
+    return std::make_unique<model::FemPlant>(spec.preset, p);
+  }
+  if (spec.preset == "augmented3_sim") {
+    auto p = model::augmented3_sim_params();
+    for (const auto& [k, v] : spec.options) {
+      if (k == "tip_mass") p.tip_mass = v;
+      else if (k == "base_angle") p.base_angle = v;
+      else unknown(k, "tip_mass, base_angle");
+    }
+    return std::make_unique<model::Augmented>(spec.preset, p);
+  }
+  if (!spec.options.empty()) unknown(spec.options.begin()->first, "");
+  return model::make_preset(spec.preset);
+}
+#endif
+}  // namespace
+
+void register_model(const std::string& name, ModelBuilder builder) {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  registry()[name] = std::move(builder);
+}
+
+std::unique_ptr<model::Model> make_model(const ModelSpec& spec, const std::string& where) {
+  std::unique_ptr<model::Model> m;
+  {
+    std::lock_guard<std::mutex> lock(registry_mutex());
+    auto it = registry().find(spec.preset);
+    if (it != registry().end()) m = it->second(spec.options);
+  }
+  if (!m) {
+#ifdef TELEOP_SIM_HAVE_PRESETS
+    try {
+      m = from_core_presets(spec, where);
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(where + ".preset: " + e.what());
+    }
+#else
+    throw ScenarioError(where + ".preset: unknown model '" + spec.preset + "' (core/model presets not available)");
+#endif
+  }
+  if (!spec.params.empty()) {
+    if (static_cast<int>(spec.params.size()) != m->num_params())
+      throw ScenarioError(where + ".params: expected " + std::to_string(m->num_params()) + " entries, got " +
+                          std::to_string(spec.params.size()));
+    model::VecP th(m->num_params());
+    for (int i = 0; i < m->num_params(); ++i) th[i] = spec.params[static_cast<std::size_t>(i)];
+    m = m->with_params(th);
+  }
+  return m;
+}
+
+}  // namespace teleop::sim
