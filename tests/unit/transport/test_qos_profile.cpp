@@ -45,7 +45,8 @@ TEST(TransportQosProfile, ShippedDefaultFileEqualsBuiltinProfile) {
 }
 
 TEST(TransportQosProfile, AnnounceIsReliableTransientLocal) {
-  const tp::TopicQos& q = tp::default_qos_profile().at(tp::kQosAnnounce);
+  const tp::QosProfile profile = tp::default_qos_profile();
+  const tp::TopicQos& q = profile.at(tp::kQosAnnounce);
   EXPECT_EQ(q.reliability, tp::Reliability::reliable);
   EXPECT_EQ(q.durability, tp::Durability::transient_local);
 }
