@@ -1,5 +1,6 @@
 // Two "hosts": two network namespaces joined by a veth pair (links and addresses exist only
 // inside them), a publisher in one and a subscriber in the other, all four vendor pairings.
+// Also: both ends in a namespace whose only link is a loopback without MULTICAST.
 // Skipped, with the reason, where namespaces cannot be created (not root, no CAP_SYS_ADMIN).
 #include "support.hpp"
 
@@ -36,6 +37,7 @@ class TransportTwoHosts : public ::testing::TestWithParam<Pairing> {
     const std::string id = std::to_string(::getpid());
     ns_a_ = "tpnsa" + id;
     ns_b_ = "tpnsb" + id;
+    ns_lo_ = "tpnsl" + id;
     const std::string va = "tpva" + id, vb = "tpvb" + id;  // <= 15 chars (IFNAMSIZ)
     const std::vector<std::string> setup = {
         "ip netns add " + ns_a_,
@@ -52,6 +54,10 @@ class TransportTwoHosts : public ::testing::TestWithParam<Pairing> {
         // (ENETUNREACH) while Cyclone's, bound to the interface, work. Route multicast to the veth.
         "ip -n " + ns_a_ + " route add 224.0.0.0/4 dev " + va,
         "ip -n " + ns_b_ + " route add 224.0.0.0/4 dev " + vb,
+        // A third namespace with nothing but a loopback without MULTICAST (Cyclone's
+        // ParticipantIndex trap, see DDS_NOTES).
+        "ip netns add " + ns_lo_,
+        "ip -n " + ns_lo_ + " link set lo up",
     };
     for (const auto& cmd : setup) {
       const Result r = run(cmd);
@@ -65,11 +71,12 @@ class TransportTwoHosts : public ::testing::TestWithParam<Pairing> {
     // Deleting a namespace deletes its end of the veth pair, and with it the other end.
     if (!ns_a_.empty()) (void)run("ip netns del " + ns_a_);
     if (!ns_b_.empty()) (void)run("ip netns del " + ns_b_);
+    if (!ns_lo_.empty()) (void)run("ip netns del " + ns_lo_);
   }
   void SetUp() override {
     if (!skip_reason_.empty()) GTEST_SKIP() << skip_reason_;
   }
-  static inline std::string ns_a_, ns_b_, skip_reason_;
+  static inline std::string ns_a_, ns_b_, ns_lo_, skip_reason_;
 };
 
 }  // namespace
@@ -86,6 +93,23 @@ TEST_P(TransportTwoHosts, PublisherInOneNamespaceReachesSubscriberInTheOther) {
   EXPECT_EQ(s.rc, 0) << s.output;
   EXPECT_EQ(pub.rc, 0) << pub.output;
   EXPECT_NE(s.output.find("received 100 of 100, in order, rejected 0"), std::string::npos) << s.output;
+}
+
+TEST_P(TransportTwoHosts, LoopbackWithoutMulticastStillDiscovers) {
+  // Both ends on one host whose only interface is a loopback without the MULTICAST flag.
+  const std::string peer = TELEOP_NETNS_PEER;
+  const std::string common = " --domain 8 --count 50 --timeout 25 --topic rt/test/transport/lo";
+  auto sub = std::async(std::launch::async, [&] {
+    return run("timeout 40 ip netns exec " + ns_lo_ + " " + peer + " sub --dds " + tp::to_string(GetParam().reader) + common);
+  });
+  std::this_thread::sleep_for(200ms);
+  const Result pub = run("timeout 40 ip netns exec " + ns_lo_ + " " + peer + " pub --dds " + tp::to_string(GetParam().writer) + common);
+  const Result s = sub.get();
+  EXPECT_EQ(s.rc, 0) << s.output;
+  EXPECT_EQ(pub.rc, 0) << pub.output;
+  EXPECT_NE(s.output.find("received 50 of 50, in order, rejected 0"), std::string::npos) << s.output;
+  const Result links = run("ip -n " + ns_lo_ + " -br link");
+  EXPECT_EQ(links.output.find("MULTICAST"), std::string::npos) << links.output;
 }
 
 TEST_P(TransportTwoHosts, NamespacesSeeOnlyTheirOwnLinks) {
