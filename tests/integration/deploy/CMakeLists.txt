@@ -6,3 +6,10 @@ if(TARGET teleop_ping)
   set_tests_properties(Deploy.SecurityRefusesParticipantsWithoutValidCredentials PROPERTIES
     LABELS "integration;security" TIMEOUT 180 RUN_SERIAL TRUE)
 endif()
+
+if(TARGET teleop_leader AND TARGET teleop_follower AND TARGET teleop_delay)
+  add_test(NAME Deploy.ComposeCycle
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_compose.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(Deploy.ComposeCycle PROPERTIES
+    LABELS "integration;compose" TIMEOUT 900 RUN_SERIAL TRUE)
+endif()

@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# The compose cycle on this machine: podman + podman-compose, local debootstrap base image,
+# the image built from the suite's own build (ARTIFACTS=prebuilt), `up` with the
+# dissertation's delays, checks on the follower's summary, the leader container killed and
+# the follower's hold checked, `down`, networks removed.
+# Usage: test_compose.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+SRC=$1
+BUILD=$2
+PROJECT=teleopci$$
+OUT=$(mktemp -d /tmp/teleop-compose.XXXXXX)
+IMAGE=localhost/teleop:ci
+COMPOSE=(podman-compose -p "$PROJECT" -f "$SRC/deploy/docker-compose.yml")
+log() { echo "[compose-test $(date +%T)] $*"; }
+
+cleanup() {
+  "${COMPOSE[@]}" down -t 2 >/dev/null 2>&1 || true
+  # podman-compose 1.0.3 leaves its networks behind on `down`.
+  for n in $(podman network ls --format '{{.Name}}' | grep "^${PROJECT}_" || true); do
+    podman network rm -f "$n" >/dev/null 2>&1 || true
+  done
+  rm -rf "$OUT"
+}
+trap cleanup EXIT
+
+if ! command -v podman >/dev/null || ! command -v podman-compose >/dev/null; then
+  echo "SKIP: podman/podman-compose not installed (deploy/install-deps.sh installs them)"; exit 0
+fi
+if [ "$(id -u)" -ne 0 ]; then echo "SKIP: the compose test runs rootful podman (needs root)"; exit 0; fi
+
+log "base image"
+bash "$SRC/deploy/container/setup-podman.sh"
+log "stage the suite's build"
+rm -rf "$BUILD/stage"
+cmake --install "$BUILD" --prefix "$BUILD/stage" --strip >/dev/null
+if [ "$(cd "$SRC" && pwd)/build" != "$(cd "$BUILD" && pwd)" ]; then
+  rm -rf "$SRC/build/stage"; mkdir -p "$SRC/build"; cp -a "$BUILD/stage" "$SRC/build/stage"
+fi
+log "image"
+podman build -q -f "$SRC/deploy/Containerfile" --build-arg BASE=localhost/teleop-base:bookworm \
+  --build-arg ARTIFACTS=prebuilt -t "$IMAGE" "$SRC" >/dev/null
+
+chmod 777 "$OUT"
+export TELEOP_IMAGE=$IMAGE TELEOP_OUT=$OUT TELEOP_DURATION=${TELEOP_COMPOSE_DURATION:-40}
+export TELEOP_SCENARIO=/opt/teleop/share/teleop/sim/scenarios/spatial_rtsbt.yaml
+log "up (duration ${TELEOP_DURATION} s)"
+"${COMPOSE[@]}" up -d >/dev/null 2>&1
+
+# Wait until the follower runs its session (its log appears), then let it track a while.
+for _ in $(seq 1 90); do
+  [ -s "$OUT/follower/log.csv" ] && break
+  sleep 1
+done
+[ -s "$OUT/follower/log.csv" ] || { log "FAIL: follower never started a session"; "${COMPOSE[@]}" logs 2>&1 | tail -40; exit 1; }
+sleep "${TELEOP_COMPOSE_RUN_S:-20}"
+log "kill the leader container"
+podman kill "${PROJECT}_leader_1" >/dev/null 2>&1 || podman kill "$(podman ps --format '{{.Names}}' | grep "${PROJECT}.*leader")" >/dev/null
+# The follower ends its session at --duration and writes its summary.
+for _ in $(seq 1 120); do
+  [ -s "$OUT/follower/summary.json" ] && break
+  sleep 1
+done
+[ -s "$OUT/follower/summary.json" ] || { log "FAIL: no follower summary"; "${COMPOSE[@]}" logs 2>&1 | tail -40; exit 1; }
+log "check the follower's summary"
+python3 - "$OUT/follower/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+node = s.get("node", {})
+errors = []
+sync = s["sync_error_m"]
+if not (sync["rms"] == sync["rms"] and sync["rms"] < 0.5):
+    errors.append(f"sync error rms {sync['rms']} not bounded below 0.5 m")
+d = node.get("measured_delay_s") or node.get("delay_s") or {}
+p50 = d.get("p50") if isinstance(d, dict) else None
+if p50 is None or not (0.25 <= p50 <= 0.40):
+    errors.append(f"measured leader->follower delay p50 {p50} not about 0.3 s")
+rejects = node.get("rejects", {})
+bad = {k: v for k, v in rejects.items() if k not in ("total",) and v}
+if bad:
+    errors.append(f"rejects {bad}")
+holds = node.get("holds", node.get("hold_count"))
+if not holds:
+    errors.append(f"no hold after the leader was killed (holds={holds})")
+print(json.dumps({"sync_error_m": sync, "delay_s": d, "rejects": rejects, "holds": holds}))
+if errors:
+    print("FAIL: " + "; ".join(errors)); sys.exit(1)
+print("PASS: compose cycle")
+PY
+log "down"
+"${COMPOSE[@]}" down -t 2 >/dev/null 2>&1
+left=$(podman network ls --format '{{.Name}}' | grep -c "^${PROJECT}_" || true)
+for n in $(podman network ls --format '{{.Name}}' | grep "^${PROJECT}_" || true); do podman network rm -f "$n" >/dev/null; done
+log "networks left by compose down: $left (removed)"
