@@ -116,6 +116,22 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
     }
     if (p.rigid_bodies.size() != h.calibration.segments.size() + 1)
       c.fail("estimator.rigid_bodies", "need segments + 1 rigid bodies");
+    // Optional: per body, the rotation [qx, qy, qz, qw] from its frame to the backbone frame.
+    if (const YAML::Node al = e["alignment"]) {
+      if (!al.IsSequence() || al.size() != p.rigid_bodies.size())
+        c.fail("estimator.alignment", "expected one [qx, qy, qz, qw] per rigid body");
+      for (std::size_t i = 0; i < al.size(); ++i) {
+        const std::string f = "estimator.alignment[" + std::to_string(i) + "]";
+        if (!al[i].IsSequence() || al[i].size() != 4) c.fail(f, "expected [qx, qy, qz, qw]");
+        try {
+          Eigen::Quaterniond q(al[i][3].as<double>(), al[i][0].as<double>(), al[i][1].as<double>(), al[i][2].as<double>());
+          if (!(q.norm() > 0.5)) c.fail(f, "not a rotation (norm ~0)");
+          p.body_to_backbone.push_back(q.normalized());
+        } catch (const YAML::Exception&) {
+          c.fail(f, "components must be numbers");
+        }
+      }
+    }
     h.estimator = p;
   } else {
     c.fail("estimator.kind", "must be planar or spatial, got '" + kind + "'");
@@ -165,6 +181,8 @@ void HardwarePlant::step(Clock::time_point now, std::span<const double> tau) noe
   estimate_ = estimator_.estimate(to_seconds(now));
   status_.link = link_.state();
   status_.fault_bits = link_.telemetry().fault_bits;
+  status_.telemetry_age_s =
+      link_.telemetry().valid ? std::chrono::duration<double>(now - link_.telemetry().received).count() : -1.0;
   status_.mocap = estimate_.status;
   status_.mocap_age_s = estimate_.age_s;
   if (now < next_command_) return;

@@ -74,3 +74,23 @@ TEST(HardwareConfig, ErrorsNameFileAndField) {
   e = error_of(p);
   EXPECT_NE(e.find("serial.watchdog_ms: wrong type ('soon')"), std::string::npos) << e;
 }
+
+TEST(HardwareConfig, SpatialEstimatorWithAlignment) {
+  const auto p = (std::filesystem::temp_directory_path() / ("hw_spatial_" + std::to_string(::getpid()) + ".yaml")).string();
+  std::ofstream(p) << "serial: {device: /dev/ttyACM0}\n"
+                      "natnet: {server: 10.0.0.5, multicast: true}\n"
+                      "calibration: " TELEOP_BRIDGE_CONFIG_DIR "/calibration_emulated.yaml\n"
+                      "estimator:\n  kind: spatial\n  rigid_bodies: [1, 2, 3, 4]\n"
+                      "  alignment: [[0, 0, 0, 1], [0, 0, 0, 1], [1, 0, 0, 0], [0, 0, 0, 2]]\n";
+  const auto h = tb::load_hardware_config(p);
+  ASSERT_TRUE(std::holds_alternative<tb::SpatialEstimatorConfig>(h.estimator));
+  const auto& s = std::get<tb::SpatialEstimatorConfig>(h.estimator);
+  EXPECT_EQ(s.rigid_bodies.size(), 4u);
+  ASSERT_EQ(s.body_to_backbone.size(), 4u);
+  EXPECT_NEAR(s.body_to_backbone[3].w(), 1.0, 1e-12);  // normalised
+  EXPECT_TRUE(h.natnet.multicast);
+  std::ofstream(p) << "serial: {device: /dev/ttyACM0}\nnatnet: {}\n"
+                      "calibration: " TELEOP_BRIDGE_CONFIG_DIR "/calibration_emulated.yaml\n"
+                      "estimator:\n  kind: spatial\n  rigid_bodies: [1, 2, 3, 4]\n  alignment: [[0, 0, 1]]\n";
+  EXPECT_NE(error_of(p).find("estimator.alignment: expected one [qx, qy, qz, qw] per rigid body"), std::string::npos);
+}

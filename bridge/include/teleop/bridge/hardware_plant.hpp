@@ -35,6 +35,7 @@ struct HardwarePlantConfig {
 struct HardwareStatus {
   LinkState link{LinkState::kDisconnected};
   std::uint16_t fault_bits{0};
+  double telemetry_age_s{-1};  // since the last TELEMETRY (-1: none yet); > ~0.05 s means trouble
   EstimateStatus mocap{EstimateStatus::kNone};
   double mocap_age_s{0};
   double mocap_latency_s{0};  // exposure -> receive, last frame
