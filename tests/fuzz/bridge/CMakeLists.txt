@@ -8,13 +8,14 @@ set(_proto_c ${_src}/protocol/tpu_protocol.c ${_src}/protocol/tpu_cobs.c ${_src}
 set(_includes -I${_src}/include -I${_src}/protocol -I${_src}/firmware)
 set(TELEOP_FUZZ_SECONDS 20 CACHE STRING "libFuzzer -max_total_time per bridge fuzz target (seconds)")
 
+option(TELEOP_FUZZ_WITH_LIBFUZZER "Build the bridge fuzz targets with clang's libFuzzer when clang is found" ON)
 find_program(TELEOP_CLANG clang)
 find_program(TELEOP_CLANGXX clang++)
 
 # bridge_fuzz(<name> C_SOURCES ... CXX_SOURCES ... CORPUS <dir>)
 function(bridge_fuzz name)
   cmake_parse_arguments(F "" "CORPUS" "C_SOURCES;CXX_SOURCES" ${ARGN})
-  if(TELEOP_CLANG AND TELEOP_CLANGXX)
+  if(TELEOP_FUZZ_WITH_LIBFUZZER AND TELEOP_CLANG AND TELEOP_CLANGXX)
     set(_flags -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined)
     set(_objs "")
     foreach(c IN LISTS F_C_SOURCES)
