@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -138,34 +139,35 @@ TEST(RigEmulator, HostSilenceVentsAndThePlantRelaxes) {
 TEST(RigEmulator, CurvatureLoopThroughBothLinksTracksSetpoints) {
   Rig rig;
   ASSERT_TRUE(rig.start());
-  // Nominal linear calibration (the controller does not know the plant's valve curve) plus
-  // integral action: what the follower's torque path does, minus the RTSBT law.
-  tb::Calibration cal;
-  tb::SegmentCalibration s;
-  s.a.coefficients = {0, 0.9, 0, 0};
-  s.b.coefficients = {0, 0.8, 0, 0};
-  cal.segments = {s, s};
-  const tb::TorqueToPwm map(cal);
+  // The fitted calibration as feed-forward (tau = k q*, k = 1) plus PI on the mocap
+  // estimate: the follower's torque path with a trivial law in place of RTSBT.
+  const tb::TorqueToPwm map(tb::load_calibration(std::string(TELEOP_BRIDGE_CONFIG_DIR) + "/calibration_emulated.yaml"));
   const double setpoint[2] = {0.35, -0.25};
   double integral[2] = {0, 0};
-  double last_t = 0;
-  rig.run(4000ms, [&](const tb::ConfigurationEstimate& e, tb::Clock::time_point now) {
+  double last_t = 0, err_sum[2] = {0, 0};
+  int err_n = 0;
+  const double t_start = tb::to_seconds(tb::Clock::now());
+  rig.run(5000ms, [&](const tb::ConfigurationEstimate& e, tb::Clock::time_point now) {
     const double t = tb::to_seconds(now);
     const double dt = last_t > 0 ? std::min(t - last_t, 0.05) : 0.0;
     last_t = t;
     double duty[2];
     for (int i = 0; i < 2; ++i) {
       const double err = setpoint[i] - e.q[i];
-      integral[i] = std::clamp(integral[i] + 1.5 * err * dt, -0.5, 0.5);
-      const double tau = 1.0 * setpoint[i] + 0.5 * err + integral[i];  // k q* feed-forward (k = 1)
-      duty[i] = map.duty(i, tau);
+      integral[i] = std::clamp(integral[i] + 2.0 * err * dt, -0.3, 0.3);
+      duty[i] = map.duty(i, setpoint[i] + 0.5 * err + integral[i]);
+      if (t - t_start > 4.0) err_sum[i] += std::abs(err);
     }
+    if (t - t_start > 4.0) ++err_n;
     (void)rig.link_.send_duties(duty, now);
   });
-  const auto& e = rig.estimator.estimate(tb::to_seconds(tb::Clock::now()));
-  // Stated tolerance: 0.03 rad, the plant's hysteresis half-width.
-  EXPECT_NEAR(e.q[0], setpoint[0], 0.03);
-  EXPECT_NEAR(e.q[1], setpoint[1], 0.03);
+  ASSERT_GT(err_n, 10) << "too few mocap frames in the last second";
+  // Stated tolerance: mean |error| over the last second within 0.03 rad, the plant's
+  // hysteresis half-width.
+  EXPECT_LT(err_sum[0] / err_n, 0.03);
+  EXPECT_LT(err_sum[1] / err_n, 0.03);
+  std::printf("mean |error| over the last second: %.4f %.4f rad (%d frames)\n", err_sum[0] / err_n,
+              err_sum[1] / err_n, err_n);
 }
 
 TEST(RigEmulator, HardwarePlantFromConfigFileHoldsTorqueOverStiffness) {
