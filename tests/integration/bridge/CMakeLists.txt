@@ -29,3 +29,9 @@ set_tests_properties(BridgeCalibrationWorkflow.CalibrateFitsAndWritesYaml PROPER
 set_tests_properties(BridgeCalibrationWorkflow.CalibrateRejectsMalformedCsv PROPERTIES
   WILL_FAIL TRUE LABELS integration)
 file(MAKE_DIRECTORY ${_dir})
+
+teleop_add_gtest(test_bridge_natnet_emulator_process SOURCES test_natnet_emulator_process.cpp
+  LIBS teleop::bridge LABELS integration TIMEOUT 60)
+target_compile_definitions(test_bridge_natnet_emulator_process PRIVATE
+  TELEOP_NATNET_EMULATOR="$<TARGET_FILE:teleop_natnet_emulator>")
+add_dependencies(test_bridge_natnet_emulator_process teleop_natnet_emulator)
