@@ -1,6 +1,8 @@
 // Bridge figures: protocol encode/deframe cost, serial line budget, board logic per frame,
 // NatNet parse, estimator and torque-map cost, duty -> telemetry latency over a pty.
 // Prints a table and one JSON line. Not a test: numbers vary with the machine.
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -40,7 +42,12 @@ void sink(void*, const std::uint8_t*, std::size_t) {}
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  CLI::App app{"bench_bridge: cost of the bridge's protocol, NatNet parsing, estimation and torque map, the\n"
+               "serial line budget, and the SET_DUTIES -> TELEMETRY latency over a pty. Prints a table and one JSON line."};
+  int samples = 200;
+  app.add_option("--latency-samples", samples, "duty -> telemetry round trips to time")->check(CLI::Range(1, 100000));
+  CLI11_PARSE(app, argc, argv);
   volatile double keep = 0;
   // Protocol.
   tpu_message m = tb::make_message(TPU_SET_DUTIES, 1);
@@ -109,7 +116,7 @@ int main() {
   }
   std::vector<double> latency_ms;
   const double duty[3] = {0.1, 0.1, 0.1};
-  for (int k = 0; k < 200 && link.state() == tb::LinkState::kReady; ++k) {
+  for (int k = 0; k < samples && link.state() == tb::LinkState::kReady; ++k) {
     // Send at a varying phase of the board's 10 ms tick, as an unsynchronised host does.
     const auto wait_until = Clock::now() + std::chrono::microseconds((k * 3700) % 10000);
     while (Clock::now() < wait_until) {
