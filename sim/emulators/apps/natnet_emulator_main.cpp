@@ -16,7 +16,7 @@ namespace em = teleop::sim::emulators;
 int main(int argc, char** argv) {
   CLI::App app{"NatNet server emulator: answers NAT_CONNECT/keep-alive, streams FRAMEOFDATA (NatNet 3.0/3.1/4.1)\n"
                "unicast or multicast, with configurable rate, noise, latency, dropouts and occlusions. Motion:\n"
-               "q_i(t) = amplitude sin(2 pi t / period + i) (planar), theta_i likewise and phi_i = t (spatial)."};
+               "q_i(t) = amplitude sin(2 pi t / period + i) (planar); theta_i = |that| + 0.05, phi_i = 0.5 t + i (spatial)."};
   em::NatNetServerConfig nc;
   std::string version = "4.1", mode = "planar";
   int segments = 3;
