@@ -43,7 +43,7 @@ TEST(MonitorAllocation, EveryStepFunctionAllocatesNothing) {
     const LocalTerms& lt = side.step(t, SideSignals{s, m, d, e, e, x, x, e, 0.0});
     as.push_local(t, x, lt);
     const auto a = as.assemble(t - 0.4, x, lt);
-    sink += diss.push(t, a.value.v2, a.value.zqz, p.xi, a.value.zoh).dv;
+    sink += diss.push(t, a.value.v2, a.value.zqz, p.xi, a.value.unmodelled).dv;
     sink += bound.push(t, a.value.z_norm).ratio;
     (void)pre.push_delay(Side::kLeader, 0.2, 1e-4);
     sink += pre.gains_ok();
@@ -81,11 +81,21 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
     EXPECT_EQ(scope.count(), 0u);
   }
   SupervisorInputs in = node.supervisor_inputs(true, true);
+  const MonitorReportValues rep = node.report();
+  EXPECT_TRUE(rep.violation_flags & kBitDelayPremise);
+  EXPECT_TRUE(rep.violation_flags & kBitLate);
+  EXPECT_FALSE(rep.violation_flags & kBitNonFinite);
+  EXPECT_DOUBLE_EQ(rep.storage[6], 1.4);
+  EXPECT_DOUBLE_EQ(rep.storage[0], node.last_assembled().v1);
   EXPECT_FALSE(in.non_finite);
   EXPECT_FALSE(in.precondition_violation);
   EXPECT_DOUBLE_EQ(in.late_rate, 1.0);
   EXPECT_EQ(node.summary().precondition_violations, 2000u);  // 0.41 s > Tbar_s = 0.4 s
   EXPECT_EQ(node.summary().late_samples, 2000u);
+  EXPECT_FALSE(node.summary().history_truncated);
+  node.on_reported_own_delay(0.31, 1e-4);  // leader -> follower above Tbar_r = 0.3
+  EXPECT_EQ(node.preconditions().delay_violations, 2001u);
+  EXPECT_NEAR(node.preconditions().max_delay_s[0], 0.31, 1e-12);
   RtsbtParams p = c.params;
   p.lambda = 1.5;  // lambda Tbar = 1.05
   node.set_params(p);
@@ -95,4 +105,6 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
   in = node.supervisor_inputs(true, true);
   EXPECT_TRUE(in.precondition_violation);
   EXPECT_TRUE(in.non_finite);
+  EXPECT_TRUE(node.report().violation_flags & kBitGainPremise);
+  EXPECT_TRUE(node.report().violation_flags & kBitNonFinite);
 }
