@@ -6,8 +6,8 @@ description: >
   (4 DoF) under gravity; T_s = 0.4 s, T_r = 0.3 s; operator schedule of Table 4.2.
 duration_s: 80
 control_rate_hz: 1000
-plant_rate_hz: 1000          # chosen: one RK4 step per tick (ZOH exact); 5000 gives the same phase errors to 0.1 mm at 1/4 the speed
-integrator: rk4
+plant_rate_hz: 2000          # chosen: 2 plant steps per control tick (torque held: ZOH)
+integrator: implicit_damping # chosen for speed; rk4 at 1-5 kHz gives free-phase errors within 1.5 mm of these
 law: rtsbt
 gains: {lambda: 1.4, k_r: 1.0, k_J: 0.1}
 delay: {leader_to_follower_s: 0.3, follower_to_leader_s: 0.4}

@@ -118,9 +118,10 @@ TEST(SpatialWall, PenetrationBoundedAndOperatorFeelsBlockedFollower) {
 
 // Zero delay, true parameters as the nominal ones, no disturbance, robust terms and torque
 // limits off: the law cancels the real spatial models exactly and the start-up sync error
-// (0.17 m) converges (exponentially, rate lambda).
+// (0.17 m) converges (exponentially, rate lambda). RK4 plant: the unlimited start-up torque
+// spike (~2 kNm, SEED_NOTES 7) is too violent for the first-order implicit_damping step.
 TEST(SpatialRtsbt, ExactNominalCancellationConvergesWithZeroDelay) {
-  const auto r = run("spatial_rtsbt", {"duration_s=8", "operator.schedule=[]", "delay.leader_to_follower_s=0",
+  const auto r = run("spatial_rtsbt", {"duration_s=8", "integrator=rk4", "operator.schedule=[]", "delay.leader_to_follower_s=0",
                                        "delay.follower_to_leader_s=0", "follower.theta0=[1.0, 1.0, 0.4, 0.25]",
                                        "leader.theta0=[1.0, 1.0]", "follower.disturbance={}", "follower.robust.gamma=0",
                                        "leader.robust.gamma=0", "follower.disturbance_rejection=null",
