@@ -1,0 +1,64 @@
+// The control tick and the plant step allocate nothing on the real presets either.
+#include <gtest/gtest.h>
+
+#include "teleop/control/sides.hpp"
+#include "teleop/model/presets.hpp"
+#include "teleop/sim/environment.hpp"
+#include "teleop/sim/plant.hpp"
+#include "teleop/testing/alloc_counter.hpp"
+
+using namespace teleop;
+using model::VecQ;
+using model::VecX;
+
+TEST(RealModels, SpatialFollowerTickWithAllSubtasksAllocatesNothing) {
+  auto m = model::make_preset("spatial2_sim");
+  control::LawParams p;
+  p.K = VecQ::Constant(4, 2.5);
+  p.theta0 = m->params();
+  p.robust.gamma = 1.0;
+  p.disturbance.enabled = true;
+  p.disturbance.eta = 2.0;
+  p.limits.tau_max = 40;
+  p.limits.rate_max_per_s = 2000;
+  control::SubtaskParams s;
+  s.posture.enabled = true;
+  s.posture.gain = 0.5;
+  s.posture.q_rest = VecQ::Constant(4, 0.3);
+  s.collision.enabled = true;
+  s.collision.gain = 0.05;
+  VecX o(3);
+  o << 0.6, -0.5, -0.8;
+  s.collision.obstacles = {o};
+  s.collision.points = {{1, 1.0, "tip"}, {1, 0.5, "mid"}, {1, 0.0, "base2"}};
+  s.curvature.enabled = true;
+  s.curvature.limits = {{0, -3.0, 3.0}, {2, -3.0, 3.0}};
+  control::FollowerSide side(*m, p, s);
+  VecQ q(4), qd(4);
+  q << 0.5, -0.5, 0.3, 0.5;
+  qd << 0.1, 0.2, -0.1, 0.05;
+  control::StateMsg msg;
+  msg.X = VecX::Constant(3, 0.3);
+  msg.Xdot = VecX::Zero(3);
+  (void)side.step(0, q, qd, msg, 1e-3);
+  teleop::testing::AllocationScope scope;
+  double acc = 0;
+  for (int k = 1; k < 50; ++k) acc += side.step(k * 1e-3, q, qd, msg, 1e-3).tau.sum();
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(std::isfinite(acc));
+}
+
+TEST(RealModels, PlantStepsAllocateNothing) {
+  for (auto integ : {sim::Integrator::kRk4, sim::Integrator::kImplicitDamping, sim::Integrator::kSemiImplicit}) {
+    VecQ q(4);
+    q << 0.5, -0.5, 0.3, 0.5;
+    sim::Plant p(model::make_preset("spatial2_sim"), q, VecQ::Zero(4), integ);
+    sim::FollowerTipForce f({}, sim::Disturbance::eq_4_24());
+    const VecQ tau = VecQ::Constant(4, 0.1);
+    teleop::testing::AllocationScope scope;
+    for (int k = 0; k < 20; ++k) p.step(k * 5e-4, 5e-4, tau, &f);
+    p.update_kinematics();
+    EXPECT_EQ(scope.count(), 0u);
+    EXPECT_TRUE(p.finite());
+  }
+}
