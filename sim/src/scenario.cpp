@@ -162,6 +162,8 @@ void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind) {
   }
   s.q0 = r.list("q0");
   if (s.q0.empty()) r.fail("q0", "required key missing");
+  if (s.q0.size() > static_cast<std::size_t>(model::kMaxDof))
+    r.fail("q0", "more than " + std::to_string(model::kMaxDof) + " entries");
   s.qdot0 = r.list("qdot0");
   const int n = static_cast<int>(s.q0.size());
   if (!s.qdot0.empty() && static_cast<int>(s.qdot0.size()) != n)
@@ -174,6 +176,8 @@ void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind) {
   L.K = to_vecq(r.scalar_or_list("K", n));
   const auto th = r.list("theta0");
   if (th.empty()) r.fail("theta0", "required key missing");
+  if (th.size() > static_cast<std::size_t>(model::kMaxParams))
+    r.fail("theta0", "more than " + std::to_string(model::kMaxParams) + " entries");
   L.theta0 = to_vecq(th).head(static_cast<Eigen::Index>(th.size()));
   if (auto rb = r.opt_sub("robust")) {
     L.robust.gamma = rb->num("gamma");
@@ -333,8 +337,11 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
       if (auto p = st->opt_sub("posture")) {
         S.posture.enabled = p->boolean("enabled", true);
         S.posture.gain = p->num("gain");
-        S.posture.q_rest = to_vecq(p->list("q_rest"));
+        const auto qr = p->list("q_rest");
+        if (qr.size() > static_cast<std::size_t>(model::kMaxDof)) p->fail("q_rest", "too many entries");
+        S.posture.q_rest = to_vecq(qr);
         const auto w = p->list("weights");
+        if (w.size() > static_cast<std::size_t>(model::kMaxDof)) p->fail("weights", "too many entries");
         if (!w.empty()) S.posture.weights = to_vecq(w);
         p->finish();
       }

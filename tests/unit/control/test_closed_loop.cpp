@@ -103,6 +103,7 @@ TEST(ClosedLoop, RobustTermsStayInsideBoundaryLayerWithTrueParams) {
   const PairRun r = run_pair(true, 1.0, true, 15.0);
   EXPECT_LT(r.final_sync, 0.02);
   EXPECT_TRUE(r.robust_inside_tail);
+  EXPECT_TRUE(r.dist_inside_tail);
   EXPECT_LE(r.max_u, 1.0 + 1e-9);
   EXPECT_LE(r.max_delta, 2.0 + 1e-9);
 }
