@@ -54,33 +54,65 @@ NullSpaceSubtasks::NullSpaceSubtasks(const model::Model& m, SubtaskParams p) : p
 }
 
 double NullSpaceSubtasks::collision_psi(const model::Model& m, const VecQ& q, VecQ& psi) const noexcept {
+  return collision_terms(m, q, nullptr, psi, nullptr);
+}
+
+double NullSpaceSubtasks::collision_terms(const model::Model& m, const VecQ& q, const VecQ* qdot, VecQ& psi,
+                                          VecQ* psi_dot) const noexcept {
   const auto& c = params_.collision;
   const int n = m.dof();
   psi.setZero(n);
+  if (psi_dot) psi_dot->setZero(n);
   double dmin = std::numeric_limits<double>::infinity();
-  VecX p;
-  MatXQ jp;
+  VecX p, pdot;
+  MatXQ jp, jpdot;
   const double r2 = c.r * c.r;
   const double big_r2 = c.R * c.R;
+  const double big_k = big_r2 - r2;
   const double floor_d = c.r * (1.0 + c.inside_margin);
   const double floor2 = floor_d * floor_d;
   for (const auto& pt : c.points) {
-    m.body_point(q, pt.body, pt.s, p, jp);
+    if (psi_dot) {
+      m.body_point_rate(q, *qdot, pt.body, pt.s, p, jp, jpdot);
+      pdot.noalias() = jp * (*qdot);
+    } else {
+      m.body_point(q, pt.body, pt.s, p, jp);
+    }
     for (const auto& x0 : c.obstacles) {
       VecX diff = p - x0;
       double d2 = diff.squaredNorm();
       dmin = std::min(dmin, std::sqrt(d2));
       if (d2 >= big_r2) continue;
+      VecX diff_dot;
+      double d2_dot = 0.0;
+      if (psi_dot) {
+        diff_dot = pdot;
+        d2_dot = 2.0 * diff.dot(pdot);
+      }
       if (d2 < floor2) {
-        // Keep the direction, evaluate the gradient at the floor distance.
+        // Keep the direction, evaluate the gradient at the floor distance (d2 then constant).
         const double d = std::sqrt(d2);
-        if (d > 1e-12) diff *= floor_d / d;
+        if (d > 1e-12) {
+          if (psi_dot) {
+            const VecX u = diff / d;
+            diff_dot = (floor_d / d) * (pdot - u * u.dot(pdot));
+          }
+          diff *= floor_d / d;
+        }
         d2 = floor2;
+        d2_dot = 0.0;
       }
       // (A.4): df/dq = 4 (R^2 - r^2)(d^2 - R^2)/(d^2 - r^2)^3 (X - X0)^T dX/dq
       const double den = d2 - r2;
-      const double coef = 4.0 * (big_r2 - r2) * (d2 - big_r2) / (den * den * den);
+      const double coef = 4.0 * big_k * (d2 - big_r2) / (den * den * den);
       psi.noalias() -= (c.gain * coef) * (jp.transpose() * diff);
+      if (psi_dot) {
+        // d coef / d(d^2) = 4 K ((d^2 - r^2) - 3 (d^2 - R^2)) / (d^2 - r^2)^4
+        const double dcoef = 4.0 * big_k * (den - 3.0 * (d2 - big_r2)) / (den * den * den * den);
+        psi_dot->noalias() -= (c.gain * dcoef * d2_dot) * (jp.transpose() * diff);
+        psi_dot->noalias() -= (c.gain * coef) * (jpdot.transpose() * diff);
+        psi_dot->noalias() -= (c.gain * coef) * (jp.transpose() * diff_dot);
+      }
     }
   }
   return dmin;
@@ -122,17 +154,10 @@ SubtaskStatus NullSpaceSubtasks::evaluate(const model::Model& m, const VecQ& q, 
     psi_dot.array() -= t.gain * f * hp.array() * qdot.array();
   }
   if (params_.collision.enabled) {
-    VecQ pc;
-    st.min_obstacle_distance = collision_psi(m, q, pc);
+    VecQ pc, pcd;
+    st.min_obstacle_distance = collision_terms(m, q, &qdot, pc, &pcd);
     psi += pc;
-    const double qn = qdot.norm();
-    if (qn > 1e-12) {
-      const double step = 1e-6 / qn;  // configuration step of 1e-6 rad along qdot
-      VecQ qp = q + step * qdot, qm = q - step * qdot, pp, pm;
-      (void)collision_psi(m, qp, pp);
-      (void)collision_psi(m, qm, pm);
-      psi_dot += (pp - pm) / (2.0 * step);
-    }
+    psi_dot += pcd;
   }
   const double pn = psi.norm();
   if (pn > params_.psi_max_norm) {

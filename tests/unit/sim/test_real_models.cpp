@@ -62,3 +62,40 @@ TEST(RealModels, PlantStepsAllocateNothing) {
     EXPECT_TRUE(p.finite());
   }
 }
+
+// The exact collision-avoidance rate (body_point_rate of the spatial PCC) matches the path
+// derivative of psi, also inside the safe-distance floor.
+TEST(RealModels, CollisionPsiRateMatchesPathDerivativeOnSpatialPcc) {
+  auto m = model::make_preset("spatial2_sim");
+  control::SubtaskParams s;
+  s.collision.enabled = true;
+  s.collision.gain = 0.05;
+  s.collision.r = 0.2;
+  s.collision.R = 0.6;
+  s.collision.points = {{1, 1.0, "tip"}, {1, 0.5, "mid"}, {1, 0.0, "base2"}};
+  VecQ q(4), qd(4);
+  q << 0.5, -0.5, 0.3, 0.5;
+  qd << 0.3, -0.2, 0.4, 0.1;
+  control::NullSpaceSubtasks probe(*m, s);
+  VecQ pr, prd;
+  (void)probe.evaluate(*m, q, qd, pr, prd);
+  model::VecX tip;
+  model::MatXQ jp;
+  m->body_point(q, 1, 1.0, tip, jp);
+  for (double dist : {0.4, 0.205}) {  // between r and R, then inside the floor
+    auto p = s;
+    model::VecX o = tip;
+    o[0] += dist;
+    p.collision.obstacles = {o};
+    control::NullSpaceSubtasks st(*m, p);
+    VecQ psi, psid, pp, pm, tmp;
+    (void)st.evaluate(*m, q, qd, psi, psid);
+    ASSERT_GT(psi.norm(), 0.0);
+    const double h = 1e-6;
+    (void)st.evaluate(*m, VecQ(q + h * qd), qd, pp, tmp);
+    (void)st.evaluate(*m, VecQ(q - h * qd), qd, pm, tmp);
+    const VecQ fd = (pp - pm) / (2 * h);
+    EXPECT_LT((psid - fd).norm(), 1e-4 * (1 + fd.norm())) << "dist " << dist << " psid " << psid.transpose()
+                                                          << " fd " << fd.transpose();
+  }
+}

@@ -2,8 +2,8 @@
 // collision-avoidance (A.3-A.4) and curvature-limit (A.4.2) costs, summed, plus d psi/dt
 // so that a_s = dv_s/dt can contain d/dt[(I - J^+ J) psi] without numerical differentiation
 // in time. Posture and curvature limits use their analytic Hessians; collision avoidance
-// needs d(J_p)/dt, which the Model interface does not expose, so its rate is a central
-// difference in configuration along qdot (no dependence on past ticks).
+// uses Model::body_point_rate (exact in the core/model robots, a configuration-space
+// difference along qdot in the interface's default).
 #pragma once
 
 #include <limits>
@@ -36,6 +36,9 @@ class NullSpaceSubtasks {
   double collision_psi(const model::Model& m, const model::VecQ& q, model::VecQ& psi) const noexcept;
 
  private:
+  // psi (and d psi/dt when psi_dot and qdot are given) of collision avoidance.
+  double collision_terms(const model::Model& m, const model::VecQ& q, const model::VecQ* qdot, model::VecQ& psi,
+                         model::VecQ* psi_dot) const noexcept;
   SubtaskParams params_;
 };
 
