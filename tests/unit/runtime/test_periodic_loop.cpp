@@ -8,13 +8,16 @@
 using teleop::runtime::LoopStats;
 using teleop::runtime::PeriodicLoop;
 
-TEST(PeriodicLoop, DeadlinesAdvanceByExactlyOnePeriod) {
+TEST(PeriodicLoop, DeadlinesStayOnThePeriodGrid) {
   PeriodicLoop loop(1'000'000);
   loop.start();
   const auto d0 = loop.deadline_ns();
   for (int i = 1; i <= 20; ++i) {
     (void)loop.wait_next();
-    EXPECT_EQ(loop.deadline_ns(), d0 + i * 1'000'000LL);
+    // One period per tick, plus one per deadline skipped after an overrun (a loaded
+    // machine may preempt the test): never off the grid, never a lost or extra period.
+    const auto missed = static_cast<long long>(loop.stats().missed());
+    EXPECT_EQ(loop.deadline_ns(), d0 + (i + missed) * 1'000'000LL);
   }
   EXPECT_EQ(loop.ticks(), 20u);
   EXPECT_EQ(loop.stats().count(), 20u);

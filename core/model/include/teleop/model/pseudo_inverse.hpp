@@ -9,6 +9,7 @@
 // mu = 0 this is the exact Moore-Penrose inverse (J J^+ = I).
 #pragma once
 
+#include <Eigen/LU>
 #include <algorithm>
 
 #include "teleop/model/types.hpp"
