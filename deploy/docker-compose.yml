@@ -40,7 +40,7 @@ services:
       teleop_delay --profile ${TELEOP_LINK_PROFILE:-/etc/teleop/profiles/dissertation.yaml}
       --leader-domain 0 --leader-dds ${TELEOP_LEADER_DDS:-fastdds}
       --follower-domain 1 --follower-dds ${TELEOP_FOLLOWER_DDS:-cyclonedds}
-      --stats-json /out/delay/stats.json
+      --json /out/delay.json
 
   leader:
     <<: *node
