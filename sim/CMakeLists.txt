@@ -5,6 +5,8 @@ add_library(teleop_sim STATIC
   src/environment.cpp
   src/log_writer.cpp
   src/model_factory.cpp
+  src/monitor_plots.cpp
+  src/monitor_wiring.cpp
   src/operator.cpp
   src/plant.cpp
   src/plots.cpp
@@ -14,7 +16,7 @@ add_library(teleop_sim STATIC
 )
 add_library(teleop::sim ALIAS teleop_sim)
 target_include_directories(teleop_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(teleop_sim PUBLIC teleop::control teleop::model yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(teleop_sim PUBLIC teleop::control teleop::model teleop::monitor teleop::delay yaml-cpp nlohmann_json::nlohmann_json)
 teleop_warnings(teleop_sim)
 
 add_executable(teleop_sim_app app/teleop_sim.cpp)

@@ -8,8 +8,8 @@ namespace {
 const char* kAxis[] = {"x", "y", "z"};
 }
 
-CsvLog::CsvLog(const std::string& path, int leader_dof, int follower_dof, int task_dim)
-    : nl_(leader_dof), nf_(follower_dof), nx_(task_dim) {
+CsvLog::CsvLog(const std::string& path, int leader_dof, int follower_dof, int task_dim, bool monitor_columns)
+    : nl_(leader_dof), nf_(follower_dof), nx_(task_dim), mon_(monitor_columns) {
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error(path + ": cannot open for writing");
   buf_.resize(1 << 20);
@@ -29,6 +29,9 @@ CsvLog::CsvLog(const std::string& path, int leader_dof, int follower_dof, int ta
   for (int i = 0; i < nx_; ++i) header_.push_back(std::string("ref_") + kAxis[i]);
   for (const char* c : {"sync_error", "min_clearance", "penetration", "robust_inside_r", "robust_inside_s"})
     header_.push_back(c);
+  if (mon_)  // docs/monitoring_in_sim.md
+    for (const char* c : {"V_1", "V_2", "V_2_bound", "z_norm", "bound_radius", "lambda", "mode_r", "mode_s", "passivity_W_s"})
+      header_.push_back(c);
   for (std::size_t i = 0; i < header_.size(); ++i) std::fprintf(f_, i ? ",%s" : "%s", header_[i].c_str());
   std::fputc('\n', f_);
 }
@@ -64,8 +67,14 @@ void CsvLog::write(const TickRecord& r) {
   vx(r.leader.force);
   vx(r.follower.force);
   vx(r.reference);
-  std::fprintf(f_, ",%.7g,%.7g,%.7g,%d,%d\n", r.sync_error_m, std::isfinite(r.min_clearance_m) ? r.min_clearance_m : -1.0,
+  std::fprintf(f_, ",%.7g,%.7g,%.7g,%d,%d", r.sync_error_m, std::isfinite(r.min_clearance_m) ? r.min_clearance_m : -1.0,
                r.penetration_m, r.leader.robust_inside ? 1 : 0, r.follower.robust_inside ? 1 : 0);
+  if (mon_) {
+    const MonitorRecord& m = r.monitor;
+    std::fprintf(f_, ",%.9g,%.9g,%.9g,%.7g,%.7g,%.7g,%d,%d,%.7g", m.v1, m.v2, m.v2_bound, m.z_norm,
+                 std::isfinite(m.radius) ? m.radius : -1.0, m.lambda, m.mode_r, m.mode_s, m.passivity_w_s);
+  }
+  std::fputc('\n', f_);
 }
 
 }  // namespace teleop::sim

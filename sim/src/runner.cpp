@@ -8,6 +8,7 @@
 #include "teleop/sim/actuator.hpp"
 #include "teleop/sim/delay_line.hpp"
 #include "teleop/sim/log_writer.hpp"
+#include "teleop/sim/monitoring.hpp"
 #include "teleop/sim/model_factory.hpp"
 #include "teleop/sim/plant.hpp"
 #include "teleop/sim/plots.hpp"
@@ -151,11 +152,24 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   DelayLine l2f(std::make_unique<ConstantDelay>(sc.delay_leader_to_follower_s), dt, init_l);
   DelayLine f2l(std::make_unique<ConstantDelay>(sc.delay_follower_to_leader_s), dt, init_f);
 
+  // Monitors (teleoperation): M from the truth plants, or Theta^0 when the truth is the FEM plant.
+  std::unique_ptr<SimMonitoring> mon;
+  std::unique_ptr<model::Model> nominal_l, nominal_f;
+  if (teleop) {
+    const bool truth = !lead->fem && !fol.fem;
+    if (lead->fem) nominal_l = lead->controller_model->with_params(sc.leader->law.theta0);
+    if (fol.fem) nominal_f = fol.controller_model->with_params(sc.follower.law.theta0);
+    mon = std::make_unique<SimMonitoring>(sc.monitoring, sc, *lead->controller_model, *fol.controller_model,
+                                          nominal_l ? *nominal_l : lead->plant->model(),
+                                          nominal_f ? *nominal_f : fol.plant->model(), truth, dt, init_l, init_f);
+  }
+  const bool mon_links = mon && mon->owns_state_links();
+
   std::unique_ptr<CsvLog> log;
   if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
   if (!opt.out_dir.empty() && opt.write_log)
     log = std::make_unique<CsvLog>(opt.out_dir + "/log.csv", teleop ? lead->controller_model->dof() : 0,
-                                   fol.controller_model->dof(), nx);
+                                   fol.controller_model->dof(), nx, static_cast<bool>(mon));
   const auto log_every = static_cast<std::size_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
 
   SummaryBuilder summary(sc.name, full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(),
@@ -163,6 +177,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   RunResult res;
   TickRecord rec;
   control::StateMsg msg_l, msg_f;
+  VecQ tau_l, tau_f;
   double law_time_s = 0.0;
   const auto wall0 = std::chrono::steady_clock::now();
   std::size_t k = 0;
@@ -177,6 +192,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     msg_f.X = pf.X();
     msg_f.Xdot = pf.Xdot();
     f2l.send(msg_f);
+    if (mon) mon->send_state(false, msg_f);
     const auto c0 = std::chrono::steady_clock::now();
     const control::LawOutput* ol = nullptr;
     const control::LawOutput* of = nullptr;
@@ -189,8 +205,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       msg_l.X = pl.X();
       msg_l.Xdot = pl.Xdot();
       l2f.send(msg_l);
-      ol = &lside->step(t, lead->q, lead->qdot, f2l.receive(t), dt);
-      of = &fside->step(t, fol.q, fol.qdot, l2f.receive(t), dt);
+      mon->send_state(true, msg_l);
+      lside->law().set_lambda(mon->lambda(), mon->lambda_dot());
+      fside->law().set_lambda(mon->lambda(), mon->lambda_dot());
+      ol = &lside->step(t, lead->q, lead->qdot, mon_links ? mon->receive_state(true, t) : f2l.receive(t), dt);
+      of = &fside->step(t, fol.q, fol.qdot, mon_links ? mon->receive_state(false, t) : l2f.receive(t), dt);
       rec.reference = pl.X();
     } else {
       const control::RemoteState ref = reference_at(sc.reference, t);
@@ -199,20 +218,28 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     }
     law_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
 
-    fol.actuator->command(of->tau);
-    if (teleop) lead->actuator->command(ol->tau);
+    const ContactState cs = wall_contact(sc.walls, fol.plant->X(), fol.plant->Xdot());
+    tau_f = of->tau;
+    if (teleop) {
+      tau_l = ol->tau;
+      rec.leader.force = op.force(t, lead->plant->X(), lead->plant->Xdot());
+      const VecX fin_f = -cs.F_e;  // F_in,s = -F_e (4.18)
+      rec.monitor = mon->after_laws(t, SideTick{ol, lead->q, lead->qdot, rec.leader.force},
+                                    SideTick{of, fol.q, fol.qdot, fin_f}, tau_l, tau_f);
+    }
+    fol.actuator->command(tau_f);
+    if (teleop) lead->actuator->command(tau_l);
 
     rec.t_s = t;
     rec.follower.present = true;
     rec.follower.q = fol.q;
     rec.follower.qdot = fol.qdot;
-    rec.follower.tau = of->tau;
+    rec.follower.tau = tau_f;
     rec.follower.X = pf.X();
     rec.follower.Xdot = pf.Xdot();
     rec.follower.e = of->e;
     rec.follower.robust_inside = of->robust_layer.inside;
     rec.follower.disturbance_inside = of->disturbance_layer.inside;
-    const ContactState cs = wall_contact(sc.walls, pf.X(), pf.Xdot());
     rec.follower.force = cs.F_e;
     rec.penetration_m = cs.penetration_m;
     rec.min_clearance_m = sc.obstacles.empty() ? std::numeric_limits<double>::infinity()
@@ -222,11 +249,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       rec.leader.present = true;
       rec.leader.q = lead->q;
       rec.leader.qdot = lead->qdot;
-      rec.leader.tau = ol->tau;
+      rec.leader.tau = tau_l;
       rec.leader.X = pl.X();
       rec.leader.Xdot = pl.Xdot();
       rec.leader.e = ol->e;
-      rec.leader.force = op.force(t, pl.X(), pl.Xdot());
       rec.leader.robust_inside = ol->robust_layer.inside;
     } else {
       rec.leader.X = VecX::Zero(nx);
@@ -239,10 +265,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     if (opt.on_tick) opt.on_tick(rec);
     if (log && k % log_every == 0) log->write(rec);
 
-    if (out_of_bounds(pf, sc.divergence_limit) || !of->tau.allFinite()) {
+    if (out_of_bounds(pf, sc.divergence_limit) || !tau_f.allFinite()) {
       res.diverged = true;
       res.divergence_reason = "follower state or torque left the bounds at t=" + std::to_string(t) + " s";
-    } else if (teleop && (out_of_bounds(*lead->plant, sc.divergence_limit) || !ol->tau.allFinite())) {
+    } else if (teleop && (out_of_bounds(*lead->plant, sc.divergence_limit) || !tau_l.allFinite())) {
       res.diverged = true;
       res.divergence_reason = "leader state or torque left the bounds at t=" + std::to_string(t) + " s";
     }
@@ -265,13 +291,17 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   res.summary = summary.finish(res.sim_time_s, res.wall_s, res.diverged, res.divergence_reason);
   res.summary["control_step_mean_us"] = res.control_step_mean_us;
   res.summary["lambda_T_bar"] = sc.gains.lambda * (sc.delay_leader_to_follower_s + sc.delay_follower_to_leader_s);
+  if (mon) res.summary["monitor"] = mon->summary();
   res.phases = summary.phases();
   if (!opt.out_dir.empty()) {
     std::ofstream(opt.out_dir + "/summary.json") << res.summary.dump(2) << "\n";
     if (log) {
       const auto header = log->header();
       log.reset();  // flush before gnuplot reads it
-      if (opt.plots && sc.output.plots) write_plots(opt.out_dir, header, sc);
+      if (opt.plots && sc.output.plots) {
+        write_plots(opt.out_dir, header, sc);
+        if (mon) write_monitor_plot(opt.out_dir, header, sc);
+      }
     }
   }
   return res;

@@ -454,6 +454,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     sc.output.plots = o->boolean("plots", sc.output.plots);
     o->finish();
   }
+  for (const char* k : {"monitor", "link", "playout"}) (void)r.has(k);
+  sc.monitoring = parse_monitoring_spec(root["monitor"], root["link"], root["playout"], file);
   r.finish();
   return sc;
 }

@@ -1,5 +1,6 @@
 #include "teleop/control/task_space_law.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -92,6 +93,7 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
   // r = lambda e (+ Xdot_ref when tracking); v = J^+ r + (I - J^+J) psi  (4.3 corrected)
   VecX r = P.lambda * o.e;
   VecX rdot = P.lambda * o.edot;
+  if (lambda_dot_ != 0.0) rdot += lambda_dot_ * o.e;
   if (P.velocity_feedforward) {
     r += remote.Xdot;
     if (remote.Xddot.size() == r.size()) rdot += remote.Xddot;
@@ -149,8 +151,11 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
     o.delta.setZero(o.Js.size());
   }
 
+  const VecQ tau_last = o.tau;  // previous tick's command (fixed capacity: no allocation)
   o.tau = o.tau_raw;
   o.limits = apply_torque_limits(P.limits, dt, has_prev_, tau_prev_, o.tau);
+  o.unmodelled_power = std::max(0.0, o.s.dot(o.tau - o.tau_raw));
+  if (has_prev_ && tau_last.size() == o.tau.size()) o.unmodelled_power += 0.5 * std::abs(o.s.dot(o.tau - tau_last));
   has_prev_ = true;
   return o;
 }

@@ -13,7 +13,7 @@ namespace teleop::sim {
 class CsvLog {
  public:
   // Throws std::runtime_error if the file cannot be opened.
-  CsvLog(const std::string& path, int leader_dof, int follower_dof, int task_dim);
+  CsvLog(const std::string& path, int leader_dof, int follower_dof, int task_dim, bool monitor_columns = false);
   ~CsvLog();
   CsvLog(const CsvLog&) = delete;
   CsvLog& operator=(const CsvLog&) = delete;
@@ -26,6 +26,7 @@ class CsvLog {
  private:
   std::FILE* f_ = nullptr;
   int nl_, nf_, nx_;
+  bool mon_ = false;
   std::vector<std::string> header_;
   std::vector<char> buf_;
 };

@@ -18,6 +18,17 @@ struct SideRecord {
   bool disturbance_inside = false;
 };
 
+// One row's worth of monitor values for log.csv.
+struct MonitorRecord {
+  bool present = false;
+  double v1 = 0.0, v2 = 0.0;         // latest assembled V_1, V_2 (follower's view), J
+  double v2_bound = 0.0;             // V_2(t0) + int (xi - z^T Q z + unmodelled): what (4.17) allows
+  double z_norm = 0.0, radius = 0.0; // ||z|| and the ultimate-bound radius
+  double lambda = 0.0;               // lambda in force
+  int mode_r = 0, mode_s = 0;        // monitor::Mode as integers (0 sync, 1 run, 2 degraded, 3 hold, 4 fault)
+  double passivity_w_s = 0.0;        // follower port's observed energy W (passivity observer)
+};
+
 struct TickRecord {
   double t_s = 0.0;
   SideRecord leader, follower;
@@ -25,6 +36,7 @@ struct TickRecord {
   double sync_error_m = 0.0;  // ||X_s(t) - X_r(t)|| (or ||X_s - X_d||), undelayed
   double min_clearance_m = std::numeric_limits<double>::infinity();  // listed points vs obstacles
   double penetration_m = 0.0;  // max wall penetration now
+  MonitorRecord monitor;       // storage functions and modes (teleoperation only)
 };
 
 }  // namespace teleop::sim

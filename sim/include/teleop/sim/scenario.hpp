@@ -12,6 +12,7 @@
 #include "teleop/control/params.hpp"
 #include "teleop/sim/actuator.hpp"
 #include "teleop/sim/environment.hpp"
+#include "teleop/sim/monitoring.hpp"
 #include "teleop/sim/operator.hpp"
 #include "teleop/sim/plant.hpp"
 
@@ -88,6 +89,7 @@ struct Scenario {
   ReferenceSpec reference;
   double divergence_limit = 1e3;  // |q|, |qdot| or |X| beyond this ends the run as diverged
   OutputSpec output;
+  MonitoringSpec monitoring;  // monitor:, link:, playout: (docs/monitoring_in_sim.md)
 };
 
 // Parses file, applying overrides ("a.b.c=value"). Throws ScenarioError.

@@ -46,6 +46,9 @@ struct LawOutput {
   SubtaskStatus subtask;
   LimitStatus limits;
   model::PinvResult pinv;
+  // Power outside the proof's continuous-time closed loop (docs/monitor.md): the ZOH hold term
+  // 1/2 |s_k^T (tau_k - tau_{k-1})| plus the limiter term max(0, s_k^T (tau_k - tau_raw,k)), W.
+  double unmodelled_power = 0.0;
 };
 
 class TaskSpaceLaw {
@@ -61,6 +64,13 @@ class TaskSpaceLaw {
   // Restart the adaptive estimate and the rate limiter (e.g. on re-activation).
   void reset() noexcept;
 
+  // New lambda (4.3) from a lambda scheduler, with its rate: a = d/dt(J^+ lambda e) gains
+  // J^+ lambda_dot e, so the command has no step while lambda moves.
+  void set_lambda(double lambda, double lambda_dot) noexcept {
+    params_.lambda = lambda;
+    lambda_dot_ = lambda_dot;
+  }
+
   [[nodiscard]] const LawParams& params() const noexcept { return params_; }
   [[nodiscard]] const LawOutput& output() const noexcept { return out_; }
   [[nodiscard]] const model::Model& model() const noexcept { return model_; }
@@ -73,6 +83,7 @@ class TaskSpaceLaw {
   model::Data data_;
   model::VecP theta_adaptive_;
   model::VecQ tau_prev_;
+  double lambda_dot_ = 0.0;
   bool has_prev_ = false;
   LawOutput out_;
 };

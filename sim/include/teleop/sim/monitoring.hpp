@@ -1,0 +1,89 @@
+// The monitors of core/monitor wired into the simulator: one NodeMonitor and one
+// Supervisor per side, fed every control tick, the peer's storage terms carried over a
+// link with the same delays as the state, optional time-varying links (core/delay link
+// profiles), an optional playout buffer and, with `monitor.supervise: true`, the
+// supervisor's actions applied to the torques (hold, damping, lambda via the scheduler).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "teleop/control/sides.hpp"
+#include "teleop/delay/delay_line.hpp"
+#include "teleop/delay/playout_buffer.hpp"
+#include "teleop/delay/profile_yaml.hpp"
+#include "teleop/monitor/config_yaml.hpp"
+#include "teleop/monitor/lambda_scheduler.hpp"
+#include "teleop/monitor/node_monitor.hpp"
+#include "teleop/monitor/passivity_observer.hpp"
+#include "teleop/monitor/supervisor.hpp"
+#include "teleop/sim/records.hpp"
+
+namespace teleop::sim {
+
+struct Scenario;
+
+// What the scenario file says (sections `monitor:`, `link:`, `playout:`), parsed at load time.
+struct MonitoringSpec {
+  monitor::MonitorSettings settings;          // monitor: (core/monitor's own fields)
+  bool supervise = false;                      // monitor.supervise: apply the supervisor's actions
+  double peer_timeout_s = 0.25;                // monitor.peer_timeout_s/_ms: no sample this long = peer lost
+  std::optional<delay::LinkProfiles> link;     // link: time-varying delays, loss (core/delay format)
+  std::optional<delay::PlayoutConfig> playout; // playout: constant Tbar_i (the scenario's delay bounds)
+};
+
+// Parses the three optional sections; errors "<file>: <field>: <reason>" (ScenarioError).
+[[nodiscard]] MonitoringSpec parse_monitoring_spec(const YAML::Node& monitor, const YAML::Node& link,
+                                                   const YAML::Node& playout, const std::string& file);
+
+// Per-side signals for one tick, from the law output and the plant.
+struct SideTick {
+  const control::LawOutput* law = nullptr;
+  model::VecQ q, qdot;       // controller coordinates
+  model::VecX force_in;      // F_in with + sign (leader: F_h; follower: -F_e)
+};
+
+class SimMonitoring {
+ public:
+  // ctrl_*: the controllers' models (hold torque, J); mass_*: the models whose M the storage
+  // uses (the truth plants in simulation; truth_models says so for the report).
+  SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, const model::Model& ctrl_leader,
+                const model::Model& ctrl_follower, const model::Model& mass_leader, const model::Model& mass_follower,
+                bool truth_models, double dt, const control::StateMsg& init_leader,
+                const control::StateMsg& init_follower);
+  ~SimMonitoring();
+
+  // The state path when a link profile is given (otherwise the caller keeps its own lines).
+  [[nodiscard]] bool owns_state_links() const noexcept;
+  void send_state(bool from_leader, const control::StateMsg& m) noexcept;
+  // The state the receiving side's law uses now (playout output or newest arrival).
+  [[nodiscard]] const control::StateMsg& receive_state(bool at_leader, double t) noexcept;
+  // Lambda in force for the laws this tick (scheduler, when supervising); its rate.
+  [[nodiscard]] double lambda() const noexcept;
+  [[nodiscard]] double lambda_dot() const noexcept;
+
+  // After both laws ran: feeds the monitors and supervisors, and (supervising) rewrites the
+  // torque commands tau_l, tau_f in place. Returns the log values.
+  const MonitorRecord& after_laws(double t, const SideTick& leader, const SideTick& follower, model::VecQ& tau_l,
+                                  model::VecQ& tau_f) noexcept;
+
+  // summary.json's "monitor" section.
+  [[nodiscard]] nlohmann::json summary() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+};
+
+}  // namespace teleop::sim
+
+namespace teleop::sim {
+// DIR/monitor.png from log.csv (gnuplot, like plots.hpp): V_1, V_2 and the bound (4.17)
+// allows, ||z|| against the ultimate-bound radius, modes and lambda. False if gnuplot failed.
+bool write_monitor_plot(const std::string& dir, const std::vector<std::string>& header, const Scenario& sc);
+}  // namespace teleop::sim
