@@ -30,7 +30,7 @@ CsvLog::CsvLog(const std::string& path, int leader_dof, int follower_dof, int ta
   for (const char* c : {"sync_error", "min_clearance", "penetration", "robust_inside_r", "robust_inside_s"})
     header_.push_back(c);
   if (mon_)  // docs/monitoring_in_sim.md
-    for (const char* c : {"V_1", "V_2", "V_2_bound", "z_norm", "bound_radius", "lambda", "mode_r", "mode_s", "passivity_W_s"})
+    for (const char* c : {"V_1", "V_1_bound", "V_2", "V_2_bound", "z_norm", "bound_radius", "lambda", "mode_r", "mode_s", "passivity_W_s"})
       header_.push_back(c);
   for (std::size_t i = 0; i < header_.size(); ++i) std::fprintf(f_, i ? ",%s" : "%s", header_[i].c_str());
   std::fputc('\n', f_);
@@ -71,7 +71,7 @@ void CsvLog::write(const TickRecord& r) {
                r.penetration_m, r.leader.robust_inside ? 1 : 0, r.follower.robust_inside ? 1 : 0);
   if (mon_) {
     const MonitorRecord& m = r.monitor;
-    std::fprintf(f_, ",%.9g,%.9g,%.9g,%.7g,%.7g,%.7g,%d,%d,%.7g", m.v1, m.v2, m.v2_bound, m.z_norm,
+    std::fprintf(f_, ",%.9g,%.9g,%.9g,%.9g,%.7g,%.7g,%.7g,%d,%d,%.7g", m.v1, m.v1_bound, m.v2, m.v2_bound, m.z_norm,
                  std::isfinite(m.radius) ? m.radius : -1.0, m.lambda, m.mode_r, m.mode_s, m.passivity_w_s);
   }
   std::fputc('\n', f_);

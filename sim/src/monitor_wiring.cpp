@@ -398,6 +398,7 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   const auto& a = m.mon_f->last_assembled();
   m.rec.v1 = a.v1;
   m.rec.v2 = a.v2;
+  m.rec.v1_bound = m.rec.v2_bound + (a.v1 - a.v2);
   m.rec.z_norm = a.z_norm;
   m.rec.radius = m.mon_f->report().storage[4];
   m.rec.lambda = m.lambda_now;

@@ -23,6 +23,7 @@ struct MonitorRecord {
   bool present = false;
   double v1 = 0.0, v2 = 0.0;         // latest assembled V_1, V_2 (follower's view), J
   double v2_bound = 0.0;             // V_2(t0) + int (xi - z^T Q z + unmodelled): what (4.17) allows
+  double v1_bound = 0.0;             // the same for V_1: v2_bound + int F_in^T r (= v2_bound + v1 - v2)
   double z_norm = 0.0, radius = 0.0; // ||z|| and the ultimate-bound radius
   double lambda = 0.0;               // lambda in force
   int mode_r = 0, mode_s = 0;        // monitor::Mode as integers (0 sync, 1 run, 2 degraded, 3 hold, 4 fault)

@@ -1,0 +1,128 @@
+// The monitors wired into the simulator (docs/monitoring_in_sim.md): no violation on the seed
+// scenario inside its bounds, a delay step far beyond the bounds detected within the old
+// delay plus the peer timeout and answered by the supervisor, and the scenario sections
+// (monitor, link, playout) checked at load time.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "teleop/sim/runner.hpp"
+#include "teleop/sim/scenario.hpp"
+
+using namespace teleop;
+
+namespace {
+std::string file(const std::string& name) { return std::string(TELEOP_SCENARIO_DIR) + "/" + name + ".yaml"; }
+
+sim::RunResult run(const std::string& name, const std::vector<std::string>& sets = {},
+                   std::function<void(const sim::TickRecord&)> hook = {}) {
+  const auto sc = sim::load_scenario(file(name), sets);
+  sim::RunOptions opt;
+  opt.on_tick = std::move(hook);
+  return sim::run_scenario(sc, opt);
+}
+
+// First transition of `side` to `to`, or -1.
+double first_change(const nlohmann::json& m, const std::string& side, const std::string& to) {
+  for (const auto& c : m["mode_changes"])
+    if (c["side"] == side && c["to"] == to) return c["t_s"].get<double>();
+  return -1.0;
+}
+}  // namespace
+
+// 4.5.2 for 30 s (start-up, the first operator phase, the free phase after it): constant
+// delays equal to the bounds, lambda Tbar = 0.98 < 1. The controller reports its unmodelled
+// power, so the sampled-data check holds in every window; with the operator's force bound
+// (Cor. 4.1.2) the ultimate bound holds too.
+TEST(MonitorWiring, SeedScenarioInsideItsBoundsHasNoDissipationOrBoundViolation) {
+  const auto r = run("spatial_rtsbt", {"duration_s=30", "monitor.bound.with_forces=true"});
+  ASSERT_FALSE(r.diverged);
+  const auto& m = r.summary["monitor"];
+  EXPECT_EQ(m["model"], "truth");
+  EXPECT_GT(m["v1_max"].get<double>(), 0.0);
+  EXPECT_GT(m["follower"]["dissipation_windows"].get<std::uint64_t>(), 29000u);
+  EXPECT_EQ(m["dissipation_violations"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(m["bound_violations"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(m["precondition_violations"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(m["late_samples"].get<std::uint64_t>(), 0u);
+  EXPECT_LT(m["follower"]["dissipation_worst_ratio"].get<double>(), 1.0);
+}
+
+// Without the operator's force bound the Thm 4.1 ball (r = 0.79) is left while the operator
+// drives the leader: the bound check must see that (it is not a check that cannot fail).
+TEST(MonitorWiring, BoundCheckWithoutForceAllowanceFlagsOperatorPhase) {
+  const auto r = run("spatial_rtsbt", {"duration_s=12"});
+  EXPECT_GT(r.summary["monitor"]["bound_violations"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(r.summary["monitor"]["dissipation_violations"].get<std::uint64_t>(), 0u);
+}
+
+// lambda Tbar >= 1 is a premise violation the monitors report every tick.
+TEST(MonitorWiring, GainPremiseViolationIsCounted) {
+  const auto r = run("spatial_rtsbt", {"duration_s=2", "gains.lambda=3"});
+  EXPECT_GE(r.summary["monitor"]["precondition_violations"].get<std::uint64_t>(), 2000u);
+}
+
+// Delays stepped at 8 s from 0.3/0.4 s to 1.5 s. Nothing arrives for 1.2 s: both
+// supervisors go to hold on peer_lost within the old delay plus the 0.25 s peer timeout
+// (follower 8 + 0.3 + 0.25 s, leader 8 + 0.4 + 0.25 s); supervised, the lambda scheduler
+// brings lambda below (1 - margin) / (1.5 + 1.5) and the follower holds (bounded).
+TEST(MonitorWiring, DelayStepBeyondBoundsIsDetectedAndSupervised) {
+  double max_sync_after = 0.0;
+  int modes_seen = 0;
+  const auto sup = run("spatial_rtsbt_delay_step", {"monitor.supervise=true", "duration_s=14"},
+                       [&](const sim::TickRecord& rec) {
+                         if (rec.t_s > 9.0) {
+                           max_sync_after = std::max(max_sync_after, rec.follower.X.norm());
+                           if (rec.monitor.mode_s == 3) ++modes_seen;
+                         }
+                       });
+  ASSERT_FALSE(sup.diverged);
+  const auto& m = sup.summary["monitor"];
+  const double hold_f = first_change(m, "follower", "hold");
+  const double hold_l = first_change(m, "leader", "hold");
+  EXPECT_GE(hold_f, 8.0);
+  EXPECT_LE(hold_f, 8.0 + 0.3 + 0.25 + 0.002);
+  EXPECT_GE(hold_l, 8.0);
+  EXPECT_LE(hold_l, 8.0 + 0.4 + 0.25 + 0.002);
+  EXPECT_GT(m["late_samples"].get<std::uint64_t>(), 1000u);
+  EXPECT_LE(m["lambda_min_applied"].get<double>(), 0.95 / 3.0 + 1e-6);
+  EXPECT_GT(modes_seen, 4000);               // the follower stays in hold while the link is unusable
+  EXPECT_LT(max_sync_after, 2.0);            // the follower tip stays within its workspace
+
+  // Unsupervised the same run also stays bounded (RTSBT is robust to this step; see the doc),
+  // but the monitors report the same detection and the late samples.
+  const auto un = run("spatial_rtsbt_delay_step", {"duration_s=14"});
+  ASSERT_FALSE(un.diverged);
+  EXPECT_NEAR(first_change(un.summary["monitor"], "follower", "hold"), hold_f, 1e-9);
+  EXPECT_DOUBLE_EQ(un.summary["monitor"]["lambda_min_applied"].get<double>(), 1.4);
+}
+
+// Passive run: the observer on the two ports of the channel. The controller (supervised,
+// enabled) removes only what the observer found missing; observed-only it never acts.
+TEST(MonitorWiring, PassivityObserverOnlyObservesUnlessEnabledAndSupervised) {
+  const auto r = run("spatial_rtsbt", {"duration_s=6"});
+  const auto& p = r.summary["monitor"]["passivity"];
+  EXPECT_EQ(p["active_steps"].get<std::uint64_t>(), 0u);
+  EXPECT_DOUBLE_EQ(p["dissipated_J"].get<double>(), 0.0);
+}
+
+TEST(MonitorWiring, MalformedSectionsNameFileAndField) {
+  try {
+    (void)sim::load_scenario(file("spatial_rtsbt"), {"link={leader_to_follower: {delay_ms: 10, jiter: 1}}"});
+    FAIL() << "no error";
+  } catch (const sim::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("spatial_rtsbt.yaml: link.leader_to_follower"), std::string::npos) << e.what();
+  }
+  try {
+    (void)sim::load_scenario(file("spatial_rtsbt"), {"monitor={supervise: maybe}"});
+    FAIL() << "no error";
+  } catch (const sim::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("monitor.supervise"), std::string::npos) << e.what();
+  }
+  try {
+    (void)sim::load_scenario(file("spatial_rtsbt"), {"monitor={bound: {dwel_s: 1}}"});
+    FAIL() << "no error";
+  } catch (const sim::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("monitor.bound"), std::string::npos) << e.what();
+  }
+}
