@@ -4,6 +4,7 @@
 // (monitor, link, playout) checked at load time.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "teleop/sim/runner.hpp"
@@ -12,7 +13,11 @@
 using namespace teleop;
 
 namespace {
-std::string file(const std::string& name) { return std::string(TELEOP_SCENARIO_DIR) + "/" + name + ".yaml"; }
+std::string file(const std::string& name) {
+  // The monitoring scenarios live in sim/scenarios/monitoring (the top folder holds the 4.5/4.6 seeds).
+  const std::string top = std::string(TELEOP_SCENARIO_DIR) + "/" + name + ".yaml";
+  return std::filesystem::exists(top) ? top : std::string(TELEOP_SCENARIO_DIR) + "/monitoring/" + name + ".yaml";
+}
 
 sim::RunResult run(const std::string& name, const std::vector<std::string>& sets = {},
                    std::function<void(const sim::TickRecord&)> hook = {}) {
@@ -97,6 +102,35 @@ TEST(MonitorWiring, DelayStepBeyondBoundsIsDetectedAndSupervised) {
   EXPECT_DOUBLE_EQ(un.summary["monitor"]["lambda_min_applied"].get<double>(), 1.4);
 }
 
+// Jitter (normal, clipped so every delay stays below its bound) and 2 % loss on both
+// directions, behind playout buffers at the constant Tbar_i: no late sample, no precondition
+// or dissipation violation, the supervisors stay in run. Unclipped heavier jitter makes
+// samples late and the supervisors leave run on the late rate.
+TEST(MonitorWiring, JitterInsideTheBoundsBehindPlayoutKeepsTheChecksQuiet) {
+  const std::string link =
+      "link={leader_to_follower: {delay_ms: 250, jitter: {kind: normal, sigma_ms: 15, clip_ms: 45}, loss: {kind: iid, p: 0.02}},"
+      " follower_to_leader: {delay_ms: 350, jitter: {kind: normal, sigma_ms: 15, clip_ms: 45}, loss: {kind: iid, p: 0.02}}}";
+  const auto r = run("spatial_rtsbt", {"duration_s=12", link, "playout={interpolate: true}",
+                                       "monitor={supervise: true, bound: {with_forces: true}}"});
+  ASSERT_FALSE(r.diverged);
+  const auto& m = r.summary["monitor"];
+  EXPECT_EQ(m["late_samples"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(m["precondition_violations"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(m["dissipation_violations"].get<std::uint64_t>(), 0u);
+  EXPECT_GT(m["links"]["leader_to_follower"]["lost"].get<std::uint64_t>(), 100u);
+  EXPECT_GT(m["links"]["leader_to_follower"]["playout"]["fresh"].get<std::uint64_t>(), 11000u);
+  for (const auto& c : m["mode_changes"]) EXPECT_NE(c["to"], "degraded") << c.dump();
+  EXPECT_EQ(m["final_mode"]["follower"], "run");
+
+  const std::string heavy =
+      "link={leader_to_follower: {delay_ms: 250, jitter: {kind: normal, sigma_ms: 60}},"
+      " follower_to_leader: {delay_ms: 350, jitter: {kind: normal, sigma_ms: 60}}}";
+  const auto h = run("spatial_rtsbt", {"duration_s=6", heavy, "playout={interpolate: true}", "monitor={supervise: true}"});
+  const auto& hm = h.summary["monitor"];
+  EXPECT_GT(hm["late_samples"].get<std::uint64_t>(), 100u);
+  EXPECT_GT(first_change(hm, "follower", "degraded") + first_change(hm, "follower", "hold"), -2.0);
+}
+
 // Passive run: the observer on the two ports of the channel. The controller (supervised,
 // enabled) removes only what the observer found missing; observed-only it never acts.
 TEST(MonitorWiring, PassivityObserverOnlyObservesUnlessEnabledAndSupervised) {
@@ -125,4 +159,16 @@ TEST(MonitorWiring, MalformedSectionsNameFileAndField) {
   } catch (const sim::ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("monitor.bound"), std::string::npos) << e.what();
   }
+}
+
+TEST(MonitorWiring, EveryMonitoringScenarioParsesAndStarts) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(TELEOP_SCENARIO_DIR) + "/monitoring")) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    const auto r = sim::run_scenario(sim::load_scenario(e.path().string(), {"duration_s=0.5"}), sim::RunOptions{});
+    EXPECT_FALSE(r.diverged) << e.path();
+    EXPECT_TRUE(r.summary.contains("monitor")) << e.path();
+  }
+  EXPECT_GE(n, 2);
 }

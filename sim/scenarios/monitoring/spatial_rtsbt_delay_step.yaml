@@ -1,4 +1,4 @@
-# Monitoring scenario (docs/monitoring_in_sim.md): the 4.5.2 setting with a delay step.
+# Monitoring scenario (docs/monitoring_in_sim.md): the 4.5.2 setting (../spatial_rtsbt.yaml) with a delay step.
 # Everything as spatial_rtsbt.yaml except the link and monitor sections at the end.
 name: spatial_rtsbt_delay_step
 description: >
