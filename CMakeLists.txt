@@ -64,7 +64,7 @@ endif()
 # the scenarios and the deployment profiles.
 include(GNUInstallDirs)
 set(TELEOP_EXECUTABLES
-  teleop_leader teleop_follower teleop_delay teleop_sim_app teleop_ping teleop_model_tool
+  teleop_leader teleop_follower teleop_delay_app teleop_sim_app teleop_ping teleop_model_tool
   teleop_calibrate teleop_pneumatic_emulator teleop_natnet_emulator)
 foreach(exe IN LISTS TELEOP_EXECUTABLES)
   if(TARGET ${exe})

@@ -30,6 +30,7 @@
 #include "teleop/runtime/periodic_loop.hpp"
 #include "teleop/runtime/realtime.hpp"
 #include "teleop/runtime/shutdown.hpp"
+#include "teleop/runtime/shm_hygiene.hpp"
 #include "teleop/sim/log_writer.hpp"
 #include "teleop/sim/model_factory.hpp"
 #include "teleop/sim/plots.hpp"
@@ -95,6 +96,11 @@ int run_node(const NodeOptions& o) {
     if (!o.quiet) std::printf("%s: %s\n", me, s.c_str()), std::fflush(stdout);
   };
   runtime::install_shutdown_handlers();
+  // Killed Fast DDS writers leave data-sharing segments behind (DDS_NOTES): clear unused ones.
+  {
+    const auto shm = runtime::remove_stale_fastdds_shm();
+    if (!shm.removed.empty()) say("removed " + std::to_string(shm.removed.size()) + " stale Fast DDS /dev/shm file(s)");
+  }
 
   // ---- configuration (exceptions end here with the file, the field and the reason)
   sim::Scenario sc;

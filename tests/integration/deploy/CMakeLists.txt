@@ -7,7 +7,7 @@ if(TARGET teleop_ping)
     LABELS "integration;security" TIMEOUT 180 RUN_SERIAL TRUE)
 endif()
 
-if(TARGET teleop_leader AND TARGET teleop_follower AND TARGET teleop_delay)
+if(TARGET teleop_leader AND TARGET teleop_follower AND TARGET teleop_delay_app)
   add_test(NAME Deploy.ComposeCycle
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_compose.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   set_tests_properties(Deploy.ComposeCycle PROPERTIES

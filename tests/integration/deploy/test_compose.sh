@@ -70,7 +70,7 @@ errors = []
 sync = s["sync_error_m"]
 if not (sync["rms"] == sync["rms"] and sync["rms"] < 0.5):
     errors.append(f"sync error rms {sync['rms']} not bounded below 0.5 m")
-d = node.get("measured_delay_s") or node.get("delay_s") or {}
+d = node.get("one_way_delay_s") or {}
 p50 = d.get("p50") if isinstance(d, dict) else None
 if p50 is None or not (0.25 <= p50 <= 0.40):
     errors.append(f"measured leader->follower delay p50 {p50} not about 0.3 s")
@@ -78,7 +78,7 @@ rejects = node.get("rejects", {})
 bad = {k: v for k, v in rejects.items() if k not in ("total",) and v}
 if bad:
     errors.append(f"rejects {bad}")
-holds = node.get("holds", node.get("hold_count"))
+holds = node.get("holds")
 if not holds:
     errors.append(f"no hold after the leader was killed (holds={holds})")
 print(json.dumps({"sync_error_m": sync, "delay_s": d, "rejects": rejects, "holds": holds}))
