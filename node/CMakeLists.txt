@@ -3,6 +3,7 @@
 add_library(teleop_node STATIC
   src/compat.cpp
   src/gate.cpp
+  src/hardware_port.cpp
   src/options.cpp
   src/robot_port.cpp
   src/session.cpp
@@ -10,6 +11,9 @@ add_library(teleop_node STATIC
 add_library(teleop::node ALIAS teleop_node)
 target_include_directories(teleop_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(teleop_node
-  PUBLIC teleop::sim teleop::transport teleop::runtime teleop::delay
+  PUBLIC teleop::sim teleop::transport teleop::runtime teleop::delay teleop::bridge
   PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 teleop_warnings(teleop_node)
+# --plant hardware without --hardware-config: the emulated rig's config in this source tree.
+target_compile_definitions(teleop_node PRIVATE
+  TELEOP_DEFAULT_HARDWARE_CONFIG="${CMAKE_SOURCE_DIR}/bridge/config/rig_emulated.yaml")

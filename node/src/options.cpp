@@ -32,6 +32,13 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
       ->capture_default_str();
   app.add_flag("!--no-plots", o.plots, "skip the gnuplot PNGs");
   app.add_flag("-q,--quiet", o.quiet, "no start-up and end messages on stdout");
+  if (o.role == transport::Role::follower) {  // --plant hardware (docs/hil.md)
+    app.add_option("--serial", o.serial, "--plant hardware: serial device of the pneumatic board (default: the config's)");
+    app.add_option("--natnet", o.natnet, "--plant hardware: NatNet server (Motive) address (default: the config's)");
+    app.add_option("--hardware-config", o.hardware_config,
+                   "--plant hardware: bridge YAML (default: bridge/config/rig_emulated.yaml of the source tree)")
+        ->check(CLI::ExistingFile);
+  }
 }
 
 }  // namespace teleop::node

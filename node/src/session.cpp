@@ -23,6 +23,7 @@
 #include "teleop/node/compat.hpp"
 #include "teleop/node/exit_codes.hpp"
 #include "teleop/node/gate.hpp"
+#include "teleop/node/hardware_port.hpp"
 #include "teleop/node/options.hpp"
 #include "teleop/node/record_ring.hpp"
 #include "teleop/node/robot_port.hpp"
@@ -109,11 +110,8 @@ int run_node(const NodeOptions& o) {
     err(o.config + ": mode: a node session needs a teleoperation scenario (with a leader section)");
     return kExitUsage;
   }
-  if (!leader && o.plant != "sim") {
-    if (o.plant == "hardware") {
-      err(*hardware_follower_unavailable_reason());
-      return kExitUnavailable;
-    }
+  const bool hardware = !leader && o.plant == "hardware";
+  if (!leader && o.plant != "sim" && !hardware) {
     err("--plant: expected sim or hardware, got '" + o.plant + "'");
     return kExitUsage;
   }
@@ -140,6 +138,25 @@ int run_node(const NodeOptions& o) {
   } catch (const sim::ScenarioError& e) {
     err(e.what());
     return kExitUsage;
+  }
+  // --plant hardware: the law and its model as for sim, the robot is the rig (docs/hil.md).
+  HardwarePort* hw = nullptr;
+  if (hardware) {
+    HardwarePortOptions ho;
+    ho.config_file = o.hardware_config.empty() ? std::string(TELEOP_DEFAULT_HARDWARE_CONFIG) : o.hardware_config;
+    ho.serial = o.serial;
+    ho.natnet = o.natnet;
+    try {
+      auto port = std::make_unique<HardwarePort>(ho, *setup.controller_model);
+      hw = port.get();
+      setup.robot = std::move(port);
+    } catch (const std::invalid_argument& e) {
+      err(std::string("--plant hardware not available for this scenario: ") + e.what());
+      return kExitUnavailable;
+    } catch (const std::exception& e) {
+      err(e.what());
+      return kExitUsage;
+    }
   }
   RobotPort& robot = *setup.robot;
   control::Side& side = *setup.side;
@@ -186,6 +203,20 @@ int run_node(const NodeOptions& o) {
     err(std::string("transport: ") + e.what());
     return kExitTransport;
   }
+  if (hw) {
+    std::string why;
+    bool ok = false;
+    try {
+      ok = hw->start(5.0, why);
+    } catch (const std::exception& e) {
+      why = e.what();
+    }
+    if (!ok) {
+      err("--plant hardware not available: " + why);
+      return kExitUnavailable;
+    }
+    say("pneumatic board ready, motion capture fresh");
+  }
   if (!announce_writer->write(own_ann)) err("warning: first announce write failed (retried)");
   say(std::string("on ") + o.dds + " domain " + std::to_string(o.domain) + ", scenario " + sc.name + " (" +
       model_pair(sc) + "), waiting for the " + peer_name);
@@ -213,6 +244,7 @@ int run_node(const NodeOptions& o) {
     const bool matched = state_reader->matched() > 0;
     const bool got_state = !leader || arrivals.size() > 0;
     if (have_ann && matched && got_state) break;
+    robot.measure(0.0);  // hardware: heartbeats keep the board's watchdog (200 ms) quiet
     if (std::chrono::steady_clock::now() > wait_until) {
       std::string missing = !have_ann ? "no announce" : !matched ? "state topic not matched" : "no state sample";
       err(std::string("no compatible ") + peer_name + " within " + std::to_string(o.peer_timeout_s) + " s (" + missing + ")");
@@ -421,7 +453,7 @@ int run_node(const NodeOptions& o) {
         GateInput in;
         in.silence_s = have_remote ? static_cast<double>(realtime_ns() - last_arrival_ns) * 1e-9 : 1e9;
         in.peer_matched = state_reader->matched() > 0;
-        in.peer_alive = peer_compatible;
+        in.peer_alive = peer_compatible && !(hw && hw->hold_requested());  // the rig asks to hold
         in.shutdown = shutdown_seen && !leader;
         in.remote_X = have_remote ? &rX : nullptr;
         in.remote_Xdot = have_remote ? &rXdot : nullptr;
@@ -454,6 +486,8 @@ int run_node(const NodeOptions& o) {
         if (!robot.healthy(sc.divergence_limit) || !lo.tau.allFinite()) {
           diverged = true;
           divergence_reason = std::string(me) + " state or torque left the bounds at t=" + std::to_string(tk) + " s";
+          if (hw && hw->failure() != HardwareFailure::kNone)
+            divergence_reason = std::string(me) + ": " + to_string(hw->failure()) + " at t=" + std::to_string(tk) + " s";
         }
       }
       if (k == steps - 1) {
@@ -537,6 +571,12 @@ int run_node(const NodeOptions& o) {
       {"rows", {{"written", rows_written}, {"unassembled", rows_unassembled}, {"dropped", rows_dropped}}},
       {"supervisor", "node HoldGate (minimal hold/resync; core/monitor Supervisor not wired yet)"},
   };
+  if (hw) {
+    const bridge::HardwareStatus& hs = hw->status();
+    j["node"]["hardware"] = {{"link_ready", hs.link == bridge::LinkState::kReady}, {"fault_bits", hs.fault_bits},
+                             {"duty_frames_sent", hs.duty_frames_sent}, {"mocap_latency_s", hs.mocap_latency_s},
+                             {"estimate_rejected_frames", hw->estimate().rejected}, {"failure", to_string(hw->failure())}};
+  }
   if (!o.log_dir.empty()) {
     std::ofstream(o.log_dir + "/summary.json") << j.dump(2) << "\n";
     csv.reset();  // flush before gnuplot reads it

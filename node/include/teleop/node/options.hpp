@@ -29,6 +29,9 @@ struct NodeOptions {
   double peer_timeout_s = 30.0;       // waiting for a compatible peer before the session
   std::uint32_t session_id = 0;       // 0: accept any
   std::string plant = "sim";          // follower: sim | hardware
+  std::string serial;                 // follower --plant hardware: the board's serial device (empty: the config's)
+  std::string natnet;                 // follower --plant hardware: Motive's address (empty: the config's)
+  std::string hardware_config;        // follower --plant hardware: bridge YAML (empty: bridge/config/rig_emulated.yaml)
   double hold_timeout_s = 0.05;       // peer silence -> hold
   double resync_speed_m_s = 0.1;      // reference ramp speed when a peer comes back
   double late_margin_s = 0.1;         // a sample older than Tbar + this is too late

@@ -1,0 +1,15 @@
+# Hardware-in-the-loop: teleop_follower --plant hardware against both emulators (pty board +
+# NatNet), driven by teleop_leader over DDS, compared with the same session on --plant sim.
+teleop_add_gtest(test_hil_follower
+  SOURCES test_hil.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 90)
+target_include_directories(test_hil_follower PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration/node)  # proc.hpp
+add_dependencies(test_hil_follower teleop_leader teleop_follower teleop_pneumatic_emulator)
+target_compile_definitions(test_hil_follower PRIVATE
+  TELEOP_LEADER_EXE="$<TARGET_FILE:teleop_leader>"
+  TELEOP_FOLLOWER_EXE="$<TARGET_FILE:teleop_follower>"
+  TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>"
+  TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
