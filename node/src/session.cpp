@@ -487,7 +487,7 @@ int run_node(const NodeOptions& o) {
           diverged = true;
           divergence_reason = std::string(me) + " state or torque left the bounds at t=" + std::to_string(tk) + " s";
           if (hw && hw->failure() != HardwareFailure::kNone)
-            divergence_reason = std::string(me) + ": " + to_string(hw->failure()) + " at t=" + std::to_string(tk) + " s";
+            divergence_reason = std::string("rig: ") + to_string(hw->failure()) + " at t=" + std::to_string(tk) + " s";
         }
       }
       if (k == steps - 1) {

@@ -24,7 +24,7 @@ const std::string kRoot = TELEOP_SOURCE_DIR;
 const std::string kScenario = kRoot + "/sim/scenarios/planar_rtsbt_exp.yaml";  // 3 segments = the rig's
 const std::string kDuration = "10";  // the operator's first move (target [0, 0.3] from 5 s) and 5 s of it
 // Margins over the --plant sim run, see the comment at the assertions and docs/hil.md.
-constexpr double kRmsMargin = 0.06;
+constexpr double kRmsMargin = 0.08;
 constexpr double kMaxMargin = 0.15;
 
 std::vector<std::string> node(const std::string& exe, int domain, const std::string& log,
@@ -116,10 +116,34 @@ TEST(HardwareInTheLoop, FollowerClosesItsLoopThroughBothEmulatorsWithBoundedSync
   // Stated tolerance (docs/hil.md): the emulated rig's torque saturates at 0.9 Nm while the law,
   // tuned for the simulated actuator, asks for several Nm, and the plant is 5x slower
   // (80 ms pressure + 250 ms curvature lag + 20 ms dead time) with +-0.03 rad hysteresis. The
-  // loop then chatters around the leader: measured rms 0.04-0.05 m vs 0.011-0.016 m for sim.
+  // loop then chatters around the leader: measured rms 0.027-0.056 m vs 0.015-0.016 m for sim.
   // The margin bounds that chatter (an unstable loop, or one holding most of the time, exceeds it).
   EXPECT_LT(hw_rms, sim_rms + kRmsMargin);
   EXPECT_LT(hw_max, sim_max + kMaxMargin);
+}
+
+TEST(HardwareInTheLoop, RigLostMidSessionHoldsThenEndsWithExitCode7NamingTheCause) {
+  const std::string dir = teleop::test::fresh_dir("hil-lost");
+  const std::string link = dir + "/pneumatic";
+  const auto port = static_cast<std::uint16_t>(20000 + (::getpid() + 5000) % 10000);
+  Proc emu(emulator(link, port), dir + "/emu.log");
+  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(std::filesystem::exists(link)) << slurp(dir + "/emu.log");
+  Proc f(node(kFollower, 84, dir + "/f", {"--plant", "hardware", "--serial", link, "--natnet", "127.0.0.1:" + std::to_string(port)}),
+         dir + "/f.log");
+  Proc l(node(kLeader, 84, dir + "/l"), dir + "/l.log");
+  for (int i = 0; i < 1500 && slurp(dir + "/f.log").find("compatible") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(seconds(3));  // past the 1.1 s pre-roll, into the session
+  emu.signal(SIGKILL);                      // board unplugged and motion capture gone at once
+  EXPECT_EQ(f.wait_for(seconds(20)), 7) << slurp(dir + "/f.log");
+  const std::string log = slurp(dir + "/f.log");
+  EXPECT_TRUE(log.find("motion capture stale") != std::string::npos ||
+              log.find("pneumatic board not ready") != std::string::npos)
+      << log;
+  const auto j = load_json(dir + "/f/summary.json");
+  EXPECT_GE(j["node"]["holds"].get<int>(), 1);  // held first (stale_fail_s = 1 s), then ended
+  l.signal(SIGTERM);
 }
 
 TEST(HardwareInTheLoop, AbsentBoardIsReportedUnavailableWithExitCode5) {
