@@ -46,15 +46,17 @@ export TELEOP_SCENARIO=/opt/teleop/share/teleop/sim/scenarios/spatial_rtsbt.yaml
 log "up (duration ${TELEOP_DURATION} s)"
 "${COMPOSE[@]}" up -d >/dev/null 2>&1
 
-# Wait until the follower runs its session (its log appears), then let it track a while.
-for _ in $(seq 1 90); do
-  [ -s "$OUT/follower/log.csv" ] && break
+# Wait until the follower's session starts (it says so once the leader's announce is
+# compatible; its log file is written in large blocks, so its size says nothing early on).
+started=0
+for _ in $(seq 1 120); do
+  if podman logs "${PROJECT}_follower_1" 2>&1 | grep -q "leader compatible"; then started=1; break; fi
   sleep 1
 done
-[ -s "$OUT/follower/log.csv" ] || { log "FAIL: follower never started a session"; "${COMPOSE[@]}" logs 2>&1 | tail -40; exit 1; }
-sleep "${TELEOP_COMPOSE_RUN_S:-20}"
+[ "$started" = 1 ] || { log "FAIL: follower never started a session"; "${COMPOSE[@]}" logs 2>&1 | tail -40; exit 1; }
+sleep "${TELEOP_COMPOSE_RUN_S:-15}"
 log "kill the leader container"
-podman kill "${PROJECT}_leader_1" >/dev/null 2>&1 || podman kill "$(podman ps --format '{{.Names}}' | grep "${PROJECT}.*leader")" >/dev/null
+podman kill "${PROJECT}_leader_1" >/dev/null || { log "FAIL: leader container not running"; podman ps -a; exit 1; }
 # The follower ends its session at --duration and writes its summary.
 for _ in $(seq 1 120); do
   [ -s "$OUT/follower/summary.json" ] && break
