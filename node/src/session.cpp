@@ -240,8 +240,22 @@ int run_node(const NodeOptions& o) {
     if (announce_reader->take_latest(a)) {
       if (auto mm = check_compatible(own_ann, a)) {
         err(std::string("refused ") + peer_name + ": incompatible session: " + mm->message());
-        // Keep our announce up a little longer so the peer can see it and refuse too.
-        std::this_thread::sleep_for(std::chrono::duration<double>(std::min(2.0, o.peer_timeout_s)));
+        // Keep our announce up until the peer's reader has matched it (discovery is asymmetric
+        // across vendors: we may have its announce long before it has ours), then a little
+        // longer for the reliable delivery, so the peer can see it and refuse too.
+        // The announce is re-written every 100 ms meanwhile: a fresh sample goes out as soon as
+        // the peer has matched our writer, instead of waiting for the next reliable heartbeat.
+        const auto linger_end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+        auto matched_at = std::chrono::steady_clock::time_point::max();
+        while (std::chrono::steady_clock::now() < linger_end && !runtime::shutdown_requested()) {
+          const auto now = std::chrono::steady_clock::now();
+          if (announce_writer->matched() > 0 && matched_at == std::chrono::steady_clock::time_point::max()) {
+            matched_at = now;
+          }
+          if (now - matched_at > std::chrono::seconds(3)) break;
+          (void)announce_writer->write(own_ann);
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
         return kExitIncompatible;
       }
       peer_ann = a;
