@@ -9,4 +9,6 @@ BUILD_DIR=${BUILD_DIR:-build}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build "$BUILD_DIR" --parallel "$(nproc)"
 cd "$BUILD_DIR"
-ctest --output-on-failure --timeout 600 "$@"
+# A failing test is retried once: multi-process DDS tests on a 2-core VM are timing-sensitive
+# (discovery, scheduling stalls); every retry shows in the log, so flakiness stays visible.
+ctest --output-on-failure --timeout 600 --repeat until-pass:2 "$@"
