@@ -4,17 +4,14 @@
 #include <sstream>
 
 #include "teleop/sim/monitoring.hpp"
+#include "teleop/sim/plots.hpp"
 #include "teleop/sim/scenario.hpp"
 
 namespace teleop::sim {
 
 namespace {
-int col(const std::vector<std::string>& h, const std::string& name) {
-  for (std::size_t i = 0; i < h.size(); ++i)
-    if (h[i] == name) return static_cast<int>(i) + 1;
-  return 0;
-}
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+int col(const std::vector<std::string>& h, const std::string& name) { return gnuplot_column(h, name); }
+std::string quoted(const std::string& s) { return gnuplot_quoted(s); }
 }  // namespace
 
 bool write_monitor_plot(const std::string& dir, const std::vector<std::string>& h, const Scenario& sc) {
@@ -40,15 +37,7 @@ bool write_monitor_plot(const std::string& dir, const std::vector<std::string>& 
     << col(h, "mode_s") << " w steps dt 2 t 'mode follower', '' every ::1 using 1:" << col(h, "lambda")
     << " w l lw 2 t 'lambda'\n"
     << "unset multiplot\nunset output\n";
-  const std::string script = dir + "/monitor.gp";
-  std::ofstream(script) << g.str();
-  const std::string cmd = "gnuplot " + quoted(script) + " 2>" + quoted(dir + "/monitor_plot.err");
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::fprintf(stderr, "teleop_sim: gnuplot failed (rc=%d), see %s/monitor_plot.err\n", rc, dir.c_str());
-    return false;
-  }
-  return true;
+  return run_gnuplot(dir, "monitor", g.str());
 }
 
 }  // namespace teleop::sim

@@ -7,13 +7,30 @@
 
 namespace teleop::sim {
 
-namespace {
-int col(const std::vector<std::string>& h, const std::string& name) {
+int gnuplot_column(const std::vector<std::string>& h, const std::string& name) {
   for (std::size_t i = 0; i < h.size(); ++i)
     if (h[i] == name) return static_cast<int>(i) + 1;
   return 0;
 }
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+std::string gnuplot_quoted(const std::string& s) { return "'" + s + "'"; }
+
+bool run_gnuplot(const std::string& dir, const std::string& stem, const std::string& script_text) {
+  const std::string script = dir + "/" + stem + ".gp";
+  std::ofstream(script) << script_text;
+  const std::string err = dir + "/" + stem + ".err";
+  const std::string cmd = "gnuplot " + gnuplot_quoted(script) + " 2>" + gnuplot_quoted(err);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::fprintf(stderr, "teleop_sim: gnuplot failed (rc=%d), see %s\n", rc, err.c_str());
+    return false;
+  }
+  return true;
+}
+
+namespace {
+int col(const std::vector<std::string>& h, const std::string& name) { return gnuplot_column(h, name); }
+std::string quoted(const std::string& s) { return gnuplot_quoted(s); }
 }  // namespace
 
 bool write_plots(const std::string& dir, const std::vector<std::string>& h, const Scenario& sc) {
@@ -66,15 +83,7 @@ bool write_plots(const std::string& dir, const std::vector<std::string>& h, cons
       << " w l dt 2 t 'F_e," << axes[i] << "'";
   }
   g << "\nunset output\n";
-  const std::string script = dir + "/plots.gp";
-  std::ofstream(script) << g.str();
-  const std::string cmd = "gnuplot " + quoted(script) + " 2>" + quoted(dir + "/plots.err");
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::fprintf(stderr, "teleop_sim: gnuplot failed (rc=%d), see %s/plots.err\n", rc, dir.c_str());
-    return false;
-  }
-  return true;
+  return run_gnuplot(dir, "plots", g.str());
 }
 
 }  // namespace teleop::sim
