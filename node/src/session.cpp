@@ -9,6 +9,7 @@
 // before E. Both therefore start together (to the clock offset between the hosts), as in
 // teleop_sim, and every sample's stamp says which instant of the other side it shows.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -83,6 +84,32 @@ VecX to_vecx(const std::array<double, transport::kTaskDimMax>& a, int n) {
 
 void fill(std::array<double, transport::kTaskDimMax>& a, const VecX& v) {
   for (Eigen::Index i = 0; i < v.size() && i < static_cast<Eigen::Index>(a.size()); ++i) a[static_cast<std::size_t>(i)] = v[i];
+}
+
+void write_own_history(const std::string& path, const std::vector<HistoryEntry>& history, double dt) {
+  std::vector<const HistoryEntry*> rows;
+  for (const auto& h : history)
+    if (h.grid != INT64_MIN) rows.push_back(&h);
+  std::sort(rows.begin(), rows.end(), [](const HistoryEntry* a, const HistoryEntry* b) { return a->grid < b->grid; });
+  std::ofstream f(path);
+  if (rows.empty()) return;
+  const auto& r0 = rows.front()->rec;
+  f << "t";
+  auto head = [&](const char* n, Eigen::Index k) {
+    for (Eigen::Index i = 0; i < k; ++i) f << "," << n << i + 1;
+  };
+  head("q", r0.q.size()), head("qdot", r0.qdot.size()), head("tau", r0.tau.size()), head("X", r0.X.size());
+  head("Xdot", r0.Xdot.size()), head("e", r0.e.size());
+  f << "\n";
+  f.precision(9);
+  for (const HistoryEntry* h : rows) {
+    f << static_cast<double>(h->grid) * dt;
+    for (const auto* v : {&h->rec.q, &h->rec.qdot, &h->rec.tau})
+      for (Eigen::Index i = 0; i < v->size(); ++i) f << "," << (*v)[i];
+    for (const auto* v : {&h->rec.X, &h->rec.Xdot, &h->rec.e})
+      for (Eigen::Index i = 0; i < v->size(); ++i) f << "," << (*v)[i];
+    f << "\n";
+  }
 }
 
 }  // namespace
@@ -599,6 +626,9 @@ int run_node(const NodeOptions& o) {
   }
   if (!o.log_dir.empty()) {
     std::ofstream(o.log_dir + "/summary.json") << j.dump(2) << "\n";
+    // Flight recorder: log.csv rows need the peer's sample of the same instant, so the last
+    // Tbar before a divergence is missing there; the node's own history has it at full rate.
+    if (diverged) write_own_history(o.log_dir + "/divergence.csv", history, dt);
     csv.reset();  // flush before gnuplot reads it
     if (o.plots && sc.output.plots && !header.empty()) (void)sim::write_plots(o.log_dir, header, sc);
   }
