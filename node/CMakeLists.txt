@@ -7,7 +7,8 @@ add_library(teleop_node STATIC
   src/options.cpp
   src/robot_port.cpp
   src/session.cpp
-  src/stream.cpp)
+  src/stream.cpp
+  src/supervision.cpp)
 add_library(teleop::node ALIAS teleop_node)
 target_include_directories(teleop_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(teleop_node

@@ -3,6 +3,7 @@
 # Pure computation, no I/O; step functions never allocate.
 add_library(teleop_monitor STATIC
   src/supervisor.cpp
+  src/supervisor_actions.cpp
   src/names.cpp
   src/config_yaml.cpp
 )

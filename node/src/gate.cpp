@@ -22,6 +22,7 @@ const char* to_string(GateCause c) noexcept {
     case GateCause::peer_back: return "peer_back";
     case GateCause::resync_done: return "resync_done";
     case GateCause::shutdown: return "shutdown";
+    case GateCause::supervisor: return "supervisor";
   }
   return "unknown";
 }
@@ -54,15 +55,17 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
     return out_;
   }
   const bool live = in.silence_s <= c_.hold_timeout_s && in.peer_matched && in.peer_alive && have_remote;
-  if (out_.mode != GateMode::hold && (!live || in.shutdown)) {
+  const bool couple = live && in.coupling_allowed;
+  if (out_.mode != GateMode::hold && (!couple || in.shutdown)) {
     const GateCause why = in.shutdown ? GateCause::shutdown
                           : !in.peer_matched ? GateCause::peer_unmatched
                           : !in.peer_alive   ? GateCause::peer_not_alive
-                                             : GateCause::peer_silent;
+                          : !live            ? GateCause::peer_silent
+                                             : GateCause::supervisor;
     // Hold where we are now (not where the last reference was): no step in position.
     held_ = in.own_X != nullptr ? *in.own_X : out_.X_ref;
     enter(GateMode::hold, why);
-  } else if (out_.mode == GateMode::hold && live && !in.shutdown) {
+  } else if (out_.mode == GateMode::hold && couple && !in.shutdown) {
     enter(GateMode::resync, GateCause::peer_back);
   }
   switch (out_.mode) {
@@ -71,7 +74,9 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
       out_.Xdot_ref = *in.remote_Xdot;
       break;
     case GateMode::hold:
-      if (c_.hold_tracks_self && in.own_X != nullptr) held_ = *in.own_X;
+      // While another torque holds the robot (the supervisor's static hold torque) it may drift:
+      // the resync ramp must start where the robot is, not where the hold began.
+      if ((c_.hold_tracks_self || in.track_self) && in.own_X != nullptr) held_ = *in.own_X;
       out_.X_ref = held_;
       out_.Xdot_ref.setZero();
       break;

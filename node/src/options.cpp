@@ -30,6 +30,20 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
       ->capture_default_str();
   app.add_option("--max-abs", o.max_abs, "samples with |x|, |xdot| or |force| above this are rejected")
       ->capture_default_str();
+  app.add_flag("--observe-only", o.observe_only,
+               "run the monitors and the supervisor but apply none of its actions (torque, lambda, reference)");
+  app.add_option("--hold-action", o.hold_action,
+                 "how hold/sync decouple: regulate (the gate's reference: follower holds its point, leader "
+                 "follows itself) or torque (teleop_sim's blends: static K q + G, leader torque ramp)")
+      ->check(CLI::IsMember({"regulate", "torque"}))
+      ->capture_default_str();
+  app.add_option("--delay-uncertainty", o.delay_uncertainty_s,
+                 "a one-way delay within Tbar + this (s) counts as within its bound (clocks, transport hop)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--monitor-rate", o.monitor_rate_hz, "MonitorReport publication rate (Hz)")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
   app.add_flag("!--no-plots", o.plots, "skip the gnuplot PNGs");
   app.add_flag("-q,--quiet", o.quiet, "no start-up and end messages on stdout");
   if (o.role == transport::Role::follower) {  // --plant hardware (docs/hil.md)

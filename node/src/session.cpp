@@ -29,6 +29,7 @@
 #include "teleop/node/record_ring.hpp"
 #include "teleop/node/robot_port.hpp"
 #include "teleop/node/stream.hpp"
+#include "teleop/node/supervision.hpp"
 #include "teleop/runtime/periodic_loop.hpp"
 #include "teleop/runtime/realtime.hpp"
 #include "teleop/runtime/shutdown.hpp"
@@ -64,6 +65,7 @@ struct HistoryEntry {
   std::int64_t grid = INT64_MIN;
   sim::SideRecord rec;
   double penetration_m = 0.0;
+  int mode = 0;  // this node's supervisor mode at that tick (monitor::Mode)
 };
 
 struct ModeEvent {
@@ -153,11 +155,12 @@ int run_node(const NodeOptions& o) {
     err("--dds: expected fastdds or cyclonedds, got '" + o.dds + "'");
     return kExitUsage;
   }
-  transport::TopicQos state_qos, announce_qos;
+  transport::TopicQos state_qos, announce_qos, monitor_qos;
   try {
     const transport::QosProfile qos = o.qos_file.empty() ? transport::default_qos_profile() : transport::load_qos_profile(o.qos_file);
     state_qos = qos.at(transport::kQosState);
     announce_qos = qos.at(transport::kQosAnnounce);
+    monitor_qos = qos.at(transport::kQosMonitor);
   } catch (const transport::QosConfigError& e) {
     err(e.what());
     return kExitUsage;
@@ -209,6 +212,8 @@ int run_node(const NodeOptions& o) {
   std::optional<transport::Writer<TaskSpaceState>> state_writer;
   std::optional<transport::Reader<transport::SessionAnnounce>> announce_reader;
   std::optional<transport::Writer<transport::SessionAnnounce>> announce_writer;
+  std::optional<transport::Reader<transport::MonitorReport>> monitor_reader;
+  std::optional<transport::Writer<transport::MonitorReport>> monitor_writer;
   try {
     transport::ParticipantOptions po;
     po.vendor = *vendor;
@@ -232,6 +237,12 @@ int run_node(const NodeOptions& o) {
     announce_reader.emplace(
         part->make_reader<transport::SessionAnnounce>(transport::topics::announce(peer_role), announce_qos, ra));
     announce_writer.emplace(part->make_writer<transport::SessionAnnounce>(transport::topics::announce(o.role), announce_qos));
+    transport::ReaderOptions rm;
+    rm.rules.expected_role = peer_role;
+    rm.rules.check_seq = false;
+    monitor_reader.emplace(
+        part->make_reader<transport::MonitorReport>(transport::topics::monitor(peer_role), monitor_qos, rm));
+    monitor_writer.emplace(part->make_writer<transport::MonitorReport>(transport::topics::monitor(o.role), monitor_qos));
   } catch (const transport::TransportError& e) {
     err(std::string("transport: ") + e.what());
     return kExitTransport;
@@ -307,7 +318,8 @@ int run_node(const NodeOptions& o) {
   try {
     if (!o.log_dir.empty()) {
       std::filesystem::create_directories(o.log_dir);
-      csv = std::make_unique<sim::CsvLog>(o.log_dir + "/log.csv", leader ? ndof : peer_dof, leader ? peer_dof : ndof, nx);
+      csv = std::make_unique<sim::CsvLog>(o.log_dir + "/log.csv", leader ? ndof : peer_dof, leader ? peer_dof : ndof, nx,
+                                          true);
       header = csv->header();
     }
   } catch (const std::exception& e) {
@@ -375,6 +387,20 @@ int run_node(const NodeOptions& o) {
   gc.resync_speed_m_s = o.resync_speed_m_s;
   gc.hold_tracks_self = leader;
   HoldGate gate(gc, nx);
+  SupervisionOptions sopt;
+  sopt.apply = !o.observe_only;
+  sopt.peer_timeout_s = o.hold_timeout_s;
+  sopt.delay_uncertainty_s = o.delay_uncertainty_s;
+  sopt.hold_by_torque = o.hold_action == "torque";
+  NodeSupervision supervision(sc, leader, *setup.controller_model, dt, sopt);
+  std::array<double, NodeSupervision::kTerms> own_terms{};
+  VecQ tau_cmd = VecQ::Zero(ndof);
+  VecX force_in = VecX::Zero(nx);
+  transport::MonitorReport report{};
+  report.role = o.role;
+  report.session_id = o.session_id;
+  const auto report_every = static_cast<std::uint64_t>(std::max(1.0, std::round(sc.control_rate_hz / o.monitor_rate_hz)));
+  std::uint64_t reports_sent = 0, peer_reports = 0;
   VecX rX = VecX::Zero(nx), rXdot = VecX::Zero(nx), rF = VecX::Zero(nx);
   bool have_remote = false;
   std::int64_t last_arrival_ns = 0;
@@ -418,6 +444,8 @@ int run_node(const NodeOptions& o) {
     row.reference = row.leader.X;
     row.sync_error_m = (row.follower.X - row.leader.X).norm();
     row.penetration_m = leader ? 0.0 : h.penetration_m;
+    row.monitor = supervision.record();
+    (leader ? row.monitor.mode_r : row.monitor.mode_s) = h.mode;
     if (!rows.try_push(row)) ++rows_dropped;
   };
 
@@ -455,7 +483,17 @@ int run_node(const NodeOptions& o) {
       rF = to_vecx(a.msg.force, nx);
       have_remote = true;
       last_arrival_ns = a.arrival_ns;
+      // Delayed assembly (as teleop_sim): the peer's terms for its stamp meet ours of that instant.
+      if (session) (void)supervision.on_peer_state(static_cast<double>(a.msg.stamp_ns - E) * 1e-9, v.age_s, rX,
+                                                   a.msg.storage, a.msg.storage_count);
       if (have_E) assemble(a.msg);
+    }
+    if (tick % 10 == 0) {
+      transport::MonitorReport pr;
+      if (monitor_reader->take_latest(pr)) {
+        supervision.on_peer_report(pr);
+        ++peer_reports;
+      }
     }
     if (tick % 100 == 0) {  // a peer that restarted announces again; refuse its stream if incompatible
       transport::SessionAnnounce an;
@@ -505,6 +543,11 @@ int run_node(const NodeOptions& o) {
         in.remote_X = have_remote ? &rX : nullptr;
         in.remote_Xdot = have_remote ? &rXdot : nullptr;
         in.own_X = &robot.X();
+        in.coupling_allowed = supervision.coupling_allowed();
+        in.track_self = supervision.hold_torque_in_charge();
+        PeerStatus peer;
+        peer.alive = have_remote && in.silence_s <= o.hold_timeout_s && in.peer_matched && in.peer_alive;
+        peer.synced = have_E && peer_compatible;
         const GateOutput& gout = gate.update(in, dt);
         if (gout.changed) record_event(gout.mode, gout.cause, in.silence_s);
         ref.X = gout.X_ref;
@@ -513,15 +556,19 @@ int run_node(const NodeOptions& o) {
         if (gout.mode == GateMode::resync) max_speed_resync = std::max(max_speed_resync, speed);
         if (gout.mode == GateMode::run) max_speed_run = std::max(max_speed_run, speed);
         if (gout.mode == GateMode::hold) hold_time_s += dt;
+        if (supervision.applying()) side.law().set_lambda(supervision.lambda(), supervision.lambda_dot());
         const control::LawOutput& lo = side.step(tk, robot.q(), robot.qdot(), ref, dt);
-        robot.command(lo.tau);
+        tau_cmd = lo.tau;
+        force_in = leader ? robot.force() : VecX(-robot.force());  // F_in: F_h, -F_e (4.18)
+        own_terms = supervision.after_law(tk, lo, robot.q(), robot.qdot(), force_in, peer, tau_cmd);
+        robot.command(tau_cmd);
         if (g >= 0) {
           HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
           h.grid = g;
           h.rec.present = true;
           h.rec.q = robot.q();
           h.rec.qdot = robot.qdot();
-          h.rec.tau = lo.tau;
+          h.rec.tau = tau_cmd;
           h.rec.X = robot.X();
           h.rec.Xdot = robot.Xdot();
           h.rec.e = lo.e;
@@ -529,8 +576,9 @@ int run_node(const NodeOptions& o) {
           h.rec.robust_inside = lo.robust_layer.inside;
           h.rec.disturbance_inside = lo.disturbance_layer.inside;
           h.penetration_m = robot.penetration_m();
+          h.mode = static_cast<int>(supervision.mode());
         }
-        if (!robot.healthy(sc.divergence_limit) || !lo.tau.allFinite()) {
+        if (!robot.healthy(sc.divergence_limit) || !tau_cmd.allFinite()) {
           diverged = true;
           divergence_reason = std::string(me) + " state or torque left the bounds at t=" + std::to_string(tk) + " s";
           if (hw && hw->failure() != HardwareFailure::kNone)
@@ -542,7 +590,15 @@ int run_node(const NodeOptions& o) {
         fill(out.x, robot.X());
         fill(out.xdot, robot.Xdot());
         fill(out.force, robot.force());
+        out.storage = own_terms;
+        out.storage_count = session ? static_cast<std::uint8_t>(NodeSupervision::kTerms) : 0;
         (void)state_writer->write(out);
+        if (session && tick % report_every == 0) {
+          report.seq = ++reports_sent;
+          report.stamp_ns = now_rt;
+          supervision.fill_report(report);
+          (void)monitor_writer->write(report);
+        }
       }
       if (session) robot.advance(tk, dt);
     }
@@ -559,6 +615,7 @@ int run_node(const NodeOptions& o) {
   const double sim_time = std::clamp(t, 0.0, sc.duration_s);
   nlohmann::json j = summary.finish(sim_time, wall_s, diverged, divergence_reason);
   j["lambda_T_bar"] = sc.gains.lambda * (sc.delay_leader_to_follower_s + sc.delay_follower_to_leader_s);
+  j["monitor"] = supervision.summary(transport::role_name(o.role));
   const runtime::LoopStats& ls = loop.stats();
   nlohmann::json rej;
   const transport::RejectCounters& rc = state_reader->rejects();
@@ -616,7 +673,14 @@ int run_node(const NodeOptions& o) {
       {"mode_changes", ev},
       {"mode_changes_dropped", events_dropped},
       {"rows", {{"written", rows_written}, {"unassembled", rows_unassembled}, {"dropped", rows_dropped}}},
-      {"supervisor", "node HoldGate (minimal hold/resync; core/monitor Supervisor not wired yet)"},
+      {"supervisor", supervision.applying()
+                         ? std::string("core/monitor Supervisor (applied: ") +
+                               (sopt.hold_by_torque ? "teleop_sim's torque blends (follower static hold torque, leader ramp)"
+                                                    : "hold by the HoldGate's reference (follower regulates to its hold point, "
+                                                      "leader decoupled)") +
+                               ", leader damping, lambda scheduler; the HoldGate's hold/resync driven by it)"
+                         : std::string("core/monitor Supervisor observing only (--observe-only); HoldGate hold/resync")},
+      {"monitor_reports", {{"sent", reports_sent}, {"peer_received", peer_reports}}},
   };
   if (hw) {
     const bridge::HardwareStatus& hs = hw->status();

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "teleop/monitor/supervisor_actions.hpp"
 #include "teleop/sim/monitoring.hpp"
 #include "teleop/sim/scenario.hpp"
 
@@ -62,6 +63,28 @@ MonitoringSpec parse_monitoring_spec(const YAML::Node& monitor, const YAML::Node
   return s;
 }
 
+monitor::RtsbtParams monitor_params(const Scenario& sc, int task_dim) {
+  const control::LawParams& lp = sc.leader->law;
+  const control::LawParams& fp = sc.follower.law;
+  // RtsbtParams from the gains (Ch. 4.3); xi = sum eps_i gamma_i / 4 (+ vareps eta / 4), SEED_NOTES 4.
+  monitor::RtsbtParams P;
+  P.lambda = sc.gains.lambda;
+  P.k_p = sc.gains.k_r;
+  P.k_J = sc.gains.k_J;
+  P.tbar_s = sc.delay_follower_to_leader_s;
+  P.tbar_r = sc.delay_leader_to_follower_s;
+  P.xi = 0.25 * (lp.robust.gamma * lp.robust.epsilon + fp.robust.gamma * fp.robust.epsilon);
+  if (lp.disturbance.enabled) P.xi += 0.25 * lp.disturbance.eta * lp.disturbance.varepsilon;
+  if (fp.disturbance.enabled) P.xi += 0.25 * fp.disturbance.eta * fp.disturbance.varepsilon;
+  // Cor. 4.1.2: the operator force saturates per axis, so ||F_h|| <= force_max sqrt(n_x);
+  // walls have no force bound (mu_e stays 0: use the bound check in free phases there).
+  if (!sc.op.schedule.empty() && std::isfinite(sc.op.force_max))
+    P.mu_h = sc.op.force_max * std::sqrt(static_cast<double>(task_dim));
+  P.k_s_min = fp.K.minCoeff();
+  P.k_r_min = lp.K.minCoeff();
+  return P;
+}
+
 namespace {
 
 struct TermsPacket {
@@ -105,7 +128,8 @@ struct SimMonitoring::Impl {
   double dt;
   const model::Model *ctrl_l, *ctrl_f, *mass_l, *mass_f;
   model::Data data_ml, data_mf, data_cl, data_cf;
-  VecQ K_l, K_f, theta0_f;
+  VecQ K_l, K_f;
+  model::VecP theta0_f;
   bool truth;
   double xi = 0.0;
   Direction l2f, f2l;  // l2f: T_r (leader -> follower), f2l: T_s
@@ -176,22 +200,8 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   m.K_f = fp.K;
   m.theta0_f = fp.theta0;
 
-  // RtsbtParams from the gains (Ch. 4.3); xi = sum eps_i gamma_i / 4 (+ vareps eta / 4), SEED_NOTES 4.
-  monitor::RtsbtParams& P = m.params;
-  P.lambda = sc.gains.lambda;
-  P.k_p = sc.gains.k_r;
-  P.k_J = sc.gains.k_J;
-  P.tbar_s = sc.delay_follower_to_leader_s;
-  P.tbar_r = sc.delay_leader_to_follower_s;
-  P.xi = 0.25 * (lp.robust.gamma * lp.robust.epsilon + fp.robust.gamma * fp.robust.epsilon);
-  if (lp.disturbance.enabled) P.xi += 0.25 * lp.disturbance.eta * lp.disturbance.varepsilon;
-  if (fp.disturbance.enabled) P.xi += 0.25 * fp.disturbance.eta * fp.disturbance.varepsilon;
-  // Cor. 4.1.2: the operator force saturates per axis, so ||F_h|| <= force_max sqrt(n_x);
-  // walls have no force bound (mu_e stays 0: use the bound check in free phases there).
-  if (!sc.op.schedule.empty() && std::isfinite(sc.op.force_max))
-    P.mu_h = sc.op.force_max * std::sqrt(static_cast<double>(ctrl_leader.task_dim()));
-  P.k_s_min = fp.K.minCoeff();
-  P.k_r_min = lp.K.minCoeff();
+  m.params = monitor_params(sc, ctrl_leader.task_dim());
+  const monitor::RtsbtParams& P = m.params;
   m.xi = P.xi;
   m.lambda_now = P.lambda;
   m.sched_min_lambda = P.lambda;
@@ -316,20 +326,9 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   const auto pr_f = m.pass_f.step(m.dt, -of.taubar, of.Xdot, m.l2f.e_in_peer, f_out_f);
 
   if (m.spec.supervise) {
-    // Follower: blend to the hold torque (nominal K q + G at the current q) as the ramp falls.
-    if (sf.ramp < 1.0) {
-      const VecQ zero = VecQ::Zero(F.q.size());
-      m.ctrl_f->compute_regressor(m.data_cf, F.q, F.qdot, zero, zero);
-      const VecQ hold = m.data_cf.Y * m.theta0_f;
-      tau_f = sf.ramp * tau_f + (1.0 - sf.ramp) * hold;
-    }
-    // Leader: the coupling ramps, extra damping -d Xdot in task space.
-    const double dmp = sl.leader_damping;
-    if (sl.ramp < 1.0 || dmp > 0.0) {
-      m.ctrl_l->compute_kinematics(m.data_cl, L.q, L.qdot);
-      tau_l = sl.ramp * tau_l;
-      if (dmp > 0.0) tau_l.noalias() -= m.data_cl.J.transpose() * (dmp * ol.Xdot);
-    }
+    // The actions both the sim and the nodes apply (core/monitor/supervisor_actions.hpp).
+    monitor::apply_follower_hold(*m.ctrl_f, m.data_cf, m.theta0_f, sf.ramp, F.q, F.qdot, tau_f);
+    monitor::apply_leader_coupling(*m.ctrl_l, m.data_cl, sl.ramp, sl.leader_damping, L.q, L.qdot, ol.Xdot, tau_l);
     {
       if (pr_l.active) {
         m.ctrl_l->compute_kinematics(m.data_cl, L.q, L.qdot);
@@ -362,9 +361,7 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   // supervisor changed, too: its difference to tau_raw enters the limiter term).
   auto unmodelled = [&](const control::LawOutput& o, const VecQ& tau, const VecQ& prev) {
     if (!m.spec.supervise) return o.unmodelled_power;
-    double u = std::max(0.0, o.s.dot(tau - o.tau_raw));
-    if (m.have_prev) u += 0.5 * std::abs(o.s.dot(tau - prev));
-    return u;
+    return monitor::applied_unmodelled_power(o.s, tau, o.tau_raw, m.have_prev ? &prev : nullptr);
   };
   const double u_l = unmodelled(ol, tau_l, m.tau_prev_l);
   const double u_f = unmodelled(of, tau_f, m.tau_prev_f);

@@ -17,3 +17,17 @@ target_compile_definitions(test_node_integration PRIVATE
   TELEOP_INJECT_EXE="$<TARGET_FILE:node_test_inject>"
   TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+
+# The nodes' monitors and supervisor (docs/nodes.md "Monitors and supervisor").
+teleop_add_gtest(test_node_monitors
+  SOURCES test_node_monitors.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 120)
+add_dependencies(test_node_monitors teleop_leader teleop_follower teleop_delay_app)
+target_compile_definitions(test_node_monitors PRIVATE
+  TELEOP_LEADER_EXE="$<TARGET_FILE:teleop_leader>"
+  TELEOP_FOLLOWER_EXE="$<TARGET_FILE:teleop_follower>"
+  TELEOP_DELAY_EXE="$<TARGET_FILE:teleop_delay_app>"
+  TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")

@@ -23,8 +23,11 @@ struct Rig {
     gate = std::make_unique<node::HoldGate>(cfg, 3);
     gate->start(own);
   }
-  const node::GateOutput& tick(double silence, bool matched = true, bool shutdown = false) {
+  const node::GateOutput& tick(double silence, bool matched = true, bool shutdown = false, bool couple = true,
+                               bool track = false) {
     node::GateInput in;
+    in.coupling_allowed = couple;
+    in.track_self = track;
     in.silence_s = silence;
     in.peer_matched = matched;
     in.shutdown = shutdown;
@@ -93,6 +96,28 @@ TEST(HoldGate, ShutdownHolds) {
   EXPECT_EQ(o.mode, node::GateMode::hold);
   EXPECT_EQ(o.cause, node::GateCause::shutdown);
   EXPECT_EQ(r.tick(0.0, true, true).mode, node::GateMode::hold);  // no resync while shutting down
+}
+
+TEST(HoldGate, SupervisorWithholdingCouplingHoldsAndOnlyItsConsentResyncs) {
+  Rig r;
+  const auto& o = r.tick(0.001, true, false, false);
+  EXPECT_EQ(o.mode, node::GateMode::hold);
+  EXPECT_EQ(o.cause, node::GateCause::supervisor);
+  EXPECT_TRUE(o.X_ref.isApprox(r.own));
+  // The peer is live, but the supervisor still withholds coupling: the gate stays in hold.
+  EXPECT_EQ(r.tick(0.001, true, false, false).mode, node::GateMode::hold);
+  r.own = v3(0.05, 0, -1);  // regulated hold: the hold point stays
+  EXPECT_TRUE(r.tick(0.001, true, false, false).X_ref.isApprox(v3(0, 0, -1)));
+  // The supervisor's hold torque lets the robot drift: the hold point follows it.
+  EXPECT_TRUE(r.tick(0.001, true, false, false, true).X_ref.isApprox(r.own));
+  const auto& back = r.tick(0.001, true, false, true);
+  EXPECT_EQ(back.mode, node::GateMode::resync);
+  EXPECT_LE((back.X_ref - r.own).norm(), 0.1 * 1e-3 + 1e-12);  // bounded first step, no jump
+}
+
+TEST(HoldGate, SilenceIsNamedEvenWhenTheSupervisorAlsoWithholds) {
+  Rig r;
+  EXPECT_EQ(r.tick(0.2, true, false, false).cause, node::GateCause::peer_silent);
 }
 
 }  // namespace

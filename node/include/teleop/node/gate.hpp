@@ -2,8 +2,9 @@
 // run: the delayed peer state as received; hold: a fixed reference at our own position
 // (follower) or our own current position (leader: damping only, no coupling); resync:
 // a rate-limited ramp from the held reference to the peer's state, so a new peer never
-// makes the robot jump. Minimal stand-in for core/monitor's Supervisor (same role, fewer
-// triggers), behind an interface the supervisor can implement. No allocation.
+// makes the robot jump. The node's Supervisor (supervision.hpp) drives it: the gate holds
+// on the same liveness inputs at the same tick the supervisor goes to hold, and leaves hold
+// only when the supervisor allows coupling again (coupling_allowed). No allocation.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +14,7 @@
 namespace teleop::node {
 
 enum class GateMode : std::uint8_t { sync = 0, run = 1, hold = 3, resync = 5 };
-enum class GateCause : std::uint8_t { none, session_start, peer_silent, peer_unmatched, peer_not_alive, peer_back, resync_done, shutdown };
+enum class GateCause : std::uint8_t { none, session_start, peer_silent, peer_unmatched, peer_not_alive, peer_back, resync_done, shutdown, supervisor };
 [[nodiscard]] const char* to_string(GateMode m) noexcept;
 [[nodiscard]] const char* to_string(GateCause c) noexcept;
 
@@ -30,6 +31,8 @@ struct GateInput {
   bool peer_matched = true;        // the transport still has a matched writer
   bool peer_alive = true;          // liveliness of the peer's writer (if known)
   bool shutdown = false;
+  bool coupling_allowed = true;    // the supervisor is in run/degraded (or its session-start sync)
+  bool track_self = false;         // hold point follows own_X (another torque than the law's holds the robot)
   const model::VecX* remote_X = nullptr;     // latest accepted peer state
   const model::VecX* remote_Xdot = nullptr;
   const model::VecX* own_X = nullptr;

@@ -37,6 +37,10 @@ struct NodeOptions {
   double late_margin_s = 0.1;         // a sample older than Tbar + this is too late
   double max_abs = 100.0;             // |x|, |xdot|, |force| above this are out of range
   double shutdown_hold_s = 0.2;       // follower: hold this long after SIGINT/SIGTERM before exiting
+  bool observe_only = false;          // supervisor runs, its actions are not applied
+  std::string hold_action = "regulate";  // how the supervisor decouples: regulate | torque
+  double delay_uncertainty_s = 0.002; // delays within Tbar + this are within the bound (monitor)
+  double monitor_rate_hz = 10.0;      // MonitorReport on monitor(role)
   bool plots = true;
   bool quiet = false;
 };

@@ -41,6 +41,10 @@ struct MonitoringSpec {
 [[nodiscard]] MonitoringSpec parse_monitoring_spec(const YAML::Node& monitor, const YAML::Node& link,
                                                    const YAML::Node& playout, const std::string& file);
 
+// The RTSBT constants of the checks from a teleoperation scenario's gains, delay bounds,
+// robust/disturbance terms and operator force limit (the sim and the nodes use the same).
+[[nodiscard]] monitor::RtsbtParams monitor_params(const Scenario& sc, int task_dim);
+
 // Per-side signals for one tick, from the law output and the plant.
 struct SideTick {
   const control::LawOutput* law = nullptr;

@@ -1,0 +1,35 @@
+// Supervisor actions on the torque command (see supervisor_actions.hpp).
+#include "teleop/monitor/supervisor_actions.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace teleop::monitor {
+
+void apply_follower_hold(const model::Model& ctrl, model::Data& d, const model::VecP& theta0, double ramp,
+                         const model::VecQ& q, const model::VecQ& qdot, model::VecQ& tau) noexcept {
+  if (ramp >= 1.0) return;
+  const model::VecQ zero = model::VecQ::Zero(q.size());
+  ctrl.compute_regressor(d, q, qdot, zero, zero);
+  tau = ramp * tau + (1.0 - ramp) * (d.Y * theta0);
+}
+
+void apply_leader_coupling(const model::Model& ctrl, model::Data& d, double ramp, double damping_n_s_m,
+                           const model::VecQ& q, const model::VecQ& qdot, const model::VecX& Xdot,
+                           model::VecQ& tau) noexcept {
+  if (ramp >= 1.0 && damping_n_s_m <= 0.0) return;
+  tau = ramp * tau;
+  if (damping_n_s_m > 0.0) {
+    ctrl.compute_kinematics(d, q, qdot);
+    tau.noalias() -= d.J.transpose() * (damping_n_s_m * Xdot);
+  }
+}
+
+double applied_unmodelled_power(const model::VecQ& s, const model::VecQ& tau, const model::VecQ& tau_raw,
+                                const model::VecQ* tau_prev) noexcept {
+  double u = std::max(0.0, s.dot(tau - tau_raw));
+  if (tau_prev != nullptr) u += 0.5 * std::abs(s.dot(tau - *tau_prev));
+  return u;
+}
+
+}  // namespace teleop::monitor

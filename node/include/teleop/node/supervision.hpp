@@ -1,0 +1,100 @@
+// The node's monitors and supervisor (core/monitor), as teleop_sim runs them for one side:
+// a NodeMonitor on this side's terms every tick (its LocalTerms travel in the outgoing
+// TaskSpaceState.storage), the peer's terms assembled into V_1/V_2 when its sample arrives,
+// and the one Supervisor (sync -> run -> degraded -> hold -> fault) whose actions are applied
+// to the torque (follower hold blend, leader ramp + damping, lambda via the scheduler).
+// Allocation only in the constructor and summary(); the per-tick methods never allocate.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "teleop/control/task_space_law.hpp"
+#include "teleop/model/model.hpp"
+#include "teleop/monitor/lambda_scheduler.hpp"
+#include "teleop/monitor/node_monitor.hpp"
+#include "teleop/monitor/supervisor.hpp"
+#include "teleop/sim/records.hpp"
+#include "teleop/sim/scenario.hpp"
+#include "teleop/transport/messages.hpp"
+
+namespace teleop::node {
+
+struct SupervisionOptions {
+  bool apply = true;                  // false: observe only (modes logged, torque and lambda untouched)
+  double peer_timeout_s = 0.05;       // no accepted peer sample this long = peer lost (the node's --hold-timeout)
+  // One-way delays are stamp differences of two hosts' clocks plus the transport's hop: a delay
+  // within Tbar_i + this is not counted late nor a definite precondition violation.
+  double delay_uncertainty_s = 0.002;
+  // How hold/sync decouple. false = "regulate": the HoldGate decouples the reference (follower:
+  // the law regulates to the frozen hold point; leader: the reference follows its own tip, so
+  // gravity compensation stays) and the leader gets the damping; the torque is not ramped.
+  // true = "torque": teleop_sim's blends (follower static K q + G with Theta^0, leader ramp * tau).
+  bool hold_by_torque = false;
+};
+
+// What the loop knows about the peer at this tick (the supervisor's liveness inputs).
+struct PeerStatus {
+  bool alive = false;    // an accepted sample within peer_timeout_s, writer matched, session compatible
+  bool synced = false;   // session epoch known, announce compatible
+};
+
+class NodeSupervision {
+ public:
+  static constexpr std::size_t kTerms = monitor::LocalTerms::kPacked;
+
+  // leader: this node's side. ctrl: the controller model (its Theta^0 copy gives M: "nominal").
+  // Throws std::invalid_argument if the scenario has no leader section.
+  NodeSupervision(const sim::Scenario& sc, bool leader, const model::Model& ctrl, double dt,
+                  const SupervisionOptions& opt);
+  ~NodeSupervision();
+  NodeSupervision(const NodeSupervision&) = delete;
+  NodeSupervision& operator=(const NodeSupervision&) = delete;
+
+  // Lambda in force for this tick's law (the scheduler's when applying, else the nominal one).
+  [[nodiscard]] double lambda() const noexcept;
+  [[nodiscard]] double lambda_dot() const noexcept;
+
+  // Every accepted peer sample during the session: its stamp on session time, its measured
+  // one-way delay, its X and storage terms. Returns true when it was assembled into V_1/V_2.
+  bool on_peer_state(double t_stamp_s, double delay_s, const model::VecX& X,
+                     const std::array<double, transport::kStorageTermsMax>& storage, std::uint8_t count) noexcept;
+  // The peer's MonitorReport: its mode (lambda agreement, log column).
+  void on_peer_report(const transport::MonitorReport& r) noexcept;
+
+  // After the law: steps the supervisor on what the monitor knew so far, applies its actions
+  // to tau (when applying), runs the local monitor on the applied torque. Returns the terms
+  // for the outgoing TaskSpaceState.storage. force_in: F_h (leader), -F_e (follower), (4.18).
+  const std::array<double, kTerms>& after_law(double t, const control::LawOutput& law, const model::VecQ& q,
+                                              const model::VecQ& qdot, const model::VecX& force_in,
+                                              const PeerStatus& peer, model::VecQ& tau) noexcept;
+
+  // The reference gate may couple: the supervisor is in run/degraded, or (before its first
+  // run) in the session-start sync, where the peer's state is used as teleop_sim does.
+  [[nodiscard]] bool coupling_allowed() const noexcept;
+  // The static hold torque is in charge (follower, torque hold, uncoupled): the gate's hold point
+  // should follow the tip, so a later resync starts where the robot is.
+  [[nodiscard]] bool hold_torque_in_charge() const noexcept;
+  [[nodiscard]] monitor::Mode mode() const noexcept;
+  [[nodiscard]] int peer_mode() const noexcept { return peer_mode_; }  // -1 before the first report
+  [[nodiscard]] const monitor::SupervisorOutputs& outputs() const noexcept;
+  // The log columns (follower's or leader's own assembly, as this node sees it).
+  [[nodiscard]] const sim::MonitorRecord& record() const noexcept { return rec_; }
+  void fill_report(transport::MonitorReport& r) const noexcept;
+  [[nodiscard]] bool applying() const noexcept { return opt_.apply; }
+
+  // summary.json's "monitor" object (the fields teleop_sim writes, for this side).
+  [[nodiscard]] nlohmann::json summary(const char* side_name) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+  SupervisionOptions opt_;
+  sim::MonitorRecord rec_;
+  int peer_mode_ = -1;
+};
+
+}  // namespace teleop::node
