@@ -8,6 +8,7 @@
 #include <ctime>
 
 #include "proc.hpp"
+#include "session_args.hpp"
 
 namespace {
 
@@ -15,13 +16,15 @@ using teleop::test::load_json;
 using teleop::test::Proc;
 using std::chrono::seconds;
 
-const std::string kLeader = TELEOP_LEADER_EXE;
-const std::string kFollower = TELEOP_FOLLOWER_EXE;
-const std::string kDelay = TELEOP_DELAY_EXE;
+const std::string kLeader = teleop::test::kLeaderExe;
+const std::string kFollower = teleop::test::kFollowerExe;
+const std::string kDelay = teleop::test::kDelayExe;
+const std::string kRoot = teleop::test::kRoot;
 const std::string kSim = TELEOP_SIM_EXE;
 const std::string kInject = TELEOP_INJECT_EXE;
-const std::string kRoot = TELEOP_SOURCE_DIR;
-const std::string kScenario = kRoot + "/sim/scenarios/spatial_rtsbt.yaml";
+const std::string kScenario = teleop::test::kScenario;
+using teleop::test::node;
+using teleop::test::relay;
 
 std::int64_t realtime_ns() {
   timespec ts{};
@@ -29,23 +32,11 @@ std::int64_t realtime_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-std::vector<std::string> relay(const std::string& profile, int ld, int fd, const std::string& json) {
-  return {kDelay, "--profile", kRoot + "/deploy/profiles/" + profile, "--leader-domain", std::to_string(ld),
-          "--leader-dds", "fastdds", "--follower-domain", std::to_string(fd), "--follower-dds", "cyclonedds",
-          "--json", json, "-q"};
-}
-
-std::vector<std::string> node(const std::string& exe, const std::string& dds, int domain, const std::string& log,
-                              const std::string& duration, std::vector<std::string> extra = {}) {
-  std::vector<std::string> a{exe, "--config", kScenario, "--dds", dds, "--domain", std::to_string(domain),
-                             "--log", log, "--duration", duration, "--no-plots", "--peer-timeout", "40"};
-  a.insert(a.end(), extra.begin(), extra.end());
-  return a;
-}
-
 // Generous safety margins: on a loaded 2-core machine the relay can stall for 100+ ms, and this
-// test is about the numbers agreeing, not about the hold logic (tested below).
-const std::vector<std::string> kTolerant = {"--hold-timeout", "2", "--late-margin", "2"};
+// test is about the numbers agreeing with (unsupervised) teleop_sim, not about the hold logic
+// (tested below) nor the supervisor, which rightly degrades a session whose samples arrive late
+// (test_node_monitors.cpp): its actions are not applied here.
+const std::vector<std::string> kTolerant = {"--hold-timeout", "2", "--late-margin", "2", "--observe-only"};
 
 // Tolerance of the comparison with teleop_sim: 10 % of the simulated value + 2 cm. Sources of
 // difference: the network adds ~0.1-1 ms to the 0.3 / 0.4 s delays (one more tick, at most),
@@ -69,13 +60,8 @@ nlohmann::json run_sim(const std::string& dir, const std::string& duration) {
 TEST(NodesThroughRelay, FollowerSummaryAgreesWithTeleopSim) {
   const std::string dir = teleop::test::fresh_dir("agree");
   const std::string dur = "12";
-  Proc d(relay("dissertation.yaml", 61, 62, dir + "/delay.json"), dir + "/delay.log");
-  Proc f(node(kFollower, "cyclonedds", 62, dir + "/f", dur, kTolerant), dir + "/f.log");
-  Proc l(node(kLeader, "fastdds", 61, dir + "/l", dur, kTolerant), dir + "/l.log");
-  ASSERT_EQ(l.wait_for(seconds(90)), 0) << teleop::test::slurp(dir + "/l.log");
-  ASSERT_EQ(f.wait_for(seconds(30)), 0) << teleop::test::slurp(dir + "/f.log");
-  d.signal(SIGTERM);
-  EXPECT_EQ(d.wait_for(seconds(10)), 0);
+  teleop::test::run_through_relay(dir, "dissertation.yaml", 61, 62, dur, kTolerant, dir + "/delay.json");
+  ASSERT_FALSE(HasFatalFailure());
   const auto fs = load_json(dir + "/f/summary.json");
   const auto ss = run_sim(dir, dur);
   expect_close_to_sim(fs, ss);

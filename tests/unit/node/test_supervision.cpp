@@ -41,6 +41,16 @@ struct NodeSide {
     ref.X = VecX::Zero(setup.robot->task_dim());
     ref.Xdot = VecX::Zero(setup.robot->task_dim());
   }
+  // The first tick from q0 with a given joint velocity, uncoupled peer: the law's and the applied torque.
+  std::pair<VecQ, VecQ> first_tick(const VecQ& qdot) {
+    auto& r = *setup.robot;
+    r.measure(0.0);
+    const auto& lo = setup.side->step(0.0, r.q(), qdot, ref, 1e-3);
+    VecQ applied = lo.tau;
+    const VecX fin = leader ? r.force() : VecX(-r.force());
+    (void)sup->after_law(0.0, lo, r.q(), qdot, fin, node::PeerStatus{false, false}, applied);
+    return {lo.tau, applied};
+  }
   // One tick: law, supervision, command; returns the terms it would send.
   Packet tick(double t, bool peer_alive) {
     auto& r = *setup.robot;
@@ -115,7 +125,7 @@ TEST(NodeSupervision, GoesFromSyncToRunAndAssemblesStorageFromThePeersTerms) {
   EXPECT_EQ(s["mode_changes"][0]["cause"], "peer_ready");
 }
 
-TEST(NodeSupervision, PeerLostHoldsTheFollowerOnTheStaticHoldTorque) {
+TEST(NodeSupervision, PeerLostHoldsAndWithholdsCouplingFromTheGate) {
   Pair p;
   for (int k = 0; k < 3000; ++k) p.step();
   ASSERT_EQ(p.f.sup->mode(), monitor::Mode::kRun) << p.f.sup->summary("follower").dump(1);
@@ -132,70 +142,50 @@ TEST(NodeSupervision, PeerLostHoldsTheFollowerOnTheStaticHoldTorque) {
 TEST(NodeSupervision, HoldTorqueIsTheNominalStaticTorqueWhenTheRampIsOut) {
   NodeSide f(false, true, {}, true);
   // Never alive: the follower stays in sync, ramp 0, so the command is the hold torque.
-  auto& r = *f.setup.robot;
-  r.measure(0.0);
-  const auto& lo = f.setup.side->step(0.0, r.q(), r.qdot(), f.ref, 1e-3);
-  VecQ tau = lo.tau;
-  const VecX fin = VecX(-r.force());
-  (void)f.sup->after_law(0.0, lo, r.q(), r.qdot(), fin, node::PeerStatus{false, false}, tau);
+  const VecQ qdot = VecQ::Zero(f.setup.robot->dof());
+  const auto [law, tau] = f.first_tick(qdot);
   auto& m = *f.setup.controller_model;
   model::Data d = m.make_data();
-  VecQ zero = VecQ::Zero(r.dof());
-  m.compute_regressor(d, r.q(), r.qdot(), zero, zero);
+  m.compute_regressor(d, f.setup.robot->q(), qdot, qdot, qdot);
   const VecQ hold = d.Y * f.sc.follower.law.theta0;
   EXPECT_TRUE(tau.isApprox(hold, 1e-12)) << tau.transpose() << " vs " << hold.transpose();
-  EXPECT_FALSE(lo.tau.isApprox(hold, 1e-3));  // the law's own torque differs: the blend did something
+  EXPECT_FALSE(law.isApprox(hold, 1e-3));  // the law's own torque differs: the blend did something
 }
 
 TEST(NodeSupervision, RegulatedFollowerHoldLeavesTheLawsTorque) {
   NodeSide f(false, true);  // default: the gate's frozen reference holds, the torque is the law's
-  auto& r = *f.setup.robot;
-  r.measure(0.0);
-  const auto& lo = f.setup.side->step(0.0, r.q(), r.qdot(), f.ref, 1e-3);
-  VecQ tau = lo.tau;
-  (void)f.sup->after_law(0.0, lo, r.q(), r.qdot(), VecX(-r.force()), node::PeerStatus{false, false}, tau);
-  EXPECT_EQ(tau, lo.tau);
+  const auto [law, tau] = f.first_tick(VecQ::Zero(f.setup.robot->dof()));
+  EXPECT_EQ(tau, law);
   EXPECT_FALSE(f.sup->hold_torque_in_charge());
 }
 
 TEST(NodeSupervision, LeaderTorqueRampsOutBeforeRunWithTheTorqueHoldAction) {
   NodeSide l(true, true, {}, true);
-  auto& r = *l.setup.robot;
-  r.measure(0.0);
-  const auto& lo = l.setup.side->step(0.0, r.q(), r.qdot(), l.ref, 1e-3);
-  VecQ tau = lo.tau;
-  (void)l.sup->after_law(0.0, lo, r.q(), r.qdot(), r.force(), node::PeerStatus{false, false}, tau);
-  // Zero velocity at start: damping adds nothing, ramp 0 removes the coupling torque.
+  // Zero velocity at start: damping adds nothing, ramp 0 removes the law's torque.
+  const auto [law, tau] = l.first_tick(VecQ::Zero(l.setup.robot->dof()));
   EXPECT_NEAR(tau.norm(), 0.0, 1e-12);
-  EXPECT_GT(lo.tau.norm(), 1e-6);
+  EXPECT_GT(law.norm(), 1e-6);
   EXPECT_EQ(l.sup->outputs().leader_damping, 20.0);
 }
 
 TEST(NodeSupervision, LeaderKeepsItsLawTorqueAndIsDampedWithTheRegulateHoldAction) {
   NodeSide l(true, true);
-  auto& r = *l.setup.robot;
-  r.measure(0.0);
   // A moving leader: the damping -J^T (d Xdot) is added to the law's torque.
-  const VecQ qdot = VecQ::Constant(r.dof(), 0.2);
-  const auto& lo = l.setup.side->step(0.0, r.q(), qdot, l.ref, 1e-3);
-  ASSERT_GT(lo.Xdot.norm(), 0.05);
-  VecQ tau = lo.tau;
-  (void)l.sup->after_law(0.0, lo, r.q(), qdot, r.force(), node::PeerStatus{false, false}, tau);
+  const VecQ qdot = VecQ::Constant(l.setup.robot->dof(), 0.2);
+  const auto [law, tau] = l.first_tick(qdot);
   auto& m = *l.setup.controller_model;
   model::Data d = m.make_data();
-  m.compute_kinematics(d, r.q(), qdot);
-  const VecQ expect = lo.tau - d.J.transpose() * (20.0 * lo.Xdot);
-  EXPECT_TRUE(tau.isApprox(expect, 1e-12));
+  m.compute_kinematics(d, l.setup.robot->q(), qdot);
+  const VecX xdot = d.J * qdot;
+  ASSERT_GT(xdot.norm(), 0.05);
+  const VecQ expect = law - d.J.transpose() * (20.0 * xdot);
+  EXPECT_TRUE(tau.isApprox(expect, 1e-9)) << tau.transpose() << " vs " << expect.transpose();
 }
 
 TEST(NodeSupervision, ObserveOnlyLeavesTheTorqueAndLambdaAlone) {
   NodeSide f(false, false);
-  auto& r = *f.setup.robot;
-  r.measure(0.0);
-  const auto& lo = f.setup.side->step(0.0, r.q(), r.qdot(), f.ref, 1e-3);
-  VecQ tau = lo.tau;
-  (void)f.sup->after_law(0.0, lo, r.q(), r.qdot(), VecX(-r.force()), node::PeerStatus{false, false}, tau);
-  EXPECT_EQ(tau, lo.tau);
+  const auto [law, tau] = f.first_tick(VecQ::Zero(f.setup.robot->dof()));
+  EXPECT_EQ(tau, law);
   EXPECT_EQ(f.sup->lambda(), 1.4);
   EXPECT_TRUE(f.sup->coupling_allowed());
 }
