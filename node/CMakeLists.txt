@@ -5,6 +5,7 @@ add_library(teleop_node STATIC
   src/gate.cpp
   src/hardware_port.cpp
   src/options.cpp
+  src/playout.cpp
   src/robot_port.cpp
   src/session.cpp
   src/stream.cpp

@@ -44,6 +44,9 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--monitor-rate", o.monitor_rate_hz, "MonitorReport publication rate (Hz)")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
+  app.add_flag("--playout", o.playout,
+               "pass the peer's states through a playout buffer at the constant Tbar of that direction "
+               "(the law sees exactly Tbar; hosts' clocks assumed synchronised)");
   app.add_flag("!--no-plots", o.plots, "skip the gnuplot PNGs");
   app.add_flag("-q,--quiet", o.quiet, "no start-up and end messages on stdout");
   if (o.role == transport::Role::follower) {  // --plant hardware (docs/hil.md)

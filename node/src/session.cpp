@@ -26,6 +26,7 @@
 #include "teleop/node/gate.hpp"
 #include "teleop/node/hardware_port.hpp"
 #include "teleop/node/options.hpp"
+#include "teleop/node/playout.hpp"
 #include "teleop/node/record_ring.hpp"
 #include "teleop/node/robot_port.hpp"
 #include "teleop/node/stream.hpp"
@@ -403,6 +404,8 @@ int run_node(const NodeOptions& o) {
   std::uint64_t reports_sent = 0, peer_reports = 0;
   VecX rX = VecX::Zero(nx), rXdot = VecX::Zero(nx), rF = VecX::Zero(nx);
   bool have_remote = false;
+  std::optional<InboundPlayout> playout;
+  if (o.playout) playout.emplace(tbar_in, dt, tbar_in + o.late_margin_s, nx);
   std::int64_t last_arrival_ns = 0;
   std::uint64_t accepted = 0, rows_unassembled = 0, rows_dropped = 0, incompatible_announces = 0;
   bool peer_compatible = true;
@@ -478,8 +481,12 @@ int run_node(const NodeOptions& o) {
         E = stream.origin_ns() + static_cast<std::int64_t>(std::llround(preroll_s(peer_ann) * 1e9));
         have_E = true;
       }
-      rX = to_vecx(a.msg.x, nx);
-      rXdot = to_vecx(a.msg.xdot, nx);
+      if (playout) {
+        playout->push(a.msg, a.arrival_ns);
+      } else {
+        rX = to_vecx(a.msg.x, nx);
+        rXdot = to_vecx(a.msg.xdot, nx);
+      }
       rF = to_vecx(a.msg.force, nx);
       have_remote = true;
       last_arrival_ns = a.arrival_ns;
@@ -504,6 +511,12 @@ int run_node(const NodeOptions& o) {
       }
     }
 
+    // With the playout the law sees the state due now (stamp + Tbar_in); until one is due, the
+    // newest one (only in the pre-roll: the stream runs longer than Tbar before t = 0).
+    if (playout && have_remote && !playout->output(now_rt, rX, rXdot) && a.msg.dim != 0) {
+      rX = to_vecx(a.msg.x, nx);
+      rXdot = to_vecx(a.msg.xdot, nx);
+    }
     if (have_E) t = static_cast<double>(now_rt - E) * 1e-9;
     if (!session && have_E && now_rt >= E - period_ns / 2) {
       session = true;
@@ -643,6 +656,15 @@ int run_node(const NodeOptions& o) {
                   {"silence_ms", e.silence_s * 1e3}});
   }
   auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  auto playout_json = [&]() -> nlohmann::json {
+    if (!playout) return nullptr;
+    const delay::PlayoutCounters& pc = playout->counters();
+    const delay::Histogram& ed = playout->effective_delay();
+    return {{"tbar_s", playout->tbar_s()}, {"received", pc.received}, {"late", pc.late},
+            {"discarded_late", pc.discarded_late}, {"fresh", pc.fresh}, {"held", pc.held},
+            {"effective_delay_s", {{"count", ed.count()}, {"p50", finite_or_null(ed.percentile(0.5))},
+                                   {"p99", finite_or_null(ed.percentile(0.99))}, {"max", finite_or_null(ed.max())}}}};
+  };
   j["node"] = {
       {"role", transport::role_name(o.role)},
       {"dds", o.dds},
@@ -681,6 +703,7 @@ int run_node(const NodeOptions& o) {
                                ", leader damping, lambda scheduler; the HoldGate's hold/resync driven by it)"
                          : std::string("core/monitor Supervisor observing only (--observe-only); HoldGate hold/resync")},
       {"monitor_reports", {{"sent", reports_sent}, {"peer_received", peer_reports}}},
+      {"playout", playout_json()},
   };
   if (hw) {
     const bridge::HardwareStatus& hs = hw->status();

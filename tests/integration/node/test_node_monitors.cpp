@@ -1,4 +1,4 @@
-// The nodes' monitors and supervisor as real processes: leader (Fast DDS) and follower
+// The nodes' monitors, supervisor and playout as real processes: leader (Fast DDS) and follower
 // (Cyclone DDS) through teleop_delay. Under the dissertation's delays the monitors report no
 // dissipation or bound violation; when the leader->follower delay grows beyond Tbar_r the
 // follower's supervisor leaves run on the late-sample rate within a stated time.
@@ -138,6 +138,47 @@ TEST(NodeMonitors, LeaderToFollowerDelayBeyondTbarMakesTheFollowerLeaveRun) {
   EXPECT_LE((*hold)["t_s"].get<double>(), 8.3) << hold->dump();
   // Every sample stays late: the follower ends in hold (the supervisor's actions applied).
   EXPECT_EQ(m["final_mode"]["follower"], "hold") << m.dump(1);
+}
+
+// --playout: the delay the law sees is the constant Tbar_i, whatever the link's jitter.
+TEST(NodePlayout, JitteredLinkReachesTheLawAtTheConstantTbar) {
+  const std::string dir = teleop::test::fresh_dir("playout");
+  {
+    std::ofstream p(dir + "/jitter.yaml");
+    p << "name: jitter\nseed: 1\ntopics:\n"
+         "  state:\n"
+         "    qos: {reliability: best_effort, durability: volatile, history: keep_last, depth: 4, deadline_ms: 50, "
+         "liveliness: automatic, lease_ms: 1000}\n"
+         "    leader_to_follower: {delay_ms: 260, jitter: {kind: uniform, min_ms: 0, max_ms: 30}}\n"
+         "    follower_to_leader: {delay_ms: 360, jitter: {kind: uniform, min_ms: 0, max_ms: 30}}\n"
+         "  announce:\n"
+         "    qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1, "
+         "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"
+         "    leader_to_follower: {delay_ms: 0}\n"
+         "    follower_to_leader: {delay_ms: 0}\n"
+         "  monitor:\n"
+         "    qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 16, "
+         "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"
+         "    leader_to_follower: {delay_ms: 0}\n"
+         "    follower_to_leader: {delay_ms: 0}\n";
+  }
+  std::vector<std::string> opts = kTolerant;
+  opts.push_back("--playout");
+  teleop::test::run_through_relay(dir, dir + "/jitter.yaml", 79, 80, "6", opts);
+  ASSERT_FALSE(HasFatalFailure());
+  for (const auto& [side, tbar] : {std::pair{"f", 0.3}, std::pair{"l", 0.4}}) {
+    SCOPED_TRACE(side);
+    const auto s = load_json(dir + "/" + side + "/summary.json");
+    const auto& pl = s["node"]["playout"];
+    ASSERT_TRUE(pl.is_object()) << s["node"].dump(1);
+    EXPECT_EQ(pl["tbar_s"].get<double>(), tbar);
+    EXPECT_GT(pl["received"].get<int>(), 5000);
+    // The network's delay is Tbar - 40 .. Tbar - 10 ms (median ~Tbar - 25 ms)...
+    EXPECT_LT(s["node"]["one_way_delay_s"]["p50"].get<double>(), tbar - 0.01);
+    // ...the law's is Tbar (the newest sample at or before now - Tbar: up to one period more).
+    EXPECT_NEAR(pl["effective_delay_s"]["p50"].get<double>(), tbar + 0.0005, 0.001) << pl.dump(1);
+    EXPECT_LT(pl["late"].get<double>(), 0.1 * pl["received"].get<double>()) << pl.dump(1);
+  }
 }
 
 }  // namespace

@@ -3,7 +3,7 @@ teleop_add_gtest(test_node_unit
   SOURCES test_compat.cpp test_gate.cpp test_stream.cpp test_emulator_profile.cpp
   LIBS teleop::node teleop::delay_emulator)
 teleop_add_gtest(test_node_supervision
-  SOURCES test_supervision.cpp
+  SOURCES test_supervision.cpp test_playout.cpp
   LIBS teleop::node teleop::test_alloc)
 target_compile_definitions(test_node_supervision PRIVATE TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_definitions(test_node_unit PRIVATE

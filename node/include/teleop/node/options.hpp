@@ -41,6 +41,7 @@ struct NodeOptions {
   std::string hold_action = "regulate";  // how the supervisor decouples: regulate | torque
   double delay_uncertainty_s = 0.002; // delays within Tbar + this are within the bound (monitor)
   double monitor_rate_hz = 10.0;      // MonitorReport on monitor(role)
+  bool playout = false;               // inbound states through a playout buffer at the constant Tbar
   bool plots = true;
   bool quiet = false;
 };
