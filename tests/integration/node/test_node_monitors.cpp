@@ -32,6 +32,28 @@ std::vector<std::string> csv_header(const std::string& path) {
 
 bool has(const std::vector<std::string>& h, const std::string& c) { return std::find(h.begin(), h.end(), c) != h.end(); }
 
+// A relay profile (deploy/profiles format) with the given state links; announce undelayed,
+// monitor reports with the state's base delays.
+void write_profile(const std::string& path, const std::string& state_l2f, const std::string& state_f2l) {
+  std::ofstream p(path);
+  p << "name: test\nseed: 1\ntopics:\n"
+       "  state:\n"
+       "    qos: {reliability: best_effort, durability: volatile, history: keep_last, depth: 4, deadline_ms: 50, "
+       "liveliness: automatic, lease_ms: 1000}\n"
+       "    leader_to_follower: " << state_l2f << "\n"
+       "    follower_to_leader: " << state_f2l << "\n"
+       "  announce:\n"
+       "    qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1, "
+       "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"
+       "    leader_to_follower: {delay_ms: 0}\n"
+       "    follower_to_leader: {delay_ms: 0}\n"
+       "  monitor:\n"
+       "    qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 16, "
+       "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"
+       "    leader_to_follower: {delay_ms: 300}\n"
+       "    follower_to_leader: {delay_ms: 400}\n";
+}
+
 TEST(NodeMonitors, DissertationDelaysGiveNoDissipationOrBoundViolation) {
   const std::string dir = teleop::test::fresh_dir("monitors");
   const std::string dur = "10";
@@ -78,25 +100,7 @@ TEST(NodeMonitors, LeaderToFollowerDelayBeyondTbarMakesTheFollowerLeaveRun) {
     for (int k = 0; k < 8000; ++k) tr << "300\n";
     for (int k = 1; k <= 160; ++k) tr << 300.0 + 0.5 * k << "\n";
   }
-  {
-    std::ofstream p(dir + "/late.yaml");
-    p << "name: late\nseed: 1\ntopics:\n"
-         "  state:\n"
-         "    qos: {reliability: best_effort, durability: volatile, history: keep_last, depth: 4, deadline_ms: 50, "
-         "liveliness: automatic, lease_ms: 1000}\n"
-         "    leader_to_follower: {trace: {file: ramp.txt, loop: false}}\n"
-         "    follower_to_leader: {delay_ms: 400}\n"
-         "  announce:\n"
-         "    qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1, "
-         "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"
-         "    leader_to_follower: {delay_ms: 0}\n"
-         "    follower_to_leader: {delay_ms: 0}\n"
-         "  monitor:\n"
-         "    qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 16, "
-         "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"
-         "    leader_to_follower: {delay_ms: 300}\n"
-         "    follower_to_leader: {delay_ms: 400}\n";
-  }
+  write_profile(dir + "/late.yaml", "{trace: {file: ramp.txt, loop: false}}", "{delay_ms: 400}");
   const std::string dur = "9";
   std::vector<std::string> opts = kTolerant;
   opts.insert(opts.end(), {"--delay-uncertainty", "0.03"});
@@ -143,25 +147,8 @@ TEST(NodeMonitors, LeaderToFollowerDelayBeyondTbarMakesTheFollowerLeaveRun) {
 // --playout: the delay the law sees is the constant Tbar_i, whatever the link's jitter.
 TEST(NodePlayout, JitteredLinkReachesTheLawAtTheConstantTbar) {
   const std::string dir = teleop::test::fresh_dir("playout");
-  {
-    std::ofstream p(dir + "/jitter.yaml");
-    p << "name: jitter\nseed: 1\ntopics:\n"
-         "  state:\n"
-         "    qos: {reliability: best_effort, durability: volatile, history: keep_last, depth: 4, deadline_ms: 50, "
-         "liveliness: automatic, lease_ms: 1000}\n"
-         "    leader_to_follower: {delay_ms: 260, jitter: {kind: uniform, min_ms: 0, max_ms: 30}}\n"
-         "    follower_to_leader: {delay_ms: 360, jitter: {kind: uniform, min_ms: 0, max_ms: 30}}\n"
-         "  announce:\n"
-         "    qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1, "
-         "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"
-         "    leader_to_follower: {delay_ms: 0}\n"
-         "    follower_to_leader: {delay_ms: 0}\n"
-         "  monitor:\n"
-         "    qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 16, "
-         "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"
-         "    leader_to_follower: {delay_ms: 0}\n"
-         "    follower_to_leader: {delay_ms: 0}\n";
-  }
+  write_profile(dir + "/jitter.yaml", "{delay_ms: 260, jitter: {kind: uniform, min_ms: 0, max_ms: 30}}",
+                "{delay_ms: 360, jitter: {kind: uniform, min_ms: 0, max_ms: 30}}");
   std::vector<std::string> opts = kTolerant;
   opts.push_back("--playout");
   teleop::test::run_through_relay(dir, dir + "/jitter.yaml", 79, 80, "6", opts);
