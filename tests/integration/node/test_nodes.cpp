@@ -111,8 +111,14 @@ TEST(LeaderLoss, FollowerHoldsWithinBoundThenResyncsWithoutJump) {
   const std::string dir = teleop::test::fresh_dir("loss");
   const double hold_timeout = 0.3, t_r = 0.02, resync_speed = 0.1;
   Proc d(relay("short.yaml", 65, 66, dir + "/delay.json"), dir + "/delay.log");
+  // The follower's supervisor returns to run 0.5 s (recover_clear_s, default 2 s) + 0.5 s (sync
+  // settle) after the new leader's samples flow; only then does the gate resync. The shorter clear
+  // time leaves the 0.1 m/s ramp time to reach the new leader before its operator pushes (at 5 s
+  // of its session), after which the leader moves faster than the ramp.
   Proc f(node(kFollower, "cyclonedds", 66, dir + "/f", "24",
-              {"--hold-timeout", "0.3", "--resync-speed", "0.1", "--late-margin", "1"}), dir + "/f.log");
+              {"--hold-timeout", "0.3", "--resync-speed", "0.1", "--late-margin", "1", "--set",
+               "monitor.supervisor.recover_clear_s=0.5"}),
+         dir + "/f.log");
   std::int64_t kill_ns = 0;
   {
     Proc l1(node(kLeader, "fastdds", 65, dir + "/l1", "24"), dir + "/l1.log");
@@ -122,7 +128,7 @@ TEST(LeaderLoss, FollowerHoldsWithinBoundThenResyncsWithoutJump) {
     l1.signal(SIGKILL);
     l1.wait_for(seconds(5));
   }
-  std::this_thread::sleep_for(seconds(2));
+  std::this_thread::sleep_for(seconds(1));
   Proc l2(node(kLeader, "fastdds", 65, dir + "/l2", "6"), dir + "/l2.log");
   EXPECT_EQ(l2.wait_for(seconds(60)), 0) << teleop::test::slurp(dir + "/l2.log");
   f.signal(SIGTERM);  // the follower holds, then exits cleanly
