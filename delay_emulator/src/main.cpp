@@ -3,6 +3,7 @@
 // reordering, bandwidth; per topic and direction, seeded). Samples are forwarded unchanged
 // (source stamps and sequence numbers preserved); the listener threads stamp each arrival
 // and hand it over lock-free; one relay thread releases samples at their scheduled times.
+#include <algorithm>
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cmath>
@@ -176,6 +177,14 @@ int main(int argc, char** argv) {
 
   std::vector<std::unique_ptr<ChannelBase>> chans;
   std::optional<transport::Participant> pl, pf;
+  // The DDS threads are created with the participants and inherit this thread's policy: with
+  // --fifo they run SCHED_FIFO 10 below the relay loop, so a busy host cannot starve the
+  // receive path (measured: 50-100 ms silences under two compiler jobs without it).
+  if (fifo > 0) {
+    runtime::RealtimeOptions dds_rt;
+    dds_rt.fifo_priority = std::max(1, fifo - 10);
+    (void)runtime::apply_realtime(dds_rt);
+  }
   try {
     transport::ParticipantOptions ol, of;
     ol.vendor = *transport::parse_vendor(leader_dds);

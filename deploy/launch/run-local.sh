@@ -5,7 +5,9 @@
 # and the plots in the output folder.
 #
 #   deploy/launch/run-local.sh [--scenario FILE] [--profile FILE] [--duration S] [--out DIR]
-#                              [--leader-dds V] [--follower-dds V] [-- extra node options]
+#                              [--leader-dds V] [--follower-dds V] [--no-rt] [-- extra node options]
+# The three control/relay loops run SCHED_FIFO (priority 80, nodes; 70, relay) when this user
+# may (root, or an rtprio limit >= 80); --no-rt runs them with normal scheduling.
 # Exit code: the follower's (0 ok; see docs/nodes.md), or 1 when a process failed to start.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -20,6 +22,7 @@ out="$root/out/run-$(date -u +%Y%m%d-%H%M%S)"
 leader_dds=fastdds
 follower_dds=cyclonedds
 extra=()
+rt=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
@@ -28,7 +31,8 @@ while [[ $# -gt 0 ]]; do
     --out) out="$2"; shift 2 ;;
     --leader-dds) leader_dds="$2"; shift 2 ;;
     --follower-dds) follower_dds="$2"; shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --no-rt) rt=0; shift ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "run-local.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -40,18 +44,30 @@ dur_args=()
 scen_s="${duration:-$(awk '/^duration_s:/{print $2}' "$scenario")}"
 echo "teleop: scenario $(basename "$scenario") (${scen_s} s), profile $(basename "$profile"), leader $leader_dds / follower $follower_dds; output $out"
 
+# Without SCHED_FIFO a busy host starves the 1 kHz loops (measured: 100 ms stalls, the follower
+# holding 17 times in 14 s under two compiler jobs); with it the same load costs little.
+node_rt=() relay_rt=()
+if [[ $rt -eq 1 ]]; then
+  rtprio="$(ulimit -r 2>/dev/null || echo 0)"
+  if [[ $EUID -eq 0 || "$rtprio" == unlimited || "${rtprio:-0}" -ge 80 ]]; then
+    node_rt=(--fifo 80) relay_rt=(--fifo 70)
+  else
+    echo "teleop: normal scheduling (not root and rtprio limit ${rtprio}); README 'Real-time scheduling' says how to allow it"
+  fi
+fi
+
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; }
 trap cleanup INT TERM
 
 "$build/delay_emulator/teleop_delay" --profile "$profile" --leader-domain 0 --leader-dds "$leader_dds" \
-  --follower-domain 1 --follower-dds "$follower_dds" --json "$out/delay.json" -q >"$out/delay.log" 2>&1 &
+  --follower-domain 1 --follower-dds "$follower_dds" --json "$out/delay.json" -q "${relay_rt[@]}" >"$out/delay.log" 2>&1 &
 delay_pid=$!; pids+=("$delay_pid")
 "$build/follower/teleop_follower" --config "$scenario" --dds "$follower_dds" --domain 1 --log "$out/follower" \
-  "${dur_args[@]}" "${extra[@]}" >"$out/follower.log" 2>&1 &
+  "${dur_args[@]}" "${node_rt[@]}" "${extra[@]}" >"$out/follower.log" 2>&1 &
 follower_pid=$!; pids+=("$follower_pid")
 "$build/leader/teleop_leader" --config "$scenario" --dds "$leader_dds" --domain 0 --log "$out/leader" --no-plots \
-  "${dur_args[@]}" "${extra[@]}" >"$out/leader.log" 2>&1 &
+  "${dur_args[@]}" "${node_rt[@]}" "${extra[@]}" >"$out/leader.log" 2>&1 &
 leader_pid=$!; pids+=("$leader_pid")
 
 rc_l=0; rc_f=0

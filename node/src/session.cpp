@@ -209,6 +209,14 @@ int run_node(const NodeOptions& o) {
   std::optional<transport::Writer<TaskSpaceState>> state_writer;
   std::optional<transport::Reader<transport::SessionAnnounce>> announce_reader;
   std::optional<transport::Writer<transport::SessionAnnounce>> announce_writer;
+  // DDS threads are created with the participant and inherit this thread's policy: with --fifo
+  // they run SCHED_FIFO 10 below the loop, so a busy host cannot starve the receive path
+  // (measured: 50-100 ms silences, i.e. holds, under two compiler jobs without it).
+  if (o.fifo_priority > 0) {
+    runtime::RealtimeOptions dds_rt;
+    dds_rt.fifo_priority = std::max(1, o.fifo_priority - 10);
+    (void)runtime::apply_realtime(dds_rt);
+  }
   try {
     transport::ParticipantOptions po;
     po.vendor = *vendor;

@@ -48,6 +48,9 @@ follower:
         - {body: 1, s: 0.5, label: seg2_mid}
         - {body: 1, s: 0.0, label: seg2_base}
     posture: {gain: 0.5, q_rest: [0.5235987755982988, 0.0, 0.2617993877991494, 0.0], weights: [1, 0.2, 1, 0.2]}
+    # No curvature limits here (unlike spatial_rtsbt.yaml): the 1-D null space is needed for the
+    # avoidance, and the limit task would fight it (min obstacle distance 0.05 m with it). theta_2
+    # comes within 0.04 rad of the (theta, phi) singularity in this run (docs/control.md).
   disturbance: {preset: eq_4_24}
 
 environment:

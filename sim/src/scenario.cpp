@@ -174,6 +174,8 @@ void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind) {
   L.k_r = g.k_r;
   L.k_J = g.k_J;
   L.K = to_vecq(r.scalar_or_list("K", n));
+  L.K_sampled_cap = r.num("K_sampled_cap", 0.0);
+  if (!(L.K_sampled_cap >= 0)) r.fail("K_sampled_cap", "must be >= 0 (0 = off)");
   const auto th = r.list("theta0");
   if (th.empty()) r.fail("theta0", "required key missing");
   if (th.size() > static_cast<std::size_t>(model::kMaxParams))

@@ -44,6 +44,7 @@ void validate(const LawParams& p, int dof, int task_dim, int num_params) {
       bad("adaptive.Gamma", size_msg(num_params, p.adaptive.gamma_diag.size()));
     if ((p.adaptive.gamma_diag.array() < 0).any()) bad("adaptive.Gamma", "entries must be >= 0");
   }
+  if (!(p.K_sampled_cap >= 0) || !std::isfinite(p.K_sampled_cap)) bad("K_sampled_cap", "must be >= 0 (0 = off)");
   if (!(p.limits.tau_max > 0)) bad("limits.tau_max", "must be > 0");
   if (!(p.limits.rate_max_per_s > 0)) bad("limits.rate_max_per_s", "must be > 0");
   if (!(p.pinv.det_threshold > 0) || p.pinv.mu_max < 0) bad("pinv", "need det_threshold > 0, mu_max >= 0");
@@ -52,6 +53,10 @@ void validate(const LawParams& p, int dof, int task_dim, int num_params) {
 TaskSpaceLaw::TaskSpaceLaw(const model::Model& m, LawParams params, SubtaskParams subtasks)
     : model_(m), params_(std::move(params)), data_(m.make_data()) {
   validate(params_, m.dof(), m.task_dim(), m.num_params());
+  if (params_.K_sampled_cap > 0) {
+    nominal_ = m.with_params(params_.theta0);
+    nominal_data_ = nominal_->make_data();
+  }
   if (subtasks.any()) {
     if (m.dof() <= m.task_dim()) bad("subtasks", "null-space sub-tasks need a redundant robot (dof > task_dim)");
     subtasks_ = NullSpaceSubtasks(m, std::move(subtasks));
@@ -60,7 +65,7 @@ TaskSpaceLaw::TaskSpaceLaw(const model::Model& m, LawParams params, SubtaskParam
   if (params_.disturbance.w0.size() == 0) params_.disturbance.w0 = VecX::Zero(x);
   out_.tau = VecQ::Zero(n);
   out_.tau_raw = VecQ::Zero(n);
-  out_.s = out_.v = out_.a = out_.psi = VecQ::Zero(n);
+  out_.s = out_.v = out_.a = out_.psi = out_.K_applied = VecQ::Zero(n);
   out_.X = out_.Xdot = out_.e = out_.edot = out_.Js = out_.taubar = out_.delta = VecX::Zero(x);
   out_.theta_hat = params_.theta0;
   out_.u = VecP::Zero(p);
@@ -140,7 +145,13 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
 
   // (4.6) tau = Y Theta_hat - K s - J^T taubar
   o.tau_raw.noalias() = data_.Y * o.theta_hat;
-  o.tau_raw.array() -= P.K.array() * o.s.array();
+  if (nominal_) {
+    nominal_->compute_dynamics(nominal_data_, q, qdot);
+    o.K_applied = P.K.cwiseMin(P.K_sampled_cap / dt * nominal_data_.M.diagonal());
+  } else {
+    o.K_applied = P.K;
+  }
+  o.tau_raw.array() -= o.K_applied.array() * o.s.array();
   o.tau_raw.noalias() -= J.transpose() * o.taubar;
   if (P.disturbance.enabled) {
     // (4.19) corrected: + J^T (-w^0 + delta), delta from (4.20), closing the loop as (4.21).

@@ -40,6 +40,10 @@ follower:
   subtasks:
     # chosen (SEED_NOTES 7): without it the follower drifts in its null space.
     posture: {gain: 0.5, q_rest: [0.5235987755982988, 0.0, 0.2617993877991494, 0.0], weights: [1, 0.2, 1, 0.2]}
+    # chosen (docs/control.md, singularity): (A.4.2) keeps each theta_i above 0.08 rad. In (theta, phi)
+    # the phi inertia scales with theta^2, so a segment crossing theta = 0 spins phi like a polar angle
+    # through the origin and no fixed-step loop survives it (seen in the nodes at ~6 s without this).
+    curvature_limits: {gain: 0.02, limits: [{index: 0, min: 0.08, max: 3.0}, {index: 2, min: 0.08, max: 3.0}]}
   disturbance: {preset: eq_4_24}
 
 operator:

@@ -2,6 +2,7 @@
 // models. Each run is a full scenario in simulated time (a few seconds of wall time).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -54,6 +55,27 @@ TEST(SpatialRtsbt, BoundedOver80sAndSynchronisedAtEveryFreePhaseEnd) {
     EXPECT_LT(p.final_sync_error_m, threshold) << "free phase ending at " << p.phase.end_s << " s";
   }
   EXPECT_EQ(free_phases, 6);
+}
+
+// The (theta, phi) chart is singular at theta_i = 0: the phi inertia scales with theta^2, so
+// phi behaves like a polar angle through the origin and a fixed-step loop blows up when a
+// segment crosses straight. Started with theta_1 = 0.12 rad moving at -2 rad/s towards 0, the
+// follower diverges at once without the scenario's curvature limits (A.4.2) and stays bounded,
+// with theta_1 > 0, with them (docs/control.md "Singularity").
+TEST(SpatialRtsbt, CurvatureLimitsKeepTheFollowerOutOfTheThetaZeroSingularity) {
+  const std::vector<std::string> start = {"duration_s=12", "follower.q0=[0.12, -0.5, 0.26, 0.5]",
+                                          "follower.qdot0=[-2.0, 0, 0, 0]"};
+  double min_theta1 = 1e9;
+  const auto with = run("spatial_rtsbt", start, [&](const sim::TickRecord& r) {
+    if (r.follower.present) min_theta1 = std::min(min_theta1, r.follower.q[0]);
+  });
+  ASSERT_FALSE(with.diverged) << with.divergence_reason;
+  EXPECT_GT(min_theta1, 0.02);
+  auto off = start;
+  off.push_back("follower.subtasks.curvature_limits.enabled=false");
+  const auto without = run("spatial_rtsbt", off);
+  EXPECT_TRUE(without.diverged) << "crossing theta_1 = 0 without limits no longer diverges: revisit docs/control.md";
+  std::printf("min theta_1 with limits %.3f rad; without: %s\n", min_theta1, without.divergence_reason.c_str());
 }
 
 // 4.5.3 / Fig. 4.7: with the sub-task no listed point comes within r of an obstacle;

@@ -6,6 +6,7 @@
 #include "planar_arm.hpp"
 #include "teleop/control/sides.hpp"
 #include "teleop/control/task_space_law.hpp"
+#include "teleop/model/presets.hpp"
 #include "teleop/testing/alloc_counter.hpp"
 
 using namespace teleop;
@@ -174,4 +175,41 @@ TEST(TaskSpaceLaw, BadParametersNameTheField) {
   }
   teleop::testing::PlanarArm leader({1.0, 0.8}, {1.0, 1.0}, 0.0, 0.0);
   EXPECT_THROW(control::TaskSpaceLaw(leader, base_params(leader), all_subtasks(leader)), std::invalid_argument);
+}
+
+// K_sampled_cap lowers K only where the inertia at Theta^0 is too small for the tick
+// (phi of a nearly straight spatial PCC segment), leaves it alone elsewhere, and costs no
+// allocation in the step.
+TEST(TaskSpaceLaw, SampledGainCapLowersKOnlyWhereTheInertiaVanishes) {
+  auto m = model::make_preset("spatial2_sim");
+  control::LawParams p = base_params(*m);
+  p.theta0 = m->params();
+  p.theta0[0] *= 1.25;  // m_1^0 != m_1 (the cap uses Theta^0, not the truth)
+  p.K_sampled_cap = 0.5;
+  const double dt = 1e-3;
+  control::TaskSpaceLaw law(*m, p);
+  VecQ q(4), qdot = VecQ::Zero(4);
+  q << 0.5, -0.3, 0.05, 0.5;  // theta_2 = 0.05: M_44 ~ 1e-4 kg m^2
+  control::RemoteState r;
+  r.X = VecX::Zero(3);
+  r.Xdot = VecX::Zero(3);
+  auto nominal = m->with_params(p.theta0);
+  model::Data d = nominal->make_data();
+  nominal->compute_dynamics(d, q, qdot);
+  std::uint64_t allocs = 0;
+  {
+    (void)law.step(q, qdot, r, dt);
+    teleop::testing::AllocationScope scope;
+    const auto& o = law.step(q, qdot, r, dt);
+    allocs = scope.count();
+    EXPECT_NEAR(o.K_applied[3], 0.5 * d.M(3, 3) / dt, 1e-12);
+    EXPECT_LT(o.K_applied[3], 0.1 * p.K[3]);
+    EXPECT_DOUBLE_EQ(o.K_applied[0], p.K[0]);  // M_11 ~ 1 kg m^2: far from the limit
+  }
+  EXPECT_EQ(allocs, 0u);
+  p.K_sampled_cap = 0.0;
+  control::TaskSpaceLaw plain(*m, p);
+  EXPECT_EQ(plain.step(q, qdot, r, dt).K_applied, p.K);
+  p.K_sampled_cap = -1.0;
+  EXPECT_THROW(control::TaskSpaceLaw(*m, p), std::invalid_argument);
 }

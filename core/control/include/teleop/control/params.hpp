@@ -49,6 +49,10 @@ struct LawParams {
   double k_r = 1.0;     // k_r in (4.7) (= the proof's k_p): damping on J s
   double k_J = 0.1;     // k_J in (4.7): gain on the delayed velocity error edot
   model::VecQ K;        // K_i in (4.6): diagonal sliding gain per joint (> 0)
+  // Sampled-data cap on K (0 = off): K_jj <= cap M^0_jj(q) / dt, M^0 the model's inertia at
+  // Theta^0. -K s is a velocity feedback, unstable under ZOH once K_jj dt / M_jj > ~2; the phi
+  // inertia of a (theta, phi) PCC segment scales with theta^2, so near theta = 0 it is.
+  double K_sampled_cap = 0.0;
   model::VecP theta0;   // Theta_i^0 (robust) or Theta_hat_i(0) (adaptive)
   RobustParams robust;
   DisturbanceRejectionParams disturbance;

@@ -35,6 +35,7 @@ struct LawOutput {
   model::VecX X, Xdot;    // own tip position and velocity
   model::VecX e, edot;    // e_i = X_remote(t - T) - X_i, edot_i = Xdot_remote(t - T) - Xdot_i
   model::VecQ s, v, a;    // sliding signal (4.3 corrected), v = qdot - s, a = dv/dt
+  model::VecQ K_applied;  // K of (4.6) this tick (= K unless K_sampled_cap lowered entries)
   model::VecX Js;         // r_i = J_i s_i (Def. 4.1)
   model::VecX taubar;     // coordinating force (4.7)
   model::VecP theta_hat;  // parameter estimate used this tick
@@ -81,6 +82,8 @@ class TaskSpaceLaw {
   LawParams params_;
   NullSpaceSubtasks subtasks_;
   model::Data data_;
+  std::unique_ptr<model::Model> nominal_;  // Theta^0 copy for K_sampled_cap (else null)
+  model::Data nominal_data_;
   model::VecP theta_adaptive_;
   model::VecQ tau_prev_;
   double lambda_dot_ = 0.0;
