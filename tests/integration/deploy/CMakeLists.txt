@@ -7,6 +7,15 @@ if(TARGET teleop_ping)
     LABELS "integration;security" TIMEOUT 180 RUN_SERIAL TRUE)
 endif()
 
+if(TARGET teleop_leader AND TARGET teleop_follower)
+  add_test(NAME Deploy.SecuredNodesRunASessionAndRefuseAnUnsecuredPeer
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_secure_nodes.sh $<TARGET_FILE:teleop_leader>
+            $<TARGET_FILE:teleop_follower> ${PROJECT_SOURCE_DIR}/deploy/security/make-security.sh
+            ${PROJECT_SOURCE_DIR}/sim/scenarios/spatial_rtsbt.yaml)
+  set_tests_properties(Deploy.SecuredNodesRunASessionAndRefuseAnUnsecuredPeer PROPERTIES
+    LABELS "integration;security" TIMEOUT 180 RUN_SERIAL TRUE)
+endif()
+
 if(TARGET teleop_leader AND TARGET teleop_follower AND TARGET teleop_delay_app)
   add_test(NAME Deploy.ComposeCycle
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_compose.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
