@@ -13,3 +13,16 @@ target_compile_definitions(test_hil_follower PRIVATE
   TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>"
   TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+
+# The hardware RobotPort's RT methods allocate nothing (in-process, against the emulator).
+teleop_add_gtest(test_hil_hardware_port
+  SOURCES test_hardware_port_alloc.cpp
+  LIBS teleop::node teleop::test_alloc
+  LABELS integration
+  TIMEOUT 60)
+target_include_directories(test_hil_hardware_port PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration/node)
+add_dependencies(test_hil_hardware_port teleop_pneumatic_emulator)
+target_compile_definitions(test_hil_hardware_port PRIVATE
+  TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>"
+  TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
