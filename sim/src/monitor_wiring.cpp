@@ -105,7 +105,7 @@ struct SimMonitoring::Impl {
   double dt;
   const model::Model *ctrl_l, *ctrl_f, *mass_l, *mass_f;
   model::Data data_ml, data_mf, data_cl, data_cf;
-  VecQ K_l, K_f, theta0_f;
+  VecQ K_l, K_f;
   bool truth;
   double xi = 0.0;
   Direction l2f, f2l;  // l2f: T_r (leader -> follower), f2l: T_s
@@ -123,6 +123,12 @@ struct SimMonitoring::Impl {
   double bound_t = 0.0, bound_g = 0.0;
   double sched_min_lambda = 0.0;
   double passivity_dissipated_extra = 0.0;
+  // Follower hold by reference (follower_reference): the supervisor's last ramp and the held point.
+  double ramp_f = 0.0;
+  bool hold_f = true;
+  bool holding = false;
+  VecX held_X;
+  control::StateMsg ref_out;
 
   void on_terms(Direction& d, monitor::NodeMonitor& rx, monitor::NodeMonitor& tx, double now, bool rx_is_follower) {
     while (auto r = d.terms->pop(to_ns(now) + 1000)) {
@@ -174,7 +180,6 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   const control::LawParams& fp = sc.follower.law;
   m.K_l = lp.K;
   m.K_f = fp.K;
-  m.theta0_f = fp.theta0;
 
   // RtsbtParams from the gains (Ch. 4.3); xi = sum eps_i gamma_i / 4 (+ vareps eta / 4), SEED_NOTES 4.
   monitor::RtsbtParams& P = m.params;
@@ -271,6 +276,23 @@ void SimMonitoring::send_state(bool from_leader, const control::StateMsg& msg) n
   if (d.state) (void)d.state->push(to_ns(msg.stamp_s), msg);
 }
 
+const control::StateMsg& SimMonitoring::follower_reference(const control::StateMsg& remote,
+                                                          const VecX& own_X) noexcept {
+  Impl& m = *p_;
+  if (!m.spec.supervise || !m.hold_f || m.ramp_f >= 1.0) {
+    m.holding = false;
+    return remote;
+  }
+  if (!m.holding) {  // hold where the follower is now: no step in the reference
+    m.held_X = own_X;
+    m.holding = true;
+  }
+  m.ref_out = remote;
+  m.ref_out.X = m.ramp_f * remote.X + (1.0 - m.ramp_f) * m.held_X;
+  m.ref_out.Xdot = m.ramp_f * remote.Xdot;
+  return m.ref_out;
+}
+
 const control::StateMsg& SimMonitoring::receive_state(bool at_leader, double t) noexcept {
   Direction& d = at_leader ? p_->f2l : p_->l2f;
   if (!d.state) return d.out;
@@ -316,13 +338,11 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   const auto pr_f = m.pass_f.step(m.dt, -of.taubar, of.Xdot, m.l2f.e_in_peer, f_out_f);
 
   if (m.spec.supervise) {
-    // Follower: blend to the hold torque (nominal K q + G at the current q) as the ramp falls.
-    if (sf.ramp < 1.0) {
-      const VecQ zero = VecQ::Zero(F.q.size());
-      m.ctrl_f->compute_regressor(m.data_cf, F.q, F.qdot, zero, zero);
-      const VecQ hold = m.data_cf.Y * m.theta0_f;
-      tau_f = sf.ramp * tau_f + (1.0 - sf.ramp) * hold;
-    }
+    // Follower: held by its reference (follower_reference, next tick), not by a torque. The
+    // nominal hold torque K^0 q + G^0 that was used here is unstable whenever k^0 > k: the excess
+    // stiffness compensation pushes q further (measured: theta wound up 1.3 -> 999 rad in 16 s).
+    m.ramp_f = sf.ramp;
+    m.hold_f = sf.follower_hold;
     // Leader: the coupling ramps, extra damping -d Xdot in task space.
     const double dmp = sl.leader_damping;
     if (sl.ramp < 1.0 || dmp > 0.0) {

@@ -209,7 +209,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       lside->law().set_lambda(mon->lambda(), mon->lambda_dot());
       fside->law().set_lambda(mon->lambda(), mon->lambda_dot());
       ol = &lside->step(t, lead->q, lead->qdot, mon_links ? mon->receive_state(true, t) : f2l.receive(t), dt);
-      of = &fside->step(t, fol.q, fol.qdot, mon_links ? mon->receive_state(false, t) : l2f.receive(t), dt);
+      of = &fside->step(t, fol.q, fol.qdot,
+                        mon->follower_reference(mon_links ? mon->receive_state(false, t) : l2f.receive(t), msg_f.X), dt);
       rec.reference = pl.X();
     } else {
       const control::RemoteState ref = reference_at(sc.reference, t);

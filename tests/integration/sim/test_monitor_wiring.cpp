@@ -102,6 +102,35 @@ TEST(MonitorWiring, DelayStepBeyondBoundsIsDetectedAndSupervised) {
   EXPECT_DOUBLE_EQ(un.summary["monitor"]["lambda_min_applied"].get<double>(), 1.4);
 }
 
+// A run the delay itself destabilises, kept bounded by the supervisor. lambda = 5 (lambda Tbar
+// = 3.5: the premise is broken from the start, but with the constant 0.3 / 0.4 s delays the
+// 60 s run stays bounded). The step of both delays to 1.5 s at 8 s makes the unsupervised
+// follower diverge during the fourth push (54 s in this deterministic run). Supervised: the
+// precondition check degrades lambda from the start (scheduler: lambda Tbar < 0.95), and
+// the late samples put both sides in hold within Tbar_i + peer_timeout (0.25 s) of the
+// step; the follower then holds its position, bounded, for the rest of the run.
+TEST(MonitorWiring, DelayStepThatDestabilisesTheUnsupervisedRunIsHeldBySupervisor) {
+  const auto constant = run("spatial_rtsbt", {"gains.lambda=5", "duration_s=60"});
+  ASSERT_FALSE(constant.diverged) << constant.divergence_reason;
+  const auto un = run("spatial_rtsbt_delay_step", {"gains.lambda=5", "duration_s=60"});
+  EXPECT_TRUE(un.diverged) << "the unsupervised run no longer diverges: find another setting (docs/monitor.md)";
+  double max_tip_after = 0.0;
+  const auto sup = run("spatial_rtsbt_delay_step", {"gains.lambda=5", "duration_s=60", "monitor.supervise=true"},
+                       [&](const sim::TickRecord& rec) {
+                         if (rec.t_s > 9.0) max_tip_after = std::max(max_tip_after, rec.follower.X.norm());
+                       });
+  ASSERT_FALSE(sup.diverged) << sup.divergence_reason;
+  const auto& m = sup.summary["monitor"];
+  const double hold_f = first_change(m, "follower", "hold");
+  EXPECT_GE(hold_f, 8.0);
+  EXPECT_LE(hold_f, 8.0 + 0.3 + 0.25 + 0.002);
+  const double degraded_f = first_change(m, "follower", "degraded");  // precondition lambda Tbar >= 1, at once
+  EXPECT_GE(degraded_f, 0.0);
+  EXPECT_LT(degraded_f, 1.0);
+  EXPECT_LT(max_tip_after, 2.0);
+  std::printf("unsupervised: %s; supervised: hold at %.3f s, bounded\n", un.divergence_reason.c_str(), hold_f);
+}
+
 // Jitter (normal, clipped so every delay stays below its bound) and 2 % loss on both
 // directions, behind playout buffers at the constant Tbar_i: no late sample, no precondition
 // or dissipation violation, the supervisors stay in run. Unclipped heavier jitter makes

@@ -63,6 +63,11 @@ class SimMonitoring {
   void send_state(bool from_leader, const control::StateMsg& m) noexcept;
   // The state the receiving side's law uses now (playout output or newest arrival).
   [[nodiscard]] const control::StateMsg& receive_state(bool at_leader, double t) noexcept;
+  // The reference the follower's law gets (supervising): the remote state while the supervisor
+  // runs, blended by its ramp towards the follower's own position at hold entry. The law keeps
+  // regulating in hold (robust to Theta^0 != Theta), unlike a nominal hold torque.
+  [[nodiscard]] const control::StateMsg& follower_reference(const control::StateMsg& remote,
+                                                            const model::VecX& own_X) noexcept;
   // Lambda in force for the laws this tick (scheduler, when supervising); its rate.
   [[nodiscard]] double lambda() const noexcept;
   [[nodiscard]] double lambda_dot() const noexcept;
