@@ -59,8 +59,16 @@ dds_qos_t* make_qos(const TopicQos& q) {
   return qos;
 }
 
-void to_wire(const TaskSpaceState& in, teleop_msg_dds__TaskSpaceState_& out) noexcept {
-  out.role = static_cast<std::uint8_t>(in.role);
+// One field list per message, used in both directions (plain struct <-> generated C struct):
+// the names match, only the role (enum vs octet) and fixed arrays need a conversion.
+namespace {
+
+template <class To, class From>
+void assign(To& to, const From& from) noexcept { to = static_cast<To>(from); }
+
+template <class In, class Out>
+void state_fields(const In& in, Out& out) noexcept {
+  assign(out.role, in.role);
   out.session_id = in.session_id;
   out.seq = in.seq;
   out.stamp_ns = in.stamp_ns;
@@ -73,23 +81,10 @@ void to_wire(const TaskSpaceState& in, teleop_msg_dds__TaskSpaceState_& out) noe
   out.storage_count = in.storage_count;
 }
 
-void from_wire(const teleop_msg_dds__TaskSpaceState_& in, TaskSpaceState& out) noexcept {
-  out.role = static_cast<Role>(in.role);
-  out.session_id = in.session_id;
-  out.seq = in.seq;
-  out.stamp_ns = in.stamp_ns;
-  out.period_ns = in.period_ns;
-  out.dim = in.dim;
-  copy(in.x, out.x);
-  copy(in.xdot, out.xdot);
-  copy(in.force, out.force);
-  copy(in.storage, out.storage);
-  out.storage_count = in.storage_count;
-}
-
-void to_wire(const SessionAnnounce& in, teleop_msg_dds__SessionAnnounce_& out) noexcept {
+template <class In, class Out>
+void announce_fields(const In& in, Out& out) noexcept {
   out.protocol_version = in.protocol_version;
-  out.role = static_cast<std::uint8_t>(in.role);
+  assign(out.role, in.role);
   out.session_id = in.session_id;
   out.dim = in.dim;
   out.control_rate_hz = in.control_rate_hz;
@@ -98,69 +93,55 @@ void to_wire(const SessionAnnounce& in, teleop_msg_dds__SessionAnnounce_& out) n
   out.k_J = in.k_J;
   out.Tbar_r = in.Tbar_r;
   out.Tbar_s = in.Tbar_s;
+}
+
+template <class In, class Out>
+void report_fields(const In& in, Out& out) noexcept {
+  assign(out.role, in.role);
+  out.session_id = in.session_id;
+  out.seq = in.seq;
+  out.stamp_ns = in.stamp_ns;
+  out.mode = in.mode;
+  copy(in.storage, out.storage);
+  out.storage_count = in.storage_count;
+  out.violation_flags = in.violation_flags;
+  out.violation_count = in.violation_count;
+  out.transition_count = in.transition_count;
+  out.last_transition_cause = in.last_transition_cause;
+}
+
+template <class In, class Out>
+void clock_fields(const In& in, Out& out) noexcept {
+  assign(out.role, in.role);
+  out.id = in.id;
+  out.t1_ns = in.t1_ns;
+  out.t2_ns = in.t2_ns;
+  out.t3_ns = in.t3_ns;
+}
+
+}  // namespace
+
+void to_wire(const TaskSpaceState& in, teleop_msg_dds__TaskSpaceState_& out) noexcept { state_fields(in, out); }
+void from_wire(const teleop_msg_dds__TaskSpaceState_& in, TaskSpaceState& out) noexcept { state_fields(in, out); }
+
+void to_wire(const SessionAnnounce& in, teleop_msg_dds__SessionAnnounce_& out) noexcept {
+  announce_fields(in, out);
   static_assert(sizeof(out.model_name) == kModelNameMax + 1);
   std::memset(out.model_name, 0, sizeof(out.model_name));
   std::memcpy(out.model_name, in.model_name.data(), kModelNameMax);  // in is NUL-terminated at [63] at the latest
 }
 
 void from_wire(const teleop_msg_dds__SessionAnnounce_& in, SessionAnnounce& out) noexcept {
-  out.protocol_version = in.protocol_version;
-  out.role = static_cast<Role>(in.role);
-  out.session_id = in.session_id;
-  out.dim = in.dim;
-  out.control_rate_hz = in.control_rate_hz;
-  out.lambda = in.lambda;
-  out.k_r = in.k_r;
-  out.k_J = in.k_J;
-  out.Tbar_r = in.Tbar_r;
-  out.Tbar_s = in.Tbar_s;
+  announce_fields(in, out);
   char name[kModelNameMax + 1] = {};
   std::memcpy(name, in.model_name, kModelNameMax);
   set_model_name(out, name);
 }
 
-void to_wire(const MonitorReport& in, teleop_msg_dds__MonitorReport_& out) noexcept {
-  out.role = static_cast<std::uint8_t>(in.role);
-  out.session_id = in.session_id;
-  out.seq = in.seq;
-  out.stamp_ns = in.stamp_ns;
-  out.mode = in.mode;
-  copy(in.storage, out.storage);
-  out.storage_count = in.storage_count;
-  out.violation_flags = in.violation_flags;
-  out.violation_count = in.violation_count;
-  out.transition_count = in.transition_count;
-  out.last_transition_cause = in.last_transition_cause;
-}
+void to_wire(const MonitorReport& in, teleop_msg_dds__MonitorReport_& out) noexcept { report_fields(in, out); }
+void from_wire(const teleop_msg_dds__MonitorReport_& in, MonitorReport& out) noexcept { report_fields(in, out); }
 
-void from_wire(const teleop_msg_dds__MonitorReport_& in, MonitorReport& out) noexcept {
-  out.role = static_cast<Role>(in.role);
-  out.session_id = in.session_id;
-  out.seq = in.seq;
-  out.stamp_ns = in.stamp_ns;
-  out.mode = in.mode;
-  copy(in.storage, out.storage);
-  out.storage_count = in.storage_count;
-  out.violation_flags = in.violation_flags;
-  out.violation_count = in.violation_count;
-  out.transition_count = in.transition_count;
-  out.last_transition_cause = in.last_transition_cause;
-}
-
-void to_wire(const ClockSync& in, teleop_msg_dds__ClockSync_& out) noexcept {
-  out.role = static_cast<std::uint8_t>(in.role);
-  out.id = in.id;
-  out.t1_ns = in.t1_ns;
-  out.t2_ns = in.t2_ns;
-  out.t3_ns = in.t3_ns;
-}
-
-void from_wire(const teleop_msg_dds__ClockSync_& in, ClockSync& out) noexcept {
-  out.role = static_cast<Role>(in.role);
-  out.id = in.id;
-  out.t1_ns = in.t1_ns;
-  out.t2_ns = in.t2_ns;
-  out.t3_ns = in.t3_ns;
-}
+void to_wire(const ClockSync& in, teleop_msg_dds__ClockSync_& out) noexcept { clock_fields(in, out); }
+void from_wire(const teleop_msg_dds__ClockSync_& in, ClockSync& out) noexcept { clock_fields(in, out); }
 
 }  // namespace teleop::transport::cyclonedds
