@@ -48,8 +48,8 @@ log "up (duration ${TELEOP_DURATION} s)"
 
 # The leader is killed about 4 s into the session, before the operator's first push at 5 s:
 # the point here is the deployment cycle and the hold; the node's own tracking is tested by
-# tests/integration/node (and the spatial scenario's 5.8 s passage near theta_1 = 0 is a
-# known intermittent divergence of the real-time follower, see the README's known limits).
+# tests/integration/node. (It was also chosen when a follower crossing theta_1 = 0 at 5.9 s
+# diverged intermittently; the scenario's curvature limits fixed that, docs/control.md.)
 # Wait until the follower's session starts (it says so once the leader's announce is
 # compatible; its log file is written in large blocks, so its size says nothing early on).
 started=0
