@@ -13,3 +13,11 @@ add_dependencies(test_transport_two_hosts transport_netns_peer)
 teleop_add_gtest(test_transport_ping_cli SOURCES test_ping_cli.cpp LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 90)
 target_compile_definitions(test_transport_ping_cli PRIVATE TELEOP_PING_EXE="$<TARGET_FILE:teleop_ping>")
 add_dependencies(test_transport_ping_cli teleop_ping)
+
+# teleop_clock: the NTP-style offset estimate over DDS finds a known artificial offset.
+if(TARGET teleop_clock)
+  add_test(NAME TeleopClock.FindsAKnownOffsetWithinItsUncertaintyAcrossVendors
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_clock.sh $<TARGET_FILE:teleop_clock>)
+  set_tests_properties(TeleopClock.FindsAKnownOffsetWithinItsUncertaintyAcrossVendors PROPERTIES
+    LABELS integration TIMEOUT 120)
+endif()
