@@ -74,9 +74,7 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
       out_.Xdot_ref = *in.remote_Xdot;
       break;
     case GateMode::hold:
-      // While another torque holds the robot (the supervisor's static hold torque) it may drift:
-      // the resync ramp must start where the robot is, not where the hold began.
-      if ((c_.hold_tracks_self || in.track_self) && in.own_X != nullptr) held_ = *in.own_X;
+      if (c_.hold_tracks_self && in.own_X != nullptr) held_ = *in.own_X;
       out_.X_ref = held_;
       out_.Xdot_ref.setZero();
       break;

@@ -215,6 +215,14 @@ int run_node(const NodeOptions& o) {
   std::optional<transport::Writer<transport::SessionAnnounce>> announce_writer;
   std::optional<transport::Reader<transport::MonitorReport>> monitor_reader;
   std::optional<transport::Writer<transport::MonitorReport>> monitor_writer;
+  // DDS threads are created with the participant and inherit this thread's policy: with --fifo
+  // they run SCHED_FIFO 10 below the loop, so a busy host cannot starve the receive path
+  // (measured: 50-100 ms silences, i.e. holds, under two compiler jobs without it).
+  if (o.fifo_priority > 0) {
+    runtime::RealtimeOptions dds_rt;
+    dds_rt.fifo_priority = std::max(1, o.fifo_priority - 10);
+    (void)runtime::apply_realtime(dds_rt);
+  }
   try {
     transport::ParticipantOptions po;
     po.vendor = *vendor;
@@ -390,9 +398,11 @@ int run_node(const NodeOptions& o) {
   HoldGate gate(gc, nx);
   SupervisionOptions sopt;
   sopt.apply = !o.observe_only;
-  sopt.peer_timeout_s = o.hold_timeout_s;
+  // The gate freezes the reference on a short silence (--hold-timeout, 50 ms); the supervisor's
+  // peer_lost needs monitor.peer_timeout (0.25 s, as teleop_sim; at least the gate's), so a loaded
+  // host's 50-100 ms stalls do not cost a full hold -> sync -> run recovery every time.
+  sopt.peer_timeout_s = std::max(o.hold_timeout_s, sc.monitoring.peer_timeout_s);
   sopt.delay_uncertainty_s = o.delay_uncertainty_s;
-  sopt.hold_by_torque = o.hold_action == "torque";
   NodeSupervision supervision(sc, leader, *setup.controller_model, dt, sopt);
   std::array<double, NodeSupervision::kTerms> own_terms{};
   VecQ tau_cmd = VecQ::Zero(ndof);
@@ -557,9 +567,8 @@ int run_node(const NodeOptions& o) {
         in.remote_Xdot = have_remote ? &rXdot : nullptr;
         in.own_X = &robot.X();
         in.coupling_allowed = supervision.coupling_allowed();
-        in.track_self = supervision.hold_torque_in_charge();
         PeerStatus peer;
-        peer.alive = have_remote && in.silence_s <= o.hold_timeout_s && in.peer_matched && in.peer_alive;
+        peer.alive = have_remote && in.silence_s <= sopt.peer_timeout_s && in.peer_matched && in.peer_alive;
         peer.synced = have_E && peer_compatible;
         const GateOutput& gout = gate.update(in, dt);
         if (gout.changed) record_event(gout.mode, gout.cause, in.silence_s);
@@ -696,12 +705,9 @@ int run_node(const NodeOptions& o) {
       {"mode_changes_dropped", events_dropped},
       {"rows", {{"written", rows_written}, {"unassembled", rows_unassembled}, {"dropped", rows_dropped}}},
       {"supervisor", supervision.applying()
-                         ? std::string("core/monitor Supervisor (applied: ") +
-                               (sopt.hold_by_torque ? "teleop_sim's torque blends (follower static hold torque, leader ramp)"
-                                                    : "hold by the HoldGate's reference (follower regulates to its hold point, "
-                                                      "leader decoupled)") +
-                               ", leader damping, lambda scheduler; the HoldGate's hold/resync driven by it)"
-                         : std::string("core/monitor Supervisor observing only (--observe-only); HoldGate hold/resync")},
+                         ? "core/monitor Supervisor (applied: hold and re-coupling through the HoldGate's reference, "
+                           "leader damping, lambda scheduler)"
+                         : "core/monitor Supervisor observing only (--observe-only); HoldGate hold/resync"},
       {"monitor_reports", {{"sent", reports_sent}, {"peer_received", peer_reports}}},
       {"playout", playout_json()},
   };

@@ -23,7 +23,6 @@ struct NodeSupervision::Impl {
   std::unique_ptr<model::Model> nominal;  // the controller model with Theta^0: M for s^T M s
   model::Data d_ctrl, d_nom;
   VecQ K;
-  model::VecP theta0;
   monitor::RtsbtParams params;
   monitor::SupervisorConfig sup_cfg;
   double max_gap_s = 0.01;
@@ -59,7 +58,6 @@ NodeSupervision::NodeSupervision(const sim::Scenario& sc, bool leader, const mod
   m.d_ctrl = ctrl.make_data();
   m.d_nom = m.nominal->make_data();
   m.K = law.K;
-  m.theta0 = law.theta0;
   m.params = sim::monitor_params(sc, ctrl.task_dim());
   m.tbar_in = leader ? m.params.tbar_s : m.params.tbar_r;
   m.tbar_out = leader ? m.params.tbar_r : m.params.tbar_s;
@@ -108,10 +106,6 @@ bool NodeSupervision::coupling_allowed() const noexcept {
   const monitor::Mode md = p_->sup->mode();
   if (md == monitor::Mode::kRun || md == monitor::Mode::kDegraded) return true;
   return md == monitor::Mode::kSync && !p_->ever_coupled;
-}
-
-bool NodeSupervision::hold_torque_in_charge() const noexcept {
-  return opt_.apply && opt_.hold_by_torque && !p_->leader && !coupling_allowed();
 }
 
 bool NodeSupervision::on_peer_state(double t_stamp_s, double delay_s, const VecX& X,
@@ -169,12 +163,12 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   if (!opt_.apply) m.last_uncoupled_t = -1e300;
   else if (so.ramp < 1.0) m.last_uncoupled_t = t;
   if (opt_.apply) {
-    if (m.leader) {
-      monitor::apply_leader_coupling(*m.ctrl, m.d_ctrl, opt_.hold_by_torque ? so.ramp : 1.0, so.leader_damping, q,
-                                     qdot, law.Xdot, tau);
-    } else if (opt_.hold_by_torque) {
-      monitor::apply_follower_hold(*m.ctrl, m.d_ctrl, m.theta0, so.ramp, q, qdot, tau);
-    }
+    // Hold and re-coupling act through the gate's reference (coupling_allowed): the follower's
+    // law regulates to its hold point, the leader's reference follows its own tip (gravity
+    // compensation stays). Not teleop_sim's former torque blends: the leader's ramp * tau also
+    // ramps out gravity compensation (the arm sagged and the coupled follower diverged), and the
+    // nominal hold torque K^0 q + G^0 winds theta up whenever k^0 > k (docs/nodes.md).
+    if (m.leader) monitor::apply_leader_coupling(*m.ctrl, m.d_ctrl, 1.0, so.leader_damping, q, qdot, law.Xdot, tau);
     if (m.sched) {
       // Inbound: the measured peak; outbound: its bound (the peer measures that direction).
       const double req = std::max(m.tbar_in, m.peak_in_s) + m.tbar_out;

@@ -129,7 +129,6 @@ struct SimMonitoring::Impl {
   const model::Model *ctrl_l, *ctrl_f, *mass_l, *mass_f;
   model::Data data_ml, data_mf, data_cl, data_cf;
   VecQ K_l, K_f;
-  model::VecP theta0_f;
   bool truth;
   double xi = 0.0;
   Direction l2f, f2l;  // l2f: T_r (leader -> follower), f2l: T_s
@@ -147,6 +146,12 @@ struct SimMonitoring::Impl {
   double bound_t = 0.0, bound_g = 0.0;
   double sched_min_lambda = 0.0;
   double passivity_dissipated_extra = 0.0;
+  // Follower hold by reference (follower_reference): the supervisor's last ramp and the held point.
+  double ramp_f = 0.0;
+  bool hold_f = true;
+  bool holding = false;
+  VecX held_X;
+  control::StateMsg ref_out;
 
   void on_terms(Direction& d, monitor::NodeMonitor& rx, monitor::NodeMonitor& tx, double now, bool rx_is_follower) {
     while (auto r = d.terms->pop(to_ns(now) + 1000)) {
@@ -198,7 +203,6 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   const control::LawParams& fp = sc.follower.law;
   m.K_l = lp.K;
   m.K_f = fp.K;
-  m.theta0_f = fp.theta0;
 
   m.params = monitor_params(sc, ctrl_leader.task_dim());
   const monitor::RtsbtParams& P = m.params;
@@ -281,6 +285,23 @@ void SimMonitoring::send_state(bool from_leader, const control::StateMsg& msg) n
   if (d.state) (void)d.state->push(to_ns(msg.stamp_s), msg);
 }
 
+const control::StateMsg& SimMonitoring::follower_reference(const control::StateMsg& remote,
+                                                          const VecX& own_X) noexcept {
+  Impl& m = *p_;
+  if (!m.spec.supervise || !m.hold_f || m.ramp_f >= 1.0) {
+    m.holding = false;
+    return remote;
+  }
+  if (!m.holding) {  // hold where the follower is now: no step in the reference
+    m.held_X = own_X;
+    m.holding = true;
+  }
+  m.ref_out = remote;
+  m.ref_out.X = m.ramp_f * remote.X + (1.0 - m.ramp_f) * m.held_X;
+  m.ref_out.Xdot = m.ramp_f * remote.Xdot;
+  return m.ref_out;
+}
+
 const control::StateMsg& SimMonitoring::receive_state(bool at_leader, double t) noexcept {
   Direction& d = at_leader ? p_->f2l : p_->l2f;
   if (!d.state) return d.out;
@@ -326,8 +347,12 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   const auto pr_f = m.pass_f.step(m.dt, -of.taubar, of.Xdot, m.l2f.e_in_peer, f_out_f);
 
   if (m.spec.supervise) {
-    // The actions both the sim and the nodes apply (core/monitor/supervisor_actions.hpp).
-    monitor::apply_follower_hold(*m.ctrl_f, m.data_cf, m.theta0_f, sf.ramp, F.q, F.qdot, tau_f);
+    // Follower: held by its reference (follower_reference, next tick), not by a torque. The
+    // nominal hold torque K^0 q + G^0 that was used here is unstable whenever k^0 > k: the excess
+    // stiffness compensation pushes q further (measured: theta wound up 1.3 -> 999 rad in 16 s).
+    m.ramp_f = sf.ramp;
+    m.hold_f = sf.follower_hold;
+    // Leader: the coupling ramps, extra damping -d Xdot in task space (core/monitor/supervisor_actions.hpp).
     monitor::apply_leader_coupling(*m.ctrl_l, m.data_cl, sl.ramp, sl.leader_damping, L.q, L.qdot, ol.Xdot, tau_l);
     {
       if (pr_l.active) {

@@ -6,14 +6,6 @@
 
 namespace teleop::monitor {
 
-void apply_follower_hold(const model::Model& ctrl, model::Data& d, const model::VecP& theta0, double ramp,
-                         const model::VecQ& q, const model::VecQ& qdot, model::VecQ& tau) noexcept {
-  if (ramp >= 1.0) return;
-  const model::VecQ zero = model::VecQ::Zero(q.size());
-  ctrl.compute_regressor(d, q, qdot, zero, zero);
-  tau = ramp * tau + (1.0 - ramp) * (d.Y * theta0);
-}
-
 void apply_leader_coupling(const model::Model& ctrl, model::Data& d, double ramp, double damping_n_s_m,
                            const model::VecQ& q, const model::VecQ& qdot, const model::VecX& Xdot,
                            model::VecQ& tau) noexcept {

@@ -23,11 +23,9 @@ struct Rig {
     gate = std::make_unique<node::HoldGate>(cfg, 3);
     gate->start(own);
   }
-  const node::GateOutput& tick(double silence, bool matched = true, bool shutdown = false, bool couple = true,
-                               bool track = false) {
+  const node::GateOutput& tick(double silence, bool matched = true, bool shutdown = false, bool couple = true) {
     node::GateInput in;
     in.coupling_allowed = couple;
-    in.track_self = track;
     in.silence_s = silence;
     in.peer_matched = matched;
     in.shutdown = shutdown;
@@ -106,13 +104,11 @@ TEST(HoldGate, SupervisorWithholdingCouplingHoldsAndOnlyItsConsentResyncs) {
   EXPECT_TRUE(o.X_ref.isApprox(r.own));
   // The peer is live, but the supervisor still withholds coupling: the gate stays in hold.
   EXPECT_EQ(r.tick(0.001, true, false, false).mode, node::GateMode::hold);
-  r.own = v3(0.05, 0, -1);  // regulated hold: the hold point stays
+  r.own = v3(0.05, 0, -1);  // the law regulates to the hold point: it stays
   EXPECT_TRUE(r.tick(0.001, true, false, false).X_ref.isApprox(v3(0, 0, -1)));
-  // The supervisor's hold torque lets the robot drift: the hold point follows it.
-  EXPECT_TRUE(r.tick(0.001, true, false, false, true).X_ref.isApprox(r.own));
   const auto& back = r.tick(0.001, true, false, true);
   EXPECT_EQ(back.mode, node::GateMode::resync);
-  EXPECT_LE((back.X_ref - r.own).norm(), 0.1 * 1e-3 + 1e-12);  // bounded first step, no jump
+  EXPECT_LE((back.X_ref - v3(0, 0, -1)).norm(), 0.1 * 1e-3 + 1e-12);  // bounded first step, no jump
 }
 
 TEST(HoldGate, SilenceIsNamedEvenWhenTheSupervisorAlsoWithholds) {

@@ -30,13 +30,11 @@ struct NodeSide {
   control::StateMsg ref;
   VecQ tau;
   bool leader;
-  NodeSide(bool is_leader, bool apply, std::vector<std::string> sets = {}, bool hold_torque = false)
-      : leader(is_leader) {
+  NodeSide(bool is_leader, bool apply, std::vector<std::string> sets = {}) : leader(is_leader) {
     sc = sim::load_scenario(kScenario, sets);
     setup = leader ? node::make_simulated_leader(sc) : node::make_simulated_follower(sc);
     node::SupervisionOptions o;
     o.apply = apply;
-    o.hold_by_torque = hold_torque;
     sup = std::make_unique<node::NodeSupervision>(sc, leader, *setup.controller_model, 1e-3, o);
     ref.X = VecX::Zero(setup.robot->task_dim());
     ref.Xdot = VecX::Zero(setup.robot->task_dim());
@@ -139,36 +137,13 @@ TEST(NodeSupervision, PeerLostHoldsAndWithholdsCouplingFromTheGate) {
   EXPECT_TRUE(lost) << s.dump(1);
 }
 
-TEST(NodeSupervision, HoldTorqueIsTheNominalStaticTorqueWhenTheRampIsOut) {
-  NodeSide f(false, true, {}, true);
-  // Never alive: the follower stays in sync, ramp 0, so the command is the hold torque.
-  const VecQ qdot = VecQ::Zero(f.setup.robot->dof());
-  const auto [law, tau] = f.first_tick(qdot);
-  auto& m = *f.setup.controller_model;
-  model::Data d = m.make_data();
-  m.compute_regressor(d, f.setup.robot->q(), qdot, qdot, qdot);
-  const VecQ hold = d.Y * f.sc.follower.law.theta0;
-  EXPECT_TRUE(tau.isApprox(hold, 1e-12)) << tau.transpose() << " vs " << hold.transpose();
-  EXPECT_FALSE(law.isApprox(hold, 1e-3));  // the law's own torque differs: the blend did something
-}
-
 TEST(NodeSupervision, RegulatedFollowerHoldLeavesTheLawsTorque) {
-  NodeSide f(false, true);  // default: the gate's frozen reference holds, the torque is the law's
+  NodeSide f(false, true);  // the gate's frozen reference holds the follower: the torque is the law's
   const auto [law, tau] = f.first_tick(VecQ::Zero(f.setup.robot->dof()));
   EXPECT_EQ(tau, law);
-  EXPECT_FALSE(f.sup->hold_torque_in_charge());
 }
 
-TEST(NodeSupervision, LeaderTorqueRampsOutBeforeRunWithTheTorqueHoldAction) {
-  NodeSide l(true, true, {}, true);
-  // Zero velocity at start: damping adds nothing, ramp 0 removes the law's torque.
-  const auto [law, tau] = l.first_tick(VecQ::Zero(l.setup.robot->dof()));
-  EXPECT_NEAR(tau.norm(), 0.0, 1e-12);
-  EXPECT_GT(law.norm(), 1e-6);
-  EXPECT_EQ(l.sup->outputs().leader_damping, 20.0);
-}
-
-TEST(NodeSupervision, LeaderKeepsItsLawTorqueAndIsDampedWithTheRegulateHoldAction) {
+TEST(NodeSupervision, LeaderKeepsItsLawTorqueAndIsDampedBeforeRun) {
   NodeSide l(true, true);
   // A moving leader: the damping -J^T (d Xdot) is added to the law's torque.
   const VecQ qdot = VecQ::Constant(l.setup.robot->dof(), 0.2);

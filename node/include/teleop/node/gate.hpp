@@ -32,7 +32,6 @@ struct GateInput {
   bool peer_alive = true;          // liveliness of the peer's writer (if known)
   bool shutdown = false;
   bool coupling_allowed = true;    // the supervisor is in run/degraded (or its session-start sync)
-  bool track_self = false;         // hold point follows own_X (another torque than the law's holds the robot)
   const model::VecX* remote_X = nullptr;     // latest accepted peer state
   const model::VecX* remote_Xdot = nullptr;
   const model::VecX* own_X = nullptr;

@@ -38,7 +38,6 @@ struct NodeOptions {
   double max_abs = 100.0;             // |x|, |xdot|, |force| above this are out of range
   double shutdown_hold_s = 0.2;       // follower: hold this long after SIGINT/SIGTERM before exiting
   bool observe_only = false;          // supervisor runs, its actions are not applied
-  std::string hold_action = "regulate";  // how the supervisor decouples: regulate | torque
   double delay_uncertainty_s = 0.002; // delays within Tbar + this are within the bound (monitor)
   double monitor_rate_hz = 10.0;      // MonitorReport on monitor(role)
   bool playout = false;               // inbound states through a playout buffer at the constant Tbar

@@ -1,8 +1,9 @@
 // The node's monitors and supervisor (core/monitor), as teleop_sim runs them for one side:
 // a NodeMonitor on this side's terms every tick (its LocalTerms travel in the outgoing
 // TaskSpaceState.storage), the peer's terms assembled into V_1/V_2 when its sample arrives,
-// and the one Supervisor (sync -> run -> degraded -> hold -> fault) whose actions are applied
-// to the torque (follower hold blend, leader ramp + damping, lambda via the scheduler).
+// and the one Supervisor (sync -> run -> degraded -> hold -> fault) whose actions are applied:
+// hold / re-coupling through the HoldGate's reference (coupling_allowed), leader damping,
+// lambda via the scheduler.
 // Allocation only in the constructor and summary(); the per-tick methods never allocate.
 #pragma once
 
@@ -25,15 +26,10 @@ namespace teleop::node {
 
 struct SupervisionOptions {
   bool apply = true;                  // false: observe only (modes logged, torque and lambda untouched)
-  double peer_timeout_s = 0.05;       // no accepted peer sample this long = peer lost (the node's --hold-timeout)
+  double peer_timeout_s = 0.25;       // no accepted peer sample this long = peer lost (monitor.peer_timeout)
   // One-way delays are stamp differences of two hosts' clocks plus the transport's hop: a delay
   // within Tbar_i + this is not counted late nor a definite precondition violation.
   double delay_uncertainty_s = 0.002;
-  // How hold/sync decouple. false = "regulate": the HoldGate decouples the reference (follower:
-  // the law regulates to the frozen hold point; leader: the reference follows its own tip, so
-  // gravity compensation stays) and the leader gets the damping; the torque is not ramped.
-  // true = "torque": teleop_sim's blends (follower static K q + G with Theta^0, leader ramp * tau).
-  bool hold_by_torque = false;
 };
 
 // What the loop knows about the peer at this tick (the supervisor's liveness inputs).
@@ -65,8 +61,8 @@ class NodeSupervision {
   // The peer's MonitorReport: its mode (lambda agreement, log column).
   void on_peer_report(const transport::MonitorReport& r) noexcept;
 
-  // After the law: steps the supervisor on what the monitor knew so far, applies its actions
-  // to tau (when applying), runs the local monitor on the applied torque. Returns the terms
+  // After the law: steps the supervisor on what the monitor knew so far, applies the leader's
+  // damping to tau (when applying), runs the local monitor on the applied torque. Returns the terms
   // for the outgoing TaskSpaceState.storage. force_in: F_h (leader), -F_e (follower), (4.18).
   const std::array<double, kTerms>& after_law(double t, const control::LawOutput& law, const model::VecQ& q,
                                               const model::VecQ& qdot, const model::VecX& force_in,
@@ -75,9 +71,6 @@ class NodeSupervision {
   // The reference gate may couple: the supervisor is in run/degraded, or (before its first
   // run) in the session-start sync, where the peer's state is used as teleop_sim does.
   [[nodiscard]] bool coupling_allowed() const noexcept;
-  // The static hold torque is in charge (follower, torque hold, uncoupled): the gate's hold point
-  // should follow the tip, so a later resync starts where the robot is.
-  [[nodiscard]] bool hold_torque_in_charge() const noexcept;
   [[nodiscard]] monitor::Mode mode() const noexcept;
   [[nodiscard]] int peer_mode() const noexcept { return peer_mode_; }  // -1 before the first report
   [[nodiscard]] const monitor::SupervisorOutputs& outputs() const noexcept;
