@@ -209,6 +209,9 @@ int main(int argc, char** argv) {
           chans.push_back(std::make_unique<Channel<transport::SessionAnnounce>>(name, lp, src, dst, transport::topics::announce(from), link.qos));
         else if (cls == "monitor")
           chans.push_back(std::make_unique<Channel<transport::MonitorReport>>(name, lp, src, dst, transport::topics::monitor(from), link.qos));
+        else if (cls == "clock")  // requests travel from the leader's side, replies back to it
+          chans.push_back(std::make_unique<Channel<transport::ClockSync>>(
+              name, lp, src, dst, l2f ? transport::topics::kClockRequest : transport::topics::kClockReply, link.qos));
       }
     }
   } catch (const transport::TransportError& e) {

@@ -30,14 +30,14 @@ EmulatorProfile load_profile(const std::string& file, std::optional<std::uint64_
   }
   if (seed_override) p.seed = *seed_override;
   const YAML::Node topics = root["topics"];
-  if (!topics || !topics.IsMap() || topics.size() == 0) throw fail("topics", "missing or empty (a map: state, announce, monitor)");
+  if (!topics || !topics.IsMap() || topics.size() == 0) throw fail("topics", "missing or empty (a map: state, announce, monitor, clock)");
   std::uint64_t index = 0;
   for (const auto& kv : topics) {
     const auto cls = kv.first.as<std::string>();
     const std::string where = "topics." + cls;
     bool known = false;
     for (const char* c : kRelayedClasses) known = known || cls == c;
-    if (!known) throw fail(where, "unknown topic class (relayed: state, announce, monitor)");
+    if (!known) throw fail(where, "unknown topic class (relayed: state, announce, monitor, clock)");
     const YAML::Node t = kv.second;
     if (!t.IsMap()) throw fail(where, "expected a map with qos, leader_to_follower, follower_to_leader");
     for (const auto& f : t) {

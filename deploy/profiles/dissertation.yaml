@@ -17,3 +17,5 @@ topics:
     qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 16, deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}
     leader_to_follower: {delay_ms: 300}
     follower_to_leader: {delay_ms: 400}
+  clock:            # teleop_clock's ping-pong: an ideal link, so the offset estimate sees the hosts, not the emulation
+    qos: {reliability: best_effort, durability: volatile, history: keep_last, depth: 8, deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}

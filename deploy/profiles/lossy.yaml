@@ -18,3 +18,5 @@ topics:
     qos: {reliability: reliable, durability: volatile, history: keep_last, depth: 16, deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}
     leader_to_follower: {delay_ms: 50, jitter: {kind: uniform, min_ms: 0, max_ms: 10, correlation: 0.5}, loss: {kind: iid, p: 0.05}}
     follower_to_leader: {delay_ms: 50, jitter: {kind: normal, sigma_ms: 3}, loss: {kind: gilbert_elliott, p_good_bad: 0.01, p_bad_good: 0.2, loss_good: 0.0, loss_bad: 0.5}, duplicate: {p: 0.02, gap_ms: 1}, reorder: true}
+  clock:            # teleop_clock's ping-pong: an ideal link, so the offset estimate sees the hosts, not the emulation
+    qos: {reliability: best_effort, durability: volatile, history: keep_last, depth: 8, deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}

@@ -15,9 +15,10 @@ target_compile_definitions(test_transport_ping_cli PRIVATE TELEOP_PING_EXE="$<TA
 add_dependencies(test_transport_ping_cli teleop_ping)
 
 # teleop_clock: the NTP-style offset estimate over DDS finds a known artificial offset.
-if(TARGET teleop_clock)
+if(TARGET teleop_clock AND TARGET teleop_delay_app)
   add_test(NAME TeleopClock.FindsAKnownOffsetWithinItsUncertaintyAcrossVendors
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_clock.sh $<TARGET_FILE:teleop_clock>)
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_clock.sh $<TARGET_FILE:teleop_clock>
+            $<TARGET_FILE:teleop_delay_app> ${PROJECT_SOURCE_DIR}/deploy/profiles/dissertation.yaml)
   set_tests_properties(TeleopClock.FindsAKnownOffsetWithinItsUncertaintyAcrossVendors PROPERTIES
     LABELS integration TIMEOUT 120)
 endif()

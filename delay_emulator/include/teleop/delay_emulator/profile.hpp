@@ -34,7 +34,9 @@ struct EmulatorProfile {
 
 // Known topic classes; others are errors (clock_sync is not relayed: NTP-style probes
 // through an asymmetric emulated link would measure the asymmetry as clock offset).
-inline constexpr const char* kRelayedClasses[] = {"state", "announce", "monitor"};
+// "clock": ClockSync requests leader -> follower and replies follower -> leader (teleop_clock);
+// give it no delay section (an ideal link) unless the test is the estimator's own residual.
+inline constexpr const char* kRelayedClasses[] = {"state", "announce", "monitor", "clock"};
 
 // Loads and checks `file`. seed_override replaces the file's seed. Each direction gets
 // seed + 2 * index (+1 for follower_to_leader) unless it sets its own. Throws ProfileError
