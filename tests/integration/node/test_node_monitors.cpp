@@ -71,7 +71,16 @@ TEST(NodeMonitors, DissertationDelaysGiveNoDissipationOrBoundViolation) {
     EXPECT_FALSE(m["supervised"].get<bool>());
     EXPECT_GT(m["assembled"].get<int>(), 5000) << m.dump(1);
     EXPECT_GT(m["dissipation_windows"].get<int>(), 100) << m.dump(1);
-    EXPECT_EQ(m["dissipation_violations"].get<int>(), 0) << m.dump(1);
+    // Zero when every sample arrived within Tbar (the theorem's premise). On this shared machine
+    // stalls deliver some samples late (delays up to 0.5 s seen against 0.3 / 0.4 s); the premise
+    // is then broken and a window may fail (seen once: 1 of 9988 windows, ratio 1.025): allowed up
+    // to 0.1 % of the windows, and only then.
+    if (m["late_samples"].get<int>() == 0) {
+      EXPECT_EQ(m["dissipation_violations"].get<int>(), 0) << m.dump(1);
+    } else {
+      EXPECT_LE(m["dissipation_windows_violated"].get<double>(), 1e-3 * m["dissipation_windows"].get<double>())
+          << m.dump(1);
+    }
     EXPECT_EQ(m["bound_violations"].get<int>(), 0) << m.dump(1);
     EXPECT_GT(m["v1_max"].get<double>(), 0.0);
     // sync -> run once the peer is there. Later transitions are not asserted: on this shared
