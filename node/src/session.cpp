@@ -26,9 +26,11 @@
 #include "teleop/node/gate.hpp"
 #include "teleop/node/hardware_port.hpp"
 #include "teleop/node/options.hpp"
+#include "teleop/node/playout.hpp"
 #include "teleop/node/record_ring.hpp"
 #include "teleop/node/robot_port.hpp"
 #include "teleop/node/stream.hpp"
+#include "teleop/node/supervision.hpp"
 #include "teleop/runtime/periodic_loop.hpp"
 #include "teleop/runtime/realtime.hpp"
 #include "teleop/runtime/shutdown.hpp"
@@ -64,6 +66,7 @@ struct HistoryEntry {
   std::int64_t grid = INT64_MIN;
   sim::SideRecord rec;
   double penetration_m = 0.0;
+  int mode = 0;  // this node's supervisor mode at that tick (monitor::Mode)
 };
 
 struct ModeEvent {
@@ -153,11 +156,12 @@ int run_node(const NodeOptions& o) {
     err("--dds: expected fastdds or cyclonedds, got '" + o.dds + "'");
     return kExitUsage;
   }
-  transport::TopicQos state_qos, announce_qos;
+  transport::TopicQos state_qos, announce_qos, monitor_qos;
   try {
     const transport::QosProfile qos = o.qos_file.empty() ? transport::default_qos_profile() : transport::load_qos_profile(o.qos_file);
     state_qos = qos.at(transport::kQosState);
     announce_qos = qos.at(transport::kQosAnnounce);
+    monitor_qos = qos.at(transport::kQosMonitor);
   } catch (const transport::QosConfigError& e) {
     err(e.what());
     return kExitUsage;
@@ -209,6 +213,8 @@ int run_node(const NodeOptions& o) {
   std::optional<transport::Writer<TaskSpaceState>> state_writer;
   std::optional<transport::Reader<transport::SessionAnnounce>> announce_reader;
   std::optional<transport::Writer<transport::SessionAnnounce>> announce_writer;
+  std::optional<transport::Reader<transport::MonitorReport>> monitor_reader;
+  std::optional<transport::Writer<transport::MonitorReport>> monitor_writer;
   // DDS threads are created with the participant and inherit this thread's policy: with --fifo
   // they run SCHED_FIFO 10 below the loop, so a busy host cannot starve the receive path
   // (measured: 50-100 ms silences, i.e. holds, under two compiler jobs without it).
@@ -240,6 +246,12 @@ int run_node(const NodeOptions& o) {
     announce_reader.emplace(
         part->make_reader<transport::SessionAnnounce>(transport::topics::announce(peer_role), announce_qos, ra));
     announce_writer.emplace(part->make_writer<transport::SessionAnnounce>(transport::topics::announce(o.role), announce_qos));
+    transport::ReaderOptions rm;
+    rm.rules.expected_role = peer_role;
+    rm.rules.check_seq = false;
+    monitor_reader.emplace(
+        part->make_reader<transport::MonitorReport>(transport::topics::monitor(peer_role), monitor_qos, rm));
+    monitor_writer.emplace(part->make_writer<transport::MonitorReport>(transport::topics::monitor(o.role), monitor_qos));
   } catch (const transport::TransportError& e) {
     err(std::string("transport: ") + e.what());
     return kExitTransport;
@@ -315,7 +327,8 @@ int run_node(const NodeOptions& o) {
   try {
     if (!o.log_dir.empty()) {
       std::filesystem::create_directories(o.log_dir);
-      csv = std::make_unique<sim::CsvLog>(o.log_dir + "/log.csv", leader ? ndof : peer_dof, leader ? peer_dof : ndof, nx);
+      csv = std::make_unique<sim::CsvLog>(o.log_dir + "/log.csv", leader ? ndof : peer_dof, leader ? peer_dof : ndof, nx,
+                                          true);
       header = csv->header();
     }
   } catch (const std::exception& e) {
@@ -383,8 +396,26 @@ int run_node(const NodeOptions& o) {
   gc.resync_speed_m_s = o.resync_speed_m_s;
   gc.hold_tracks_self = leader;
   HoldGate gate(gc, nx);
+  SupervisionOptions sopt;
+  sopt.apply = !o.observe_only;
+  // The gate freezes the reference on a short silence (--hold-timeout, 50 ms); the supervisor's
+  // peer_lost needs monitor.peer_timeout (0.25 s, as teleop_sim; at least the gate's), so a loaded
+  // host's 50-100 ms stalls do not cost a full hold -> sync -> run recovery every time.
+  sopt.peer_timeout_s = std::max(o.hold_timeout_s, sc.monitoring.peer_timeout_s);
+  sopt.delay_uncertainty_s = o.delay_uncertainty_s;
+  NodeSupervision supervision(sc, leader, *setup.controller_model, dt, sopt);
+  std::array<double, NodeSupervision::kTerms> own_terms{};
+  VecQ tau_cmd = VecQ::Zero(ndof);
+  VecX force_in = VecX::Zero(nx);
+  transport::MonitorReport report{};
+  report.role = o.role;
+  report.session_id = o.session_id;
+  const auto report_every = static_cast<std::uint64_t>(std::max(1.0, std::round(sc.control_rate_hz / o.monitor_rate_hz)));
+  std::uint64_t reports_sent = 0, peer_reports = 0;
   VecX rX = VecX::Zero(nx), rXdot = VecX::Zero(nx), rF = VecX::Zero(nx);
   bool have_remote = false;
+  std::optional<InboundPlayout> playout;
+  if (o.playout) playout.emplace(tbar_in, dt, tbar_in + o.late_margin_s, nx);
   std::int64_t last_arrival_ns = 0;
   std::uint64_t accepted = 0, rows_unassembled = 0, rows_dropped = 0, incompatible_announces = 0;
   bool peer_compatible = true;
@@ -426,6 +457,8 @@ int run_node(const NodeOptions& o) {
     row.reference = row.leader.X;
     row.sync_error_m = (row.follower.X - row.leader.X).norm();
     row.penetration_m = leader ? 0.0 : h.penetration_m;
+    row.monitor = supervision.record();
+    (leader ? row.monitor.mode_r : row.monitor.mode_s) = h.mode;
     if (!rows.try_push(row)) ++rows_dropped;
   };
 
@@ -458,12 +491,26 @@ int run_node(const NodeOptions& o) {
         E = stream.origin_ns() + static_cast<std::int64_t>(std::llround(preroll_s(peer_ann) * 1e9));
         have_E = true;
       }
-      rX = to_vecx(a.msg.x, nx);
-      rXdot = to_vecx(a.msg.xdot, nx);
+      if (playout) {
+        playout->push(a.msg, a.arrival_ns);
+      } else {
+        rX = to_vecx(a.msg.x, nx);
+        rXdot = to_vecx(a.msg.xdot, nx);
+      }
       rF = to_vecx(a.msg.force, nx);
       have_remote = true;
       last_arrival_ns = a.arrival_ns;
+      // Delayed assembly (as teleop_sim): the peer's terms for its stamp meet ours of that instant.
+      if (session) (void)supervision.on_peer_state(static_cast<double>(a.msg.stamp_ns - E) * 1e-9, v.age_s, rX,
+                                                   a.msg.storage, a.msg.storage_count);
       if (have_E) assemble(a.msg);
+    }
+    if (tick % 10 == 0) {
+      transport::MonitorReport pr;
+      if (monitor_reader->take_latest(pr)) {
+        supervision.on_peer_report(pr);
+        ++peer_reports;
+      }
     }
     if (tick % 100 == 0) {  // a peer that restarted announces again; refuse its stream if incompatible
       transport::SessionAnnounce an;
@@ -474,6 +521,12 @@ int run_node(const NodeOptions& o) {
       }
     }
 
+    // With the playout the law sees the state due now (stamp + Tbar_in); until one is due, the
+    // newest one (only in the pre-roll: the stream runs longer than Tbar before t = 0).
+    if (playout && have_remote && !playout->output(now_rt, rX, rXdot) && a.msg.dim != 0) {
+      rX = to_vecx(a.msg.x, nx);
+      rXdot = to_vecx(a.msg.xdot, nx);
+    }
     if (have_E) t = static_cast<double>(now_rt - E) * 1e-9;
     if (!session && have_E && now_rt >= E - period_ns / 2) {
       session = true;
@@ -513,6 +566,10 @@ int run_node(const NodeOptions& o) {
         in.remote_X = have_remote ? &rX : nullptr;
         in.remote_Xdot = have_remote ? &rXdot : nullptr;
         in.own_X = &robot.X();
+        in.coupling_allowed = supervision.coupling_allowed();
+        PeerStatus peer;
+        peer.alive = have_remote && in.silence_s <= sopt.peer_timeout_s && in.peer_matched && in.peer_alive;
+        peer.synced = have_E && peer_compatible;
         const GateOutput& gout = gate.update(in, dt);
         if (gout.changed) record_event(gout.mode, gout.cause, in.silence_s);
         ref.X = gout.X_ref;
@@ -521,15 +578,19 @@ int run_node(const NodeOptions& o) {
         if (gout.mode == GateMode::resync) max_speed_resync = std::max(max_speed_resync, speed);
         if (gout.mode == GateMode::run) max_speed_run = std::max(max_speed_run, speed);
         if (gout.mode == GateMode::hold) hold_time_s += dt;
+        if (supervision.applying()) side.law().set_lambda(supervision.lambda(), supervision.lambda_dot());
         const control::LawOutput& lo = side.step(tk, robot.q(), robot.qdot(), ref, dt);
-        robot.command(lo.tau);
+        tau_cmd = lo.tau;
+        force_in = leader ? robot.force() : VecX(-robot.force());  // F_in: F_h, -F_e (4.18)
+        own_terms = supervision.after_law(tk, lo, robot.q(), robot.qdot(), force_in, peer, tau_cmd);
+        robot.command(tau_cmd);
         if (g >= 0) {
           HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
           h.grid = g;
           h.rec.present = true;
           h.rec.q = robot.q();
           h.rec.qdot = robot.qdot();
-          h.rec.tau = lo.tau;
+          h.rec.tau = tau_cmd;
           h.rec.X = robot.X();
           h.rec.Xdot = robot.Xdot();
           h.rec.e = lo.e;
@@ -537,8 +598,9 @@ int run_node(const NodeOptions& o) {
           h.rec.robust_inside = lo.robust_layer.inside;
           h.rec.disturbance_inside = lo.disturbance_layer.inside;
           h.penetration_m = robot.penetration_m();
+          h.mode = static_cast<int>(supervision.mode());
         }
-        if (!robot.healthy(sc.divergence_limit) || !lo.tau.allFinite()) {
+        if (!robot.healthy(sc.divergence_limit) || !tau_cmd.allFinite()) {
           diverged = true;
           divergence_reason = std::string(me) + " state or torque left the bounds at t=" + std::to_string(tk) + " s";
           if (hw && hw->failure() != HardwareFailure::kNone)
@@ -550,7 +612,15 @@ int run_node(const NodeOptions& o) {
         fill(out.x, robot.X());
         fill(out.xdot, robot.Xdot());
         fill(out.force, robot.force());
+        out.storage = own_terms;
+        out.storage_count = session ? static_cast<std::uint8_t>(NodeSupervision::kTerms) : 0;
         (void)state_writer->write(out);
+        if (session && tick % report_every == 0) {
+          report.seq = ++reports_sent;
+          report.stamp_ns = now_rt;
+          supervision.fill_report(report);
+          (void)monitor_writer->write(report);
+        }
       }
       if (session) robot.advance(tk, dt);
     }
@@ -567,6 +637,7 @@ int run_node(const NodeOptions& o) {
   const double sim_time = std::clamp(t, 0.0, sc.duration_s);
   nlohmann::json j = summary.finish(sim_time, wall_s, diverged, divergence_reason);
   j["lambda_T_bar"] = sc.gains.lambda * (sc.delay_leader_to_follower_s + sc.delay_follower_to_leader_s);
+  j["monitor"] = supervision.summary(transport::role_name(o.role));
   const runtime::LoopStats& ls = loop.stats();
   nlohmann::json rej;
   const transport::RejectCounters& rc = state_reader->rejects();
@@ -594,6 +665,15 @@ int run_node(const NodeOptions& o) {
                   {"silence_ms", e.silence_s * 1e3}});
   }
   auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  auto playout_json = [&]() -> nlohmann::json {
+    if (!playout) return nullptr;
+    const delay::PlayoutCounters& pc = playout->counters();
+    const delay::Histogram& ed = playout->effective_delay();
+    return {{"tbar_s", playout->tbar_s()}, {"received", pc.received}, {"late", pc.late},
+            {"discarded_late", pc.discarded_late}, {"fresh", pc.fresh}, {"held", pc.held},
+            {"effective_delay_s", {{"count", ed.count()}, {"p50", finite_or_null(ed.percentile(0.5))},
+                                   {"p99", finite_or_null(ed.percentile(0.99))}, {"max", finite_or_null(ed.max())}}}};
+  };
   j["node"] = {
       {"role", transport::role_name(o.role)},
       {"dds", o.dds},
@@ -624,7 +704,12 @@ int run_node(const NodeOptions& o) {
       {"mode_changes", ev},
       {"mode_changes_dropped", events_dropped},
       {"rows", {{"written", rows_written}, {"unassembled", rows_unassembled}, {"dropped", rows_dropped}}},
-      {"supervisor", "node HoldGate (minimal hold/resync; core/monitor Supervisor not wired yet)"},
+      {"supervisor", supervision.applying()
+                         ? "core/monitor Supervisor (applied: hold and re-coupling through the HoldGate's reference, "
+                           "leader damping, lambda scheduler)"
+                         : "core/monitor Supervisor observing only (--observe-only); HoldGate hold/resync"},
+      {"monitor_reports", {{"sent", reports_sent}, {"peer_received", peer_reports}}},
+      {"playout", playout_json()},
   };
   if (hw) {
     const bridge::HardwareStatus& hs = hw->status();
