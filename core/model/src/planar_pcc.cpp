@@ -6,7 +6,6 @@
 #include <string>
 
 #include "planar_chain.hpp"
-#include "teleop/model/point_terms.hpp"
 
 namespace teleop::model {
 namespace detail {
@@ -95,47 +94,74 @@ std::unique_ptr<Model> PlanarPcc::with_params(const VecP& t) const {
 
 void PlanarPcc::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const {
   const int n = dof();
-  std::array<planar::Coord, kMaxDof> co;
-  planar::Frame f{p_.base_position, Vec2::Zero(), p_.base_angle, 0.0};
-  for (int i = 0; i < n; ++i) {
-    Vec2 p, pd;
-    planar::segment_point(p_.segments[static_cast<std::size_t>(i)].length, q[i], qdot[i], 1.0, f, p, pd,
-                          co[static_cast<std::size_t>(i)]);
-    f = {p, pd, f.beta + q[i], f.betad + qdot[i]};
-  }
-  d.h = f.e;
+  planar::Chain ch(p_.base_position, p_.base_angle);
+  for (int i = 0; i < n; ++i) ch.advance(p_.segments[static_cast<std::size_t>(i)].length, q[i], qdot[i]);
+  d.h = ch.e;
   for (int a = 0; a < n; ++a) {
-    d.J.col(a) = planar::S(f.e) + co[static_cast<std::size_t>(a)].c;
-    d.Jdot.col(a) = planar::S(f.ed) + co[static_cast<std::size_t>(a)].cd;
+    d.J.col(a) = ch.u[static_cast<std::size_t>(a)];
+    d.Jdot.col(a) = ch.ud[static_cast<std::size_t>(a)];
   }
 }
 
+// Unit-mass terms of segment i as moments of its arc: with r = p - e (e the segment's base
+// point), every upstream column at p is u_a + S r (rate ud_a + S rd) and the own column is d
+// (rate dd). So M_ab = int (u_a + S r).(u_b + S r) ds and its kin need only the arc integrals
+// of r, rd, d, dd and of their dot products: a fixed amount of work per Gauss point, whatever
+// the number of upstream coordinates (the same sums w J^T J, w J^T Jdot as point_terms.hpp).
 void PlanarPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& qdot) const {
   const int n = dof();
-  std::array<planar::Coord, kMaxDof> co;
-  PointColumns<2> jp, jdp;
-  planar::Frame f{p_.base_position, Vec2::Zero(), p_.base_angle, 0.0};
+  planar::Chain ch(p_.base_position, p_.base_angle);
+  const Vec2& g = p_.gravity;
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const double L = p_.segments[ui].length, D = p_.segments[ui].diameter;
+    double m0 = 0.0, rr = 0.0, rrd = 0.0, Srd = 0.0, Srdd = 0.0, dSrd = 0.0, dd2 = 0.0, ddd = 0.0;
+    Vec2 r1 = Vec2::Zero(), rd1 = Vec2::Zero(), d1 = Vec2::Zero(), dd1 = Vec2::Zero();
+    for (std::size_t k = 0; k < quad_.nodes.size(); ++k) {
+      const planar::ArcPoint a = ch.point(L, q[i], qdot[i], quad_.nodes[k]);
+      const double w = quad_.weights[k];
+      const Vec2 Sr = planar::S(a.r);
+      m0 += w;
+      r1 += w * a.r;
+      rd1 += w * a.rd;
+      d1 += w * a.d;
+      dd1 += w * a.dd;
+      rr += w * a.r.squaredNorm();
+      rrd += w * a.r.dot(a.rd);
+      Srd += w * Sr.dot(a.d);
+      Srdd += w * Sr.dot(a.dd);
+      dSrd += w * a.d.dot(planar::S(a.rd));
+      dd2 += w * a.d.squaredNorm();
+      ddd += w * a.d.dot(a.dd);
+    }
     MatQ& Mi = s.M[ui];
     MatQ& Ci = s.C[ui];
     VecQ& Gi = s.G[ui];
     Mi.setZero();
     Ci.setZero();
     Gi.setZero();
-    const int na = i + 1;
-    for (std::size_t k = 0; k < quad_.nodes.size(); ++k) {
-      Vec2 p, pd;
-      planar::segment_point(L, q[i], qdot[i], quad_.nodes[k], f, p, pd, co[ui]);
-      for (int a = 0; a < na; ++a) {
-        const auto ua = static_cast<std::size_t>(a);
-        jp[ua] = planar::S(p) + co[ua].c;
-        jdp[ua] = planar::S(pd) + co[ua].cd;
+    const Vec2 Sr1 = planar::S(r1), Srd1 = planar::S(rd1);
+    for (int a = 0; a < i; ++a) {
+      const Vec2& ua = ch.u[static_cast<std::size_t>(a)];
+      const Vec2& uda = ch.ud[static_cast<std::size_t>(a)];
+      for (int b = 0; b <= a; ++b) {
+        const Vec2& ub = ch.u[static_cast<std::size_t>(b)];
+        const double m = m0 * ua.dot(ub) + (ua + ub).dot(Sr1) + rr;
+        Mi(a, b) = m;
+        Mi(b, a) = m;
       }
-      add_point_terms<2>(Mi, Ci, jp, jdp, na, quad_.weights[k]);
-      add_gravity_terms<2>(Gi, jp, na, quad_.weights[k], p_.gravity);
+      for (int b = 0; b < i; ++b) {
+        const Vec2& udb = ch.ud[static_cast<std::size_t>(b)];
+        Ci(a, b) = m0 * ua.dot(udb) + ua.dot(Srd1) + udb.dot(Sr1) + rrd;
+      }
+      Mi(a, i) = Mi(i, a) = ua.dot(d1) + Srd;
+      Ci(a, i) = ua.dot(dd1) + Srdd;
+      Ci(i, a) = d1.dot(uda) + dSrd;
+      Gi(a) = -(m0 * ua + Sr1).dot(g);
     }
+    Mi(i, i) = dd2;
+    Ci(i, i) = ddd;
+    Gi(i) = -d1.dot(g);
     // Width term (3.2.2): int rho (d D)^2 dd = m D^2/12 times alpha-dot^2, with
     // d alpha / d q = [1 .. 1, s, 0 ..]; its integral over s is exact here.
     const double w = D * D / 12.0;
@@ -145,14 +171,12 @@ void PlanarPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Vec
       Mi(i, a) += 0.5 * w;
     }
     Mi(i, i) += w / 3.0;
-    Vec2 p, pd;
-    planar::segment_point(L, q[i], qdot[i], 1.0, f, p, pd, co[ui]);
-    f = {p, pd, f.beta + q[i], f.betad + qdot[i]};
+    ch.advance(L, q[i], qdot[i]);
   }
-  d.h = f.e;
+  d.h = ch.e;
   for (int a = 0; a < n; ++a) {
-    d.J.col(a) = planar::S(f.e) + co[static_cast<std::size_t>(a)].c;
-    d.Jdot.col(a) = planar::S(f.ed) + co[static_cast<std::size_t>(a)].cd;
+    d.J.col(a) = ch.u[static_cast<std::size_t>(a)];
+    d.Jdot.col(a) = ch.ud[static_cast<std::size_t>(a)];
   }
   const int ne = p_.shared_elastic ? 1 : n;
   for (int j = 0; j < ne; ++j) {
@@ -169,19 +193,19 @@ void PlanarPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Vec
 }
 
 double PlanarPcc::potential_energy(const VecQ& q) const {
-  planar::Frame f{p_.base_position, Vec2::Zero(), p_.base_angle, 0.0};
-  planar::Coord co;
+  planar::Chain ch(p_.base_position, p_.base_angle);
   double P = 0.0;
   for (int i = 0; i < dof(); ++i) {
     const auto& seg = p_.segments[static_cast<std::size_t>(i)];
-    Vec2 p, pd;
+    Vec2 r1 = Vec2::Zero();
+    double m0 = 0.0;
     for (std::size_t k = 0; k < quad_.nodes.size(); ++k) {
-      planar::segment_point(seg.length, q[i], 0.0, quad_.nodes[k], f, p, pd, co);
-      P -= seg.mass * quad_.weights[k] * p_.gravity.dot(p);  // (3.2.2) P_g, width terms cancel
+      r1 += quad_.weights[k] * ch.point(seg.length, q[i], 0.0, quad_.nodes[k]).r;
+      m0 += quad_.weights[k];
     }
+    P -= seg.mass * p_.gravity.dot(m0 * ch.e + r1);  // (3.2.2) P_g, width terms cancel
     P += 0.5 * seg.stiffness * q[i] * q[i];
-    planar::segment_point(seg.length, q[i], 0.0, 1.0, f, p, pd, co);
-    f = {p, pd, f.beta + q[i], 0.0};
+    ch.advance(seg.length, q[i], 0.0);
   }
   return P;
 }
@@ -195,20 +219,15 @@ void PlanarPcc::body_point_rate(const VecQ& q, const VecQ& qdot, int body, doubl
                                 MatXQ& Jpdot) const {
   const int n = dof();
   body = std::clamp(body, 0, n - 1);
-  std::array<planar::Coord, kMaxDof> co;
-  planar::Frame f{p_.base_position, Vec2::Zero(), p_.base_angle, 0.0};
-  Vec2 pt, pd;
-  for (int i = 0; i <= body; ++i) {
-    planar::segment_point(p_.segments[static_cast<std::size_t>(i)].length, q[i], qdot[i], i == body ? s : 1.0, f,
-                          pt, pd, co[static_cast<std::size_t>(i)]);
-    f = {pt, pd, f.beta + q[i], f.betad + qdot[i]};
-  }
-  p = pt;
+  planar::Chain ch(p_.base_position, p_.base_angle);
+  for (int i = 0; i <= body; ++i)
+    ch.advance(p_.segments[static_cast<std::size_t>(i)].length, q[i], qdot[i], i == body ? s : 1.0);
+  p = ch.e;
   Jp.setZero(2, n);
   Jpdot.setZero(2, n);
   for (int a = 0; a <= body; ++a) {
-    Jp.col(a) = planar::S(pt) + co[static_cast<std::size_t>(a)].c;
-    Jpdot.col(a) = planar::S(pd) + co[static_cast<std::size_t>(a)].cd;
+    Jp.col(a) = ch.u[static_cast<std::size_t>(a)];
+    Jpdot.col(a) = ch.ud[static_cast<std::size_t>(a)];
   }
 }
 
