@@ -13,6 +13,7 @@
 #include "teleop/sim/plant.hpp"
 #include "teleop/sim/plots.hpp"
 #include "teleop/sim/reference.hpp"
+#include "teleop/model/basis_model.hpp"
 #include "teleop/model/fem_plant.hpp"
 
 namespace teleop::sim {
@@ -63,6 +64,11 @@ Robot build_robot(const SideSpec& s, const std::string& where, const Scenario& s
     throw ScenarioError(sc.file + ": " + where + ".q0: expected " + std::to_string(n) + " entries for " +
                         std::string(r.controller_model->name()) + ", got " + std::to_string(s.q0.size()));
   VecQ q0 = to_vecq(s.q0, n), qd0 = to_vecq(s.qdot0, n);
+  // The truth plant, the law and the monitors evaluate these two models at the same state every
+  // tick: let them share one evaluation of the unit-parameter terms (bitwise the same results).
+  auto* truth_basis = dynamic_cast<model::BasisModel*>(truth.get());
+  auto* ctrl_basis = dynamic_cast<model::BasisModel*>(r.controller_model.get());
+  if (truth_basis && ctrl_basis) (void)model::share_bases(*truth_basis, *ctrl_basis);
   r.fem = dynamic_cast<const model::FemPlant*>(truth.get());
   if (r.fem) {
     if (r.fem->num_segments() != n)

@@ -1,6 +1,8 @@
 #include "teleop/model/basis_model.hpp"
 
+#include <cstring>
 #include <stdexcept>
+#include <typeinfo>
 
 namespace teleop::model {
 
@@ -51,10 +53,47 @@ Data BasisModel::make_data() const {
   return d;
 }
 
-void BasisModel::compute_dynamics(Data& d, const VecQ& q, const VecQ& qdot) const {
-  eigen_assert(q.size() == dof_ && qdot.size() == dof_);
-  auto& s = static_cast<BasisScratch&>(*d.scratch);
-  compute_bases(d, s, q, qdot);
+namespace {
+
+bool same_state(const VecQ& a, const VecQ& b) noexcept {
+  return a.size() == b.size() &&
+         std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.size()) * sizeof(double)) == 0;
+}
+
+// c += th * a over the leading n x n block (plain loops: at these sizes Eigen's
+// dynamic-size expression set-up costs more than the arithmetic).
+void add_scaled(MatQ& c, double th, const MatQ& a, int n) noexcept {
+  for (int col = 0; col < n; ++col)
+    for (int r = 0; r < n; ++r) c(r, col) += th * a(r, col);
+}
+
+}  // namespace
+
+const BasisScratch& BasisModel::bases(Data& d, const VecQ& q, const VecQ& qdot) const {
+  auto& own = static_cast<BasisScratch&>(*d.scratch);
+  if (!cache_) {
+    compute_bases(d, own, q, qdot);
+    return own;
+  }
+  BasisCache& c = *cache_;
+  if (c.valid && same_state(c.q, q) && same_state(c.qdot, qdot)) {
+    d.h = c.h;
+    d.J = c.J;
+    d.Jdot = c.Jdot;
+    return c.bases;
+  }
+  compute_bases(d, c.bases, q, qdot);
+  c.q = q;
+  c.qdot = qdot;
+  c.h = d.h;
+  c.J = d.J;
+  c.Jdot = d.Jdot;
+  c.valid = true;
+  return c.bases;
+}
+
+void BasisModel::sum_dynamics(Data& d, const BasisScratch& s, const VecQ& qdot) const {
+  const int n = dof_;
   d.M.setZero();
   d.C.setZero();
   d.G.setZero();
@@ -65,34 +104,89 @@ void BasisModel::compute_dynamics(Data& d, const VecQ& q, const VecQ& qdot) cons
     const double th = theta_[j];
     switch (kinds_[u]) {
       case ParamKind::Inertial:
-        d.M += th * s.M[u];
-        d.C += th * s.C[u];
-        d.G += th * s.G[u];
+        add_scaled(d.M, th, s.M[u], n);
+        add_scaled(d.C, th, s.C[u], n);
+        for (int r = 0; r < n; ++r) d.G[r] += th * s.G[u][r];
         break;
-      case ParamKind::Stiffness: d.Kq += th * s.Kq[u]; break;
-      case ParamKind::Damping: d.B.diagonal() += th * s.Bd[u]; break;
+      case ParamKind::Stiffness:
+        for (int r = 0; r < n; ++r) d.Kq[r] += th * s.Kq[u][r];
+        break;
+      case ParamKind::Damping:
+        for (int r = 0; r < n; ++r) d.B(r, r) += th * s.Bd[u][r];
+        break;
     }
   }
-  d.Bqdot = d.B.diagonal().cwiseProduct(qdot);
+  for (int r = 0; r < n; ++r) d.Bqdot[r] = d.B(r, r) * qdot[r];
+}
+
+void BasisModel::compute_dynamics(Data& d, const VecQ& q, const VecQ& qdot) const {
+  eigen_assert(q.size() == dof_ && qdot.size() == dof_);
+  sum_dynamics(d, bases(d, q, qdot), qdot);
 }
 
 void BasisModel::compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, const VecQ& v,
                                    const VecQ& a) const {
-  eigen_assert(v.size() == dof_ && a.size() == dof_);
-  compute_dynamics(d, q, qdot);
-  const auto& s = static_cast<const BasisScratch&>(*d.scratch);
+  eigen_assert(q.size() == dof_ && qdot.size() == dof_ && v.size() == dof_ && a.size() == dof_);
+  const BasisScratch& s = bases(d, q, qdot);
+  sum_dynamics(d, s, qdot);
+  const int n = dof_;
   for (int j = 0; j < num_params(); ++j) {
     const auto u = static_cast<std::size_t>(j);
     switch (kinds_[u]) {
       case ParamKind::Inertial:
+        // Eigen's products on purpose: the shipped spatial scenarios are sensitive to the
+        // last bit (docs/model.md), so Y keeps the summation order it was validated with.
         d.Y.col(j).noalias() = s.M[u] * a;
         d.Y.col(j).noalias() += s.C[u] * v;
         d.Y.col(j) += s.G[u];
         break;
-      case ParamKind::Stiffness: d.Y.col(j) = s.Kq[u]; break;
-      case ParamKind::Damping: d.Y.col(j) = s.Bd[u].cwiseProduct(v); break;
+      case ParamKind::Stiffness:
+        for (int r = 0; r < n; ++r) d.Y(r, j) = s.Kq[u][r];
+        break;
+      case ParamKind::Damping:
+        for (int r = 0; r < n; ++r) d.Y(r, j) = s.Bd[u][r] * v[r];
+        break;
     }
   }
+}
+
+bool share_bases(BasisModel& a, BasisModel& b) {
+  if (typeid(a) != typeid(b) || a.dof() != b.dof() || a.task_dim() != b.task_dim() || a.kinds_ != b.kinds_) return false;
+  const int n = a.dof();
+  Data da = a.make_data(), db = b.make_data();
+  auto& sa = static_cast<BasisScratch&>(*da.scratch);
+  auto& sb = static_cast<BasisScratch&>(*db.scratch);
+  for (int trial = 0; trial < 2; ++trial) {
+    VecQ q(n), qd(n);
+    for (int i = 0; i < n; ++i) {
+      q[i] = 0.3 + 0.17 * i - 0.61 * trial;  // generic states, away from theta = 0
+      qd[i] = -0.4 + 0.23 * i + 0.5 * trial;
+    }
+    a.compute_bases(da, sa, q, qd);
+    b.compute_bases(db, sb, q, qd);
+    bool same = da.h == db.h && da.J == db.J && da.Jdot == db.Jdot;
+    for (std::size_t j = 0; same && j < a.kinds_.size(); ++j) {
+      switch (a.kinds_[j]) {
+        case ParamKind::Inertial: same = sa.M[j] == sb.M[j] && sa.C[j] == sb.C[j] && sa.G[j] == sb.G[j]; break;
+        case ParamKind::Stiffness: same = sa.Kq[j] == sb.Kq[j]; break;
+        case ParamKind::Damping: same = sa.Bd[j] == sb.Bd[j]; break;
+      }
+    }
+    if (!same) return false;
+  }
+  auto cache = a.cache_ ? a.cache_ : (b.cache_ ? b.cache_ : std::make_shared<BasisCache>());
+  if (!cache->bases.M.size()) {
+    cache->bases = std::move(sa);
+    cache->q = VecQ::Zero(n);
+    cache->qdot = VecQ::Zero(n);
+    cache->h = da.h;
+    cache->J = da.J;
+    cache->Jdot = da.Jdot;
+  }
+  cache->valid = false;
+  a.cache_ = cache;
+  b.cache_ = cache;
+  return true;
 }
 
 }  // namespace teleop::model

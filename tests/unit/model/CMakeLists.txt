@@ -3,6 +3,7 @@ teleop_add_gtest(test_model_properties SOURCES test_model_properties.cpp LIBS te
 teleop_add_gtest(test_elbow SOURCES test_elbow.cpp LIBS teleop::model)
 teleop_add_gtest(test_spatial_pcc SOURCES test_spatial_pcc.cpp LIBS teleop::model)
 teleop_add_gtest(test_planar SOURCES test_planar.cpp LIBS teleop::model)
+teleop_add_gtest(test_shared_bases SOURCES test_shared_bases.cpp LIBS teleop::model teleop::test_alloc)
 if(TARGET teleop_model_tool)
   teleop_add_gtest(test_teleop_model_tool SOURCES test_teleop_model_tool.cpp
     LIBS teleop::model nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 // column by column, so Y Theta = M a + (C + B) v + K q + G holds by construction.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,16 @@ struct BasisScratch : Data::Scratch {
   std::vector<VecQ> Bd;    // damping entries: diagonal of B_j(q)
 };
 
+// The last evaluation's unit-parameter terms and kinematics, shared by models of one geometry
+// (share_bases): a call at bitwise the same (q, qdot) reuses them instead of recomputing.
+struct BasisCache {
+  BasisScratch bases;
+  VecQ q, qdot;
+  VecX h;
+  MatXQ J, Jdot;
+  bool valid = false;
+};
+
 class BasisModel : public Model {
  public:
   [[nodiscard]] std::string_view name() const override { return name_; }
@@ -41,6 +52,14 @@ class BasisModel : public Model {
                          const VecQ& a) const final;
   [[nodiscard]] ParamKind param_kind(int j) const { return kinds_[static_cast<std::size_t>(j)]; }
 
+  // Lets a and b (same class and geometry; Theta may differ) reuse each other's unit-parameter
+  // terms when evaluated at bitwise the same (q, qdot): the single-process simulator evaluates
+  // the truth plant, the law's model and the monitor's at one state every tick. Results are
+  // bitwise those of a fresh evaluation. The models then share mutable state: use them from
+  // one thread only. Returns false (and shares nothing) when the two give different terms at
+  // two test states, i.e. their geometries differ. Allocates: call at start-up.
+  friend bool share_bases(BasisModel& a, BasisModel& b);
+
  protected:
   BasisModel(std::string name, int dof, int task_dim, int bodies, std::vector<std::string> names,
              std::vector<ParamKind> kinds, VecP theta);
@@ -49,11 +68,19 @@ class BasisModel : public Model {
   void set_name(std::string name) { name_ = std::move(name); }
 
  private:
+  // The unit-parameter terms at (q, qdot), from the shared cache when it holds them;
+  // writes h, J, Jdot into d either way.
+  const BasisScratch& bases(Data& d, const VecQ& q, const VecQ& qdot) const;
+  void sum_dynamics(Data& d, const BasisScratch& s, const VecQ& qdot) const;
+
   std::string name_;
   int dof_, task_, bodies_;
   std::vector<std::string> names_;
   std::vector<ParamKind> kinds_;
   VecP theta_;
+  std::shared_ptr<BasisCache> cache_;  // null unless shared (share_bases)
 };
+
+bool share_bases(BasisModel& a, BasisModel& b);
 
 }  // namespace teleop::model
