@@ -60,11 +60,15 @@ bool same_state(const VecQ& a, const VecQ& b) noexcept {
          std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.size()) * sizeof(double)) == 0;
 }
 
-// c += th * a over the leading n x n block (plain loops: at these sizes Eigen's
-// dynamic-size expression set-up costs more than the arithmetic).
-void add_scaled(MatQ& c, double th, const MatQ& a, int n) noexcept {
-  for (int col = 0; col < n; ++col)
-    for (int r = 0; r < n; ++r) c(r, col) += th * a(r, col);
+// c += th * a over the leading n x n block, which is contiguous (column stride n): plain
+// loops, since at these sizes Eigen's dynamic-size expression set-up costs more than the
+// arithmetic. Element by element this is the same operation as c += th * a.
+void add_scaled(double* c, double th, const double* a, int count) noexcept {
+  for (int k = 0; k < count; ++k) c[k] += th * a[k];
+}
+
+void set_zero(double* c, int count) noexcept {
+  for (int k = 0; k < count; ++k) c[k] = 0.0;
 }
 
 }  // namespace
@@ -93,24 +97,22 @@ const BasisScratch& BasisModel::bases(Data& d, const VecQ& q, const VecQ& qdot) 
 }
 
 void BasisModel::sum_dynamics(Data& d, const BasisScratch& s, const VecQ& qdot) const {
-  const int n = dof_;
-  d.M.setZero();
-  d.C.setZero();
-  d.G.setZero();
-  d.Kq.setZero();
-  d.B.setZero();
+  const int n = dof_, nn = n * n;
+  set_zero(d.M.data(), nn);
+  set_zero(d.C.data(), nn);
+  set_zero(d.B.data(), nn);
+  set_zero(d.G.data(), n);
+  set_zero(d.Kq.data(), n);
   for (int j = 0; j < num_params(); ++j) {
     const auto u = static_cast<std::size_t>(j);
     const double th = theta_[j];
     switch (kinds_[u]) {
       case ParamKind::Inertial:
-        add_scaled(d.M, th, s.M[u], n);
-        add_scaled(d.C, th, s.C[u], n);
-        for (int r = 0; r < n; ++r) d.G[r] += th * s.G[u][r];
+        add_scaled(d.M.data(), th, s.M[u].data(), nn);
+        add_scaled(d.C.data(), th, s.C[u].data(), nn);
+        add_scaled(d.G.data(), th, s.G[u].data(), n);
         break;
-      case ParamKind::Stiffness:
-        for (int r = 0; r < n; ++r) d.Kq[r] += th * s.Kq[u][r];
-        break;
+      case ParamKind::Stiffness: add_scaled(d.Kq.data(), th, s.Kq[u].data(), n); break;
       case ParamKind::Damping:
         for (int r = 0; r < n; ++r) d.B(r, r) += th * s.Bd[u][r];
         break;
@@ -133,13 +135,20 @@ void BasisModel::compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, con
   for (int j = 0; j < num_params(); ++j) {
     const auto u = static_cast<std::size_t>(j);
     switch (kinds_[u]) {
-      case ParamKind::Inertial:
-        // Eigen's products on purpose: the shipped spatial scenarios are sensitive to the
-        // last bit (docs/model.md), so Y keeps the summation order it was validated with.
-        d.Y.col(j).noalias() = s.M[u] * a;
-        d.Y.col(j).noalias() += s.C[u] * v;
-        d.Y.col(j) += s.G[u];
+      case ParamKind::Inertial: {
+        // M_j a + C_j v + G_j with the operation order of Eigen's (non-FMA) matrix-vector
+        // product, which the shipped scenarios were validated with: they are sensitive to
+        // the last bit (docs/model.md). Each product accumulates over columns from zero.
+        const double* Mj = s.M[u].data();
+        const double* Cj = s.C[u].data();
+        for (int r = 0; r < n; ++r) {
+          double ma = 0.0, cv = 0.0;
+          for (int c = 0; c < n; ++c) ma += Mj[c * n + r] * a[c];
+          for (int c = 0; c < n; ++c) cv += Cj[c * n + r] * v[c];
+          d.Y(r, j) = (ma + cv) + s.G[u][r];
+        }
         break;
+      }
       case ParamKind::Stiffness:
         for (int r = 0; r < n; ++r) d.Y(r, j) = s.Kq[u][r];
         break;
