@@ -29,7 +29,8 @@ struct PinvResult {
 
 namespace detail {
 // adj(A) for the (at most 3x3) Gram matrix: d det(A)/dt = tr(adj(A) Adot).
-inline void adjugate(const MatX& a, MatX& adj) {
+template <class Mat>
+inline void adjugate(const Mat& a, Mat& adj) {
   const auto n = a.rows();
   adj.resize(n, n);
   if (n == 1) {
@@ -45,12 +46,48 @@ inline void adjugate(const MatX& a, MatX& adj) {
     }
   }
 }
+
+// Planar task space (m = 2): the computation on fixed 2x2 matrices, with closed-form
+// determinant and inverse and no factorisation set-up.
+inline PinvResult damped_pinv_2d(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt, MatQX& jpinv,
+                                 MatQX& jpinv_dot) {
+  using Mat = Eigen::Matrix2d;
+  Mat a, adot;
+  a.noalias() = j.lazyProduct(j.transpose());
+  adot.noalias() = jdot.lazyProduct(j.transpose());
+  adot += adot.transpose().eval();
+  Mat adj;
+  adjugate(a, adj);
+  PinvResult r;
+  r.det = a.determinant();
+  double mu2dot = 0.0;
+  if (r.det < opt.det_threshold) {
+    const double ratio = 1.0 - std::max(r.det, 0.0) / opt.det_threshold;
+    const double ddet = (adj * adot).trace();
+    r.mu2 = opt.mu_max * opt.mu_max * ratio * ratio;
+    mu2dot = r.det > 0.0 ? -2.0 * opt.mu_max * opt.mu_max * ratio * ddet / opt.det_threshold : 0.0;
+    r.damped = r.mu2 > 0.0;
+  }
+  Mat b = a;
+  b.diagonal().array() += r.mu2;
+  const Mat binv = b.inverse();
+  jpinv.noalias() = j.transpose().lazyProduct(binv);
+  Mat bdot = adot;
+  bdot.diagonal().array() += mu2dot;
+  const Mat tmp = binv * bdot * binv;
+  jpinv_dot.noalias() = jdot.transpose().lazyProduct(binv);
+  jpinv_dot.noalias() -= j.transpose().lazyProduct(tmp);
+  return r;
+}
 }  // namespace detail
 
 // Writes J^+ into jpinv and d/dt J^+ into jpinv_dot (both dof x task). No allocation.
 inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt,
                               MatQX& jpinv, MatQX& jpinv_dot) {
-  const auto m = j.rows();
+  if (j.rows() == 2) return detail::damped_pinv_2d(j, jdot, opt, jpinv, jpinv_dot);
+  // 3-D task space: dynamic-size arithmetic, kept as validated. The shipped spatial scenarios'
+  // claims are sensitive to the last bit (docs/model.md), so a faster fixed-size 3x3 path
+  // (like the 2-D one) waits for those claims to be made robust.
   MatX a;
   a.noalias() = j * j.transpose();
   MatX adot;
@@ -71,7 +108,7 @@ inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptio
   MatX b = a;
   b.diagonal().array() += r.mu2;
   MatX binv;
-  binv = b.inverse();  // at most 3x3: closed-form inverse inside Eigen
+  binv = b.inverse();  // dynamic size: through an LU factorisation
   jpinv.noalias() = j.transpose() * binv;
   MatX bdot = adot;
   bdot.diagonal().array() += mu2dot;
@@ -79,7 +116,6 @@ inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptio
   tmp.noalias() = binv * bdot * binv;
   jpinv_dot.noalias() = jdot.transpose() * binv;
   jpinv_dot.noalias() -= j.transpose() * tmp;
-  (void)m;
   return r;
 }
 
