@@ -108,6 +108,7 @@ Eigen::VectorXd Augmented::augmented_configuration(const Eigen::VectorXd& q) con
 }
 
 void Augmented::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const {
+  if (kinematics_from_shared_bases(d, q, qdot)) return;
   Ends en;
   ends(p_, q, qdot, en);
   const int n = dof();

@@ -86,7 +86,9 @@ const BasisScratch& BasisModel::bases(Data& d, const VecQ& q, const VecQ& qdot) 
     d.Jdot = c.Jdot;
     return c.bases;
   }
+  c.busy = true;
   compute_bases(d, c.bases, q, qdot);
+  c.busy = false;
   c.q = q;
   c.qdot = qdot;
   c.h = d.h;
@@ -94,6 +96,12 @@ const BasisScratch& BasisModel::bases(Data& d, const VecQ& q, const VecQ& qdot) 
   c.Jdot = d.Jdot;
   c.valid = true;
   return c.bases;
+}
+
+bool BasisModel::kinematics_from_shared_bases(Data& d, const VecQ& q, const VecQ& qdot) const {
+  if (!cache_ || cache_->busy) return false;
+  (void)bases(d, q, qdot);
+  return true;
 }
 
 void BasisModel::sum_dynamics(Data& d, const BasisScratch& s, const VecQ& qdot) const {

@@ -72,6 +72,7 @@ std::unique_ptr<Model> Elbow2::with_params(const VecP& theta) const {
 }
 
 void Elbow2::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const {
+  if (kinematics_from_shared_bases(d, q, qdot)) return;
   const double l1 = p_.length[0], l2 = p_.length[1];
   const double c1 = std::cos(q[0]), s1 = std::sin(q[0]);
   const double c12 = std::cos(q[0] + q[1]), s12 = std::sin(q[0] + q[1]);

@@ -83,6 +83,7 @@ void Elbow3::chain(const VecQ& q, const VecQ& qdot, Chain& c) const {
 }
 
 void Elbow3::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const {
+  if (kinematics_from_shared_bases(d, q, qdot)) return;
   Chain c;
   chain(q, qdot, c);
   PointColumns<3> j, jd;

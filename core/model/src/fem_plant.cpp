@@ -96,6 +96,7 @@ void FemPlant::chain(const VecQ& q, const VecQ& qdot, Chain& c) const {
 }
 
 void FemPlant::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const {
+  if (kinematics_from_shared_bases(d, q, qdot)) return;
   Chain c;
   chain(q, qdot, c);
   const int nl = dof();

@@ -93,6 +93,7 @@ std::unique_ptr<Model> PlanarPcc::with_params(const VecP& t) const {
 }
 
 void PlanarPcc::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const {
+  if (kinematics_from_shared_bases(d, q, qdot)) return;
   const int n = dof();
   planar::Chain ch(p_.base_position, p_.base_angle);
   for (int i = 0; i < n; ++i) ch.advance(p_.segments[static_cast<std::size_t>(i)].length, q[i], qdot[i]);

@@ -174,6 +174,7 @@ inline void columns(const std::array<SpatialPcc::CoordTwist, kMaxDof>& tw, int n
 }  // namespace
 
 void SpatialPcc::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const {
+  if (kinematics_from_shared_bases(d, q, qdot)) return;
   const int n = static_cast<int>(p_.segments.size());
   std::array<CoordTwist, kMaxDof> tw;
   Frame f{base_R_, p_.base_position, Vector3d::Zero(), Vector3d::Zero()};

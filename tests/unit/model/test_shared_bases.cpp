@@ -50,6 +50,10 @@ TEST_P(SharedBases, SharedEvaluationIsBitwiseAFreshOne) {
   for (int k = 0; k < 4; ++k) {
     const VecQ q = test::random_q(GetParam(), n, rng), qd = test::random_v(n, rng);
     const VecQ v = test::random_v(n, rng), a = test::random_v(n, rng);
+    // The simulator's order: kinematics first (which fills the shared terms), then the rest.
+    truth->compute_kinematics(dt, q, qd);
+    fresh_truth->compute_kinematics(ft, q, qd);
+    EXPECT_TRUE(dt.h == ft.h && dt.J == ft.J && dt.Jdot == ft.Jdot);
     // Alternate which model fills the shared terms first; the second one reuses them.
     if (k % 2 == 0) {
       truth->compute_dynamics(dt, q, qd);
@@ -71,6 +75,22 @@ TEST_P(SharedBases, SharedEvaluationIsBitwiseAFreshOne) {
   }
 }
 
+// Shared models serve compute_kinematics from the full evaluation: that is only a pure
+// speed-up if both give the same bits.
+TEST_P(SharedBases, KinematicsCallIsBitwiseTheFullEvaluationsKinematics) {
+  const auto m = make_preset(GetParam());
+  Data dk = m->make_data(), dd = m->make_data();
+  std::mt19937 rng(11);
+  for (int k = 0; k < 4; ++k) {
+    const VecQ q = test::random_q(GetParam(), m->dof(), rng), qd = test::random_v(m->dof(), rng);
+    m->compute_kinematics(dk, q, qd);
+    m->compute_dynamics(dd, q, qd);
+    EXPECT_TRUE(dk.h == dd.h);
+    EXPECT_TRUE(dk.J == dd.J);
+    EXPECT_TRUE(dk.Jdot == dd.Jdot);
+  }
+}
+
 TEST_P(SharedBases, SharedEvaluationAllocatesNothing) {
   const auto a = as_basis(make_preset(GetParam()));
   const auto b = as_basis(a->with_params(a->params()));
@@ -79,6 +99,7 @@ TEST_P(SharedBases, SharedEvaluationAllocatesNothing) {
   const int n = a->dof();
   const VecQ q = VecQ::Constant(n, 0.4), qd = VecQ::Constant(n, 0.1);
   teleop::testing::AllocationScope scope;
+  a->compute_kinematics(da, q, qd);
   a->compute_dynamics(da, q, qd);
   b->compute_regressor(db, q, qd, qd, qd);
   a->compute_dynamics(da, q, qd);

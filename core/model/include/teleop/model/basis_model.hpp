@@ -34,6 +34,7 @@ struct BasisCache {
   VecX h;
   MatXQ J, Jdot;
   bool valid = false;
+  bool busy = false;  // inside compute_bases (whose own kinematics call must not recurse)
 };
 
 class BasisModel : public Model {
@@ -66,6 +67,10 @@ class BasisModel : public Model {
   // Writes h, J, Jdot into d and every entry's unit-parameter terms into s.
   virtual void compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& qdot) const = 0;
   void set_name(std::string name) { name_ = std::move(name); }
+  // For compute_kinematics of shared models: fills h, J, Jdot from a full evaluation at
+  // (q, qdot), made now if the cache does not hold it (the law and the plant ask for the
+  // kinematics of the state the whole tick then evaluates). False when not shared.
+  bool kinematics_from_shared_bases(Data& d, const VecQ& q, const VecQ& qdot) const;
 
  private:
   // The unit-parameter terms at (q, qdot), from the shared cache when it holds them;
