@@ -105,13 +105,13 @@ bool BasisModel::kinematics_from_shared_bases(Data& d, const VecQ& q, const VecQ
 }
 
 void BasisModel::sum_dynamics(Data& d, const BasisScratch& s, const VecQ& qdot) const {
-  const int n = dof_, nn = n * n;
+  const int n = dof_, nn = n * n, np = static_cast<int>(kinds_.size());
   set_zero(d.M.data(), nn);
   set_zero(d.C.data(), nn);
   set_zero(d.B.data(), nn);
   set_zero(d.G.data(), n);
   set_zero(d.Kq.data(), n);
-  for (int j = 0; j < num_params(); ++j) {
+  for (int j = 0; j < np; ++j) {
     const auto u = static_cast<std::size_t>(j);
     const double th = theta_[j];
     switch (kinds_[u]) {
@@ -139,8 +139,8 @@ void BasisModel::compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, con
   eigen_assert(q.size() == dof_ && qdot.size() == dof_ && v.size() == dof_ && a.size() == dof_);
   const BasisScratch& s = bases(d, q, qdot);
   sum_dynamics(d, s, qdot);
-  const int n = dof_;
-  for (int j = 0; j < num_params(); ++j) {
+  const int n = dof_, np = static_cast<int>(kinds_.size());
+  for (int j = 0; j < np; ++j) {
     const auto u = static_cast<std::size_t>(j);
     switch (kinds_[u]) {
       case ParamKind::Inertial: {
