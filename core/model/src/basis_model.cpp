@@ -1,5 +1,6 @@
 #include "teleop/model/basis_model.hpp"
 
+#include <array>
 #include <cstring>
 #include <stdexcept>
 #include <typeinfo>
@@ -147,14 +148,20 @@ void BasisModel::compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, con
         // M_j a + C_j v + G_j with the operation order of Eigen's (non-FMA) matrix-vector
         // product, which the shipped scenarios were validated with: they are sensitive to
         // the last bit (docs/model.md). Each product accumulates over columns from zero.
+        // Column by column (contiguous), each row still summed over c = 0, 1, ... in order.
         const double* Mj = s.M[u].data();
         const double* Cj = s.C[u].data();
-        for (int r = 0; r < n; ++r) {
-          double ma = 0.0, cv = 0.0;
-          for (int c = 0; c < n; ++c) ma += Mj[c * n + r] * a[c];
-          for (int c = 0; c < n; ++c) cv += Cj[c * n + r] * v[c];
-          d.Y(r, j) = (ma + cv) + s.G[u][r];
+        std::array<double, kMaxDof> ma, cv;  // NOLINT: the first n entries are zeroed below
+        for (int r = 0; r < n; ++r) ma[static_cast<std::size_t>(r)] = cv[static_cast<std::size_t>(r)] = 0.0;
+        for (int c = 0; c < n; ++c) {
+          const double ac = a[c], vc = v[c];
+          for (int r = 0; r < n; ++r) {
+            ma[static_cast<std::size_t>(r)] += Mj[c * n + r] * ac;
+            cv[static_cast<std::size_t>(r)] += Cj[c * n + r] * vc;
+          }
         }
+        for (int r = 0; r < n; ++r)
+          d.Y(r, j) = (ma[static_cast<std::size_t>(r)] + cv[static_cast<std::size_t>(r)]) + s.G[u][r];
         break;
       }
       case ParamKind::Stiffness:
