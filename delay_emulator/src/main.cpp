@@ -3,6 +3,7 @@
 // reordering, bandwidth; per topic and direction, seeded). Samples are forwarded unchanged
 // (source stamps and sequence numbers preserved); the listener threads stamp each arrival
 // and hand it over lock-free; one relay thread releases samples at their scheduled times.
+#include <algorithm>
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cmath>
@@ -176,6 +177,14 @@ int main(int argc, char** argv) {
 
   std::vector<std::unique_ptr<ChannelBase>> chans;
   std::optional<transport::Participant> pl, pf;
+  // The DDS threads are created with the participants and inherit this thread's policy: with
+  // --fifo they run SCHED_FIFO 10 below the relay loop, so a busy host cannot starve the
+  // receive path (measured: 50-100 ms silences under two compiler jobs without it).
+  if (fifo > 0) {
+    runtime::RealtimeOptions dds_rt;
+    dds_rt.fifo_priority = std::max(1, fifo - 10);
+    (void)runtime::apply_realtime(dds_rt);
+  }
   try {
     transport::ParticipantOptions ol, of;
     ol.vendor = *transport::parse_vendor(leader_dds);
@@ -200,6 +209,9 @@ int main(int argc, char** argv) {
           chans.push_back(std::make_unique<Channel<transport::SessionAnnounce>>(name, lp, src, dst, transport::topics::announce(from), link.qos));
         else if (cls == "monitor")
           chans.push_back(std::make_unique<Channel<transport::MonitorReport>>(name, lp, src, dst, transport::topics::monitor(from), link.qos));
+        else if (cls == "clock")  // requests travel from the leader's side, replies back to it
+          chans.push_back(std::make_unique<Channel<transport::ClockSync>>(
+              name, lp, src, dst, l2f ? transport::topics::kClockRequest : transport::topics::kClockReply, link.qos));
       }
     }
   } catch (const transport::TransportError& e) {
