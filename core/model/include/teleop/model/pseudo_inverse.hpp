@@ -47,14 +47,17 @@ inline void adjugate(const Mat& a, Mat& adj) {
   }
 }
 
-// Planar task space (m = 2): the computation on fixed 2x2 matrices, with closed-form
-// determinant and inverse and no factorisation set-up.
-inline PinvResult damped_pinv_2d(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt, MatQX& jpinv,
-                                 MatQX& jpinv_dot) {
-  using Mat = Eigen::Matrix2d;
-  Mat a, adot;
-  a.noalias() = j.lazyProduct(j.transpose());
-  adot.noalias() = jdot.lazyProduct(j.transpose());
+// The computation on m x m task-space matrices of type Mat. Fixed 2x2 for planar task spaces:
+// closed-form determinant and inverse, no factorisation set-up. Dynamic otherwise (3-D), where
+// inverse() goes through an LU factorisation: kept as validated, since the shipped spatial
+// scenarios' claims are sensitive to the last bit (docs/model.md) and a fixed 3x3 changes it.
+template <class Mat>
+inline PinvResult damped_pinv_impl(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt, MatQX& jpinv,
+                                   MatQX& jpinv_dot) {
+  Mat a;
+  a.noalias() = j * j.transpose();
+  Mat adot;
+  adot.noalias() = jdot * j.transpose();
   adot += adot.transpose().eval();
   Mat adj;
   adjugate(a, adj);
@@ -70,13 +73,15 @@ inline PinvResult damped_pinv_2d(const MatXQ& j, const MatXQ& jdot, const PinvOp
   }
   Mat b = a;
   b.diagonal().array() += r.mu2;
-  const Mat binv = b.inverse();
-  jpinv.noalias() = j.transpose().lazyProduct(binv);
+  Mat binv;
+  binv = b.inverse();
+  jpinv.noalias() = j.transpose() * binv;
   Mat bdot = adot;
   bdot.diagonal().array() += mu2dot;
-  const Mat tmp = binv * bdot * binv;
-  jpinv_dot.noalias() = jdot.transpose().lazyProduct(binv);
-  jpinv_dot.noalias() -= j.transpose().lazyProduct(tmp);
+  Mat tmp;
+  tmp.noalias() = binv * bdot * binv;
+  jpinv_dot.noalias() = jdot.transpose() * binv;
+  jpinv_dot.noalias() -= j.transpose() * tmp;
   return r;
 }
 }  // namespace detail
@@ -84,39 +89,8 @@ inline PinvResult damped_pinv_2d(const MatXQ& j, const MatXQ& jdot, const PinvOp
 // Writes J^+ into jpinv and d/dt J^+ into jpinv_dot (both dof x task). No allocation.
 inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt,
                               MatQX& jpinv, MatQX& jpinv_dot) {
-  if (j.rows() == 2) return detail::damped_pinv_2d(j, jdot, opt, jpinv, jpinv_dot);
-  // 3-D task space: dynamic-size arithmetic, kept as validated. The shipped spatial scenarios'
-  // claims are sensitive to the last bit (docs/model.md), so a faster fixed-size 3x3 path
-  // (like the 2-D one) waits for those claims to be made robust.
-  MatX a;
-  a.noalias() = j * j.transpose();
-  MatX adot;
-  adot.noalias() = jdot * j.transpose();
-  adot += adot.transpose().eval();
-  MatX adj;
-  detail::adjugate(a, adj);
-  PinvResult r;
-  r.det = a.determinant();
-  double mu2dot = 0.0;
-  if (r.det < opt.det_threshold) {
-    const double ratio = 1.0 - std::max(r.det, 0.0) / opt.det_threshold;
-    const double ddet = (adj * adot).trace();
-    r.mu2 = opt.mu_max * opt.mu_max * ratio * ratio;
-    mu2dot = r.det > 0.0 ? -2.0 * opt.mu_max * opt.mu_max * ratio * ddet / opt.det_threshold : 0.0;
-    r.damped = r.mu2 > 0.0;
-  }
-  MatX b = a;
-  b.diagonal().array() += r.mu2;
-  MatX binv;
-  binv = b.inverse();  // dynamic size: through an LU factorisation
-  jpinv.noalias() = j.transpose() * binv;
-  MatX bdot = adot;
-  bdot.diagonal().array() += mu2dot;
-  MatX tmp;
-  tmp.noalias() = binv * bdot * binv;
-  jpinv_dot.noalias() = jdot.transpose() * binv;
-  jpinv_dot.noalias() -= j.transpose() * tmp;
-  return r;
+  if (j.rows() == 2) return detail::damped_pinv_impl<Eigen::Matrix2d>(j, jdot, opt, jpinv, jpinv_dot);
+  return detail::damped_pinv_impl<MatX>(j, jdot, opt, jpinv, jpinv_dot);
 }
 
 }  // namespace teleop::model
