@@ -5,9 +5,11 @@ add_library(teleop_node STATIC
   src/gate.cpp
   src/hardware_port.cpp
   src/options.cpp
+  src/playout.cpp
   src/robot_port.cpp
   src/session.cpp
-  src/stream.cpp)
+  src/stream.cpp
+  src/supervision.cpp)
 add_library(teleop::node ALIAS teleop_node)
 target_include_directories(teleop_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(teleop_node
