@@ -29,7 +29,8 @@ struct PinvResult {
 
 namespace detail {
 // adj(A) for the (at most 3x3) Gram matrix: d det(A)/dt = tr(adj(A) Adot).
-inline void adjugate(const MatX& a, MatX& adj) {
+template <class Mat>
+inline void adjugate(const Mat& a, Mat& adj) {
   const auto n = a.rows();
   adj.resize(n, n);
   if (n == 1) {
@@ -45,19 +46,21 @@ inline void adjugate(const MatX& a, MatX& adj) {
     }
   }
 }
-}  // namespace detail
 
-// Writes J^+ into jpinv and d/dt J^+ into jpinv_dot (both dof x task). No allocation.
-inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt,
-                              MatQX& jpinv, MatQX& jpinv_dot) {
-  const auto m = j.rows();
-  MatX a;
+// The computation on m x m task-space matrices of type Mat. Fixed 2x2 for planar task spaces:
+// closed-form determinant and inverse, no factorisation set-up. Dynamic otherwise (3-D), where
+// inverse() goes through an LU factorisation: kept as validated, since the shipped spatial
+// scenarios' claims are sensitive to the last bit (docs/model.md) and a fixed 3x3 changes it.
+template <class Mat>
+inline PinvResult damped_pinv_impl(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt, MatQX& jpinv,
+                                   MatQX& jpinv_dot) {
+  Mat a;
   a.noalias() = j * j.transpose();
-  MatX adot;
+  Mat adot;
   adot.noalias() = jdot * j.transpose();
   adot += adot.transpose().eval();
-  MatX adj;
-  detail::adjugate(a, adj);
+  Mat adj;
+  adjugate(a, adj);
   PinvResult r;
   r.det = a.determinant();
   double mu2dot = 0.0;
@@ -68,19 +71,26 @@ inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptio
     mu2dot = r.det > 0.0 ? -2.0 * opt.mu_max * opt.mu_max * ratio * ddet / opt.det_threshold : 0.0;
     r.damped = r.mu2 > 0.0;
   }
-  MatX b = a;
+  Mat b = a;
   b.diagonal().array() += r.mu2;
-  MatX binv;
-  binv = b.inverse();  // at most 3x3: closed-form inverse inside Eigen
+  Mat binv;
+  binv = b.inverse();
   jpinv.noalias() = j.transpose() * binv;
-  MatX bdot = adot;
+  Mat bdot = adot;
   bdot.diagonal().array() += mu2dot;
-  MatX tmp;
+  Mat tmp;
   tmp.noalias() = binv * bdot * binv;
   jpinv_dot.noalias() = jdot.transpose() * binv;
   jpinv_dot.noalias() -= j.transpose() * tmp;
-  (void)m;
   return r;
+}
+}  // namespace detail
+
+// Writes J^+ into jpinv and d/dt J^+ into jpinv_dot (both dof x task). No allocation.
+inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt,
+                              MatQX& jpinv, MatQX& jpinv_dot) {
+  if (j.rows() == 2) return detail::damped_pinv_impl<Eigen::Matrix2d>(j, jdot, opt, jpinv, jpinv_dot);
+  return detail::damped_pinv_impl<MatX>(j, jdot, opt, jpinv, jpinv_dot);
 }
 
 }  // namespace teleop::model
