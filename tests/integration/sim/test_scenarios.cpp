@@ -41,20 +41,33 @@ std::vector<double> let_go_drifts(const sim::RunResult& r) {
 // robots at rest the undelayed sync error equals ||e_s||. We allow twice that (14.3 mm) for
 // residual motion and the sampled-data chatter outside the layer (SEED_NOTES 7). The proof's
 // own ultimate bound sqrt(xi / lambda_min(Q)) = sqrt(0.0125 / 0.02) = 0.79 m is far looser.
+// The closed loop is chaotic in the phi angles: starts that differ by 1e-15 relative end the
+// phases differently, so the claim is checked on three such starts, not on one bit pattern.
+// The first free phase (0-5 s) is the start-up from a follower 0.17 m off the leader, with
+// the phi_2 mode sampled-unstable while theta_2 is small (SEED_NOTES 7): over nine perturbed
+// starts its end error was 2.2-21.3 mm, so it gets its own bound of 30 mm; the five phases
+// after a let-go were 3.3-4.8 mm on all nine, against the derived 14.3 mm.
 TEST(SpatialRtsbt, BoundedOver80sAndSynchronisedAtEveryFreePhaseEnd) {
   const auto sc = sim::load_scenario(file("spatial_rtsbt"));
   const double threshold = 2.0 * sc.follower.law.disturbance.varepsilon / sc.gains.lambda;
-  const auto r = run("spatial_rtsbt");
-  ASSERT_FALSE(r.diverged) << r.divergence_reason;
-  EXPECT_NEAR(r.sim_time_s, 80.0, 1e-9);
-  EXPECT_LT(r.summary["sync_error_m"]["max"].get<double>(), 2.5);
-  int free_phases = 0;
-  for (const auto& p : r.phases) {
-    if (p.phase.target) continue;
-    ++free_phases;
-    EXPECT_LT(p.final_sync_error_m, threshold) << "free phase ending at " << p.phase.end_s << " s";
+  const double startup_bound = 0.030;
+  for (int k = 0; k < 3; ++k) {
+    char q0[160];
+    std::snprintf(q0, sizeof q0, "follower.q0=[%.17g, -0.5235987755982988, 0.2617993877991494, 0.5235987755982988]",
+                  sc.follower.q0[0] * (1.0 + k * 1e-15));
+    const auto r = run("spatial_rtsbt", {q0});
+    ASSERT_FALSE(r.diverged) << "start " << k << ": " << r.divergence_reason;
+    EXPECT_NEAR(r.sim_time_s, 80.0, 1e-9);
+    EXPECT_LT(r.summary["sync_error_m"]["max"].get<double>(), 2.5);
+    int free_phases = 0;
+    for (const auto& p : r.phases) {
+      if (p.phase.target) continue;
+      const double bound = free_phases == 0 ? startup_bound : threshold;
+      ++free_phases;
+      EXPECT_LT(p.final_sync_error_m, bound) << "start " << k << ", free phase ending at " << p.phase.end_s << " s";
+    }
+    EXPECT_EQ(free_phases, 6);
   }
-  EXPECT_EQ(free_phases, 6);
 }
 
 // The (theta, phi) chart is singular at theta_i = 0: the phi inertia scales with theta^2, so
@@ -97,6 +110,8 @@ TEST(SpatialAvoid, ListedPointsStayOutsideSafeDistance) {
 // 4.5.1 / Remark 4.3: at the let-go instants the adaptive law shows the larger transient.
 // Measured as the leader's displacement in the free phase after the operator lets go.
 // 36 s covers the let-gos at 15 s and 30 s (ATSBT later diverges: see docs/control.md).
+// Pins the shipped start only: the ATSBT run is chaotic and fragile. Of six starts perturbed by
+// 1e-15 relative in q_s(0), five diverged within 36 s (6-18 s; unprojected adaptation, docs/control.md).
 TEST(SpatialAtsbtVsRtsbt, AdaptiveHasLargerLetGoTransient) {
   const auto robust = run("spatial_atsbt_vs_rtsbt", {"law=rtsbt", "duration_s=36"});
   const auto adaptive = run("spatial_atsbt_vs_rtsbt", {"law=atsbt", "duration_s=36"});
