@@ -129,10 +129,4 @@ SideSetup make_simulated_follower(const sim::Scenario& sc) {
   return s;
 }
 
-std::optional<std::string> hardware_follower_unavailable_reason() {
-  return std::string(
-      "--plant hardware is not available in this build: bridge/ provides the pneumatic board protocol and the "
-      "serial link, but no torque-driven follower plant (torque->PWM map + motion-capture state) yet");
-}
-
 }  // namespace teleop::node

@@ -122,7 +122,7 @@ TEST(LeaderLoss, FollowerHoldsWithinBoundThenResyncsWithoutJump) {
   std::int64_t kill_ns = 0;
   {
     Proc l1(node(kLeader, "fastdds", 65, dir + "/l1", "24"), dir + "/l1.log");
-    // Wait until the follower's session runs (first leader's preroll 1.05 s + discovery), then 4 s more.
+    // Wait until the follower's session runs (first leader's preroll 1.7 s + discovery), then 4 s more.
     std::this_thread::sleep_for(seconds(9));
     kill_ns = realtime_ns();
     l1.signal(SIGKILL);

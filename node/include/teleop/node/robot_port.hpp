@@ -53,8 +53,4 @@ struct SideSetup {
 // Simulated soft follower + walls + disturbance (4.18) from the scenario's follower section.
 [[nodiscard]] SideSetup make_simulated_follower(const sim::Scenario& sc);
 
-// The follower on the real pneumatic rig. nullopt with the reason when not available
-// (bridge/ has the board protocol and serial link, not yet a torque-driven plant).
-[[nodiscard]] std::optional<std::string> hardware_follower_unavailable_reason();
-
 }  // namespace teleop::node
