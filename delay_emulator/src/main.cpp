@@ -177,14 +177,7 @@ int main(int argc, char** argv) {
 
   std::vector<std::unique_ptr<ChannelBase>> chans;
   std::optional<transport::Participant> pl, pf;
-  // The DDS threads are created with the participants and inherit this thread's policy: with
-  // --fifo they run SCHED_FIFO 10 below the relay loop, so a busy host cannot starve the
-  // receive path (measured: 50-100 ms silences under two compiler jobs without it).
-  if (fifo > 0) {
-    runtime::RealtimeOptions dds_rt;
-    dds_rt.fifo_priority = std::max(1, fifo - 10);
-    (void)runtime::apply_realtime(dds_rt);
-  }
+  runtime::set_inherited_priority_for_helper_threads(fifo);  // DDS threads: FIFO below the loop
   try {
     transport::ParticipantOptions ol, of;
     ol.vendor = *transport::parse_vendor(leader_dds);

@@ -215,14 +215,7 @@ int run_node(const NodeOptions& o) {
   std::optional<transport::Writer<transport::SessionAnnounce>> announce_writer;
   std::optional<transport::Reader<transport::MonitorReport>> monitor_reader;
   std::optional<transport::Writer<transport::MonitorReport>> monitor_writer;
-  // DDS threads are created with the participant and inherit this thread's policy: with --fifo
-  // they run SCHED_FIFO 10 below the loop, so a busy host cannot starve the receive path
-  // (measured: 50-100 ms silences, i.e. holds, under two compiler jobs without it).
-  if (o.fifo_priority > 0) {
-    runtime::RealtimeOptions dds_rt;
-    dds_rt.fifo_priority = std::max(1, o.fifo_priority - 10);
-    (void)runtime::apply_realtime(dds_rt);
-  }
+  runtime::set_inherited_priority_for_helper_threads(o.fifo_priority);  // DDS threads: FIFO below the loop
   try {
     transport::ParticipantOptions po;
     po.vendor = *vendor;

@@ -1,5 +1,7 @@
 #include "teleop/runtime/realtime.hpp"
 
+#include <algorithm>
+
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -56,6 +58,13 @@ RealtimeReport apply_realtime(const RealtimeOptions& options) {
     }
   }
   return r;
+}
+
+void set_inherited_priority_for_helper_threads(int loop_priority) {
+  if (loop_priority <= 0) return;
+  RealtimeOptions o;
+  o.fifo_priority = std::max(1, loop_priority - 10);
+  (void)apply_realtime(o);
 }
 
 }  // namespace teleop::runtime

@@ -38,23 +38,40 @@ std::int64_t realtime_ns() {
 // (test_node_monitors.cpp): its actions are not applied here.
 const std::vector<std::string> kTolerant = {"--hold-timeout", "2", "--late-margin", "2", "--observe-only"};
 
-// Tolerance of the comparison with teleop_sim: 10 % of the simulated value + 2 cm. Sources of
-// difference: the network adds ~0.1-1 ms to the 0.3 / 0.4 s delays (one more tick, at most),
-// the follower's loop phase is up to 0.5 ms off the leader's grid, and overrun ticks (the VM is
-// shared) are caught up by the plant with the torque of the late tick held.
-void expect_close_to_sim(const nlohmann::json& node_s, const nlohmann::json& sim_s) {
+// Tolerance of the comparison with teleop_sim. The spatial closed loop is chaotic in the phi
+// angles (docs/control.md): teleop_sim itself, started 1e-15 apart, gives a 12 s sync error rms
+// of 0.41-0.96 m (12 starts). A node run, whose sample timing differs by fractions of a ms, is
+// one more draw from that spread, so it is compared with the range of an ensemble of sims
+// started k * 1e-15 apart, widened by 10 % + 2 cm for what the network adds (~0.1-1 ms on the
+// 0.3 / 0.4 s delays, the follower's loop phase up to 0.5 ms off the leader's grid, overrun
+// ticks caught up with the late tick's torque held).
+void expect_close_to_sim(const nlohmann::json& node_s, const std::vector<nlohmann::json>& sims) {
   for (const char* k : {"rms", "max", "final"}) {
     const double a = node_s["sync_error_m"][k].get<double>();
-    const double b = sim_s["sync_error_m"][k].get<double>();
-    EXPECT_NEAR(a, b, 0.1 * b + 0.02) << "sync_error_m." << k;
+    double lo = 1e9, hi = -1e9;
+    for (const auto& s : sims) {
+      lo = std::min(lo, s["sync_error_m"][k].get<double>());
+      hi = std::max(hi, s["sync_error_m"][k].get<double>());
+    }
+    EXPECT_GE(a, 0.9 * lo - 0.02) << "sync_error_m." << k << " below the sims' range [" << lo << ", " << hi << "]";
+    EXPECT_LE(a, 1.1 * hi + 0.02) << "sync_error_m." << k << " above the sims' range [" << lo << ", " << hi << "]";
   }
 }
 
-nlohmann::json run_sim(const std::string& dir, const std::string& duration) {
-  Proc sim({kSim, "--scenario", kScenario, "--out", dir + "/sim", "--set", "duration_s=" + duration, "--no-plots", "-q"},
-           dir + "/sim.log");
-  EXPECT_EQ(sim.wait_for(seconds(60)), 0);
-  return load_json(dir + "/sim/summary.json");
+std::vector<nlohmann::json> run_sim(const std::string& dir, const std::string& duration, int starts = 8) {
+  std::vector<nlohmann::json> out;
+  for (int k = 0; k < starts; ++k) {
+    char q0[160];
+    std::snprintf(q0, sizeof q0, "follower.q0=[%.17g, -0.5235987755982988, 0.2617993877991494, 0.5235987755982988]",
+                  0.5235987755982988 * (1.0 + k * 1e-15));
+    const std::string out_dir = dir + "/sim" + std::to_string(k);
+    Proc sim({kSim, "--scenario", kScenario, "--out", out_dir, "--set", "duration_s=" + duration, "--set", q0,
+              "--no-plots", "-q"},
+             dir + "/sim.log");
+    EXPECT_EQ(sim.wait_for(seconds(60)), 0);
+    out.push_back(load_json(out_dir + "/summary.json"));
+  }
+  return out;
 }
 
 TEST(NodesThroughRelay, FollowerSummaryAgreesWithTeleopSim) {

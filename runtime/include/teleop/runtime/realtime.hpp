@@ -25,4 +25,10 @@ struct RealtimeReport {
 // Applies the options to the calling thread (and process for mlockall).
 [[nodiscard]] RealtimeReport apply_realtime(const RealtimeOptions& options);
 
+// Before creating DDS participants: threads created from now on by this thread inherit
+// SCHED_FIFO at loop_priority - 10 (at least 1), so a busy host cannot starve the receive path
+// below a SCHED_FIFO loop (measured: 50-100 ms silences under two compiler jobs without it).
+// loop_priority <= 0 does nothing. Best effort: a refusal shows later in apply_realtime's report.
+void set_inherited_priority_for_helper_threads(int loop_priority);
+
 }  // namespace teleop::runtime
