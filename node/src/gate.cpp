@@ -31,6 +31,7 @@ HoldGate::HoldGate(const GateConfig& c, int task_dim) : c_(c) {
   out_.X_ref = model::VecX::Zero(task_dim);
   out_.Xdot_ref = model::VecX::Zero(task_dim);
   held_ = model::VecX::Zero(task_dim);
+  offset_ = model::VecX::Zero(task_dim);
 }
 
 void HoldGate::enter(GateMode m, GateCause c) noexcept {
@@ -66,6 +67,7 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
     held_ = in.own_X != nullptr ? *in.own_X : out_.X_ref;
     enter(GateMode::hold, why);
   } else if (out_.mode == GateMode::hold && couple && !in.shutdown) {
+    offset_ = held_ - *in.remote_X;  // the reference starts where the hold left it: no jump
     enter(GateMode::resync, GateCause::peer_back);
   }
   switch (out_.mode) {
@@ -79,21 +81,22 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
       out_.Xdot_ref.setZero();
       break;
     case GateMode::resync: {
-      // Rate-limited ramp from the held point to the peer's (moving) state.
-      model::VecX step = *in.remote_X - held_;
-      const double n = step.norm();
+      // The offset to the peer's (moving) state closes at the resync speed.
+      const double n = offset_.norm();
       const double max_step = c_.resync_speed_m_s * dt;
       if (n <= max_step) {  // the last step is bounded too: no snap onto the peer
+        offset_.setZero();
         held_ = *in.remote_X;
         out_.X_ref = *in.remote_X;
         out_.Xdot_ref = *in.remote_Xdot;
         enter(GateMode::run, GateCause::resync_done);
         break;
       }
-      if (n > max_step) step *= max_step / n;
-      held_ += step;
+      const model::VecX closing = offset_ * (max_step / n);
+      offset_ -= closing;
+      held_ = *in.remote_X + offset_;
       out_.X_ref = held_;
-      out_.Xdot_ref = step / dt;
+      out_.Xdot_ref = *in.remote_Xdot - closing / dt;
       break;
     }
     case GateMode::sync: break;

@@ -88,6 +88,30 @@ TEST(HoldGate, PeerBackRampsAtTheResyncSpeedThenRuns) {
   EXPECT_TRUE(r.tick(0.0).X_ref.isApprox(r.rX));
 }
 
+// An operator moving away faster than the resync speed: the offset still closes at that speed
+// relative to the peer, so resync ends after |gap| / speed (a position ramp would never end).
+TEST(HoldGate, ResyncEndsAfterGapOverSpeedEvenWhenThePeerMovesFasterThanTheRamp) {
+  Rig r;
+  (void)r.tick(1.0);  // hold at (0, 0, -1); the peer at (0.5, 0, -1), gap 0.5 m
+  const double peer_speed = 0.3;
+  r.rXd = v3(peer_speed, 0, 0);
+  VecX prev_ref = r.tick(0.0).X_ref, prev_peer = r.rX;
+  ASSERT_EQ(r.gate->mode(), node::GateMode::resync);
+  int ticks = 1;
+  double max_rel_step = 0.0;
+  while (r.gate->mode() == node::GateMode::resync && ticks < 100000) {
+    r.rX += r.rXd * 1e-3;  // the peer walks away at 0.3 m/s
+    const auto& o = r.tick(0.0);
+    max_rel_step = std::max(max_rel_step, ((o.X_ref - prev_ref) - (r.rX - prev_peer)).norm());
+    prev_ref = o.X_ref;
+    prev_peer = r.rX;
+    ++ticks;
+  }
+  EXPECT_EQ(r.gate->mode(), node::GateMode::run);
+  EXPECT_NEAR(ticks * 1e-3, 0.5 / 0.1, 0.01);
+  EXPECT_LE(max_rel_step, 0.1 * 1e-3 + 1e-12);  // relative to the peer, never faster than 0.1 m/s
+}
+
 TEST(HoldGate, ShutdownHolds) {
   Rig r;
   const auto& o = r.tick(0.0, true, true);

@@ -20,8 +20,10 @@ enum class GateCause : std::uint8_t { none, session_start, peer_silent, peer_unm
 
 struct GateConfig {
   double hold_timeout_s = 0.05;    // silence of the peer's stream that triggers hold (= state deadline QoS)
-  // Max speed of the reference while resynchronising; resync ends when the ramp reaches the
-  // peer (a peer moving faster than this is followed at this speed until it slows down).
+  // Rate at which the offset between our reference and the peer's state closes while
+  // resynchronising: reference = peer + offset, so relative to the peer the reference moves at
+  // this speed, and resync ends after |gap| / speed however the peer moves (a ramp chasing the
+  // peer's position would never end while the operator moves faster than it).
   double resync_speed_m_s = 0.1;
   bool hold_tracks_self = false;   // leader: hold reference follows its own tip (no coupling force)
 };
@@ -65,6 +67,7 @@ class HoldGate final : public SafetyGate {
   GateConfig c_;
   GateOutput out_;
   model::VecX held_;
+  model::VecX offset_;  // resync: reference minus the peer's state, closing at resync_speed_m_s
 };
 
 }  // namespace teleop::node
