@@ -1,6 +1,7 @@
 # node/: what teleop_leader and teleop_follower share: session compatibility, inbound stream
 # checks, the safety gate (hold / resync), robot ports (simulated arm and plant), the loop.
 add_library(teleop_node STATIC
+  src/clock_sync.cpp
   src/compat.cpp
   src/gate.cpp
   src/hardware_port.cpp

@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
       "Exit codes: 0 done (duration or SIGINT/SIGTERM; statistics printed), 1 internal error,\n"
       "  2 bad command line or profile (file, field, reason), 6 DDS failure.");
   std::string profile_file, leader_dds = "fastdds", follower_dds = "cyclonedds", json_file;
-  int leader_domain = 0, follower_domain = 1, fifo = 0;
+  int leader_domain = 0, follower_domain = 1, fifo = 0, spin_us = 0;
   double duration_s = 0.0, stats_interval_s = 0.0;
   std::optional<std::uint64_t> seed;
   bool quiet = false;
@@ -159,6 +159,11 @@ int main(int argc, char** argv) {
   app.add_option("--stats-interval", stats_interval_s, "print the statistics table every S seconds (0: only at the end)");
   app.add_option("--json", json_file, "write the final statistics as JSON to this file");
   app.add_option("--fifo", fifo, "SCHED_FIFO priority of the relay thread (0: normal)")->check(CLI::Range(0, 99));
+  app.add_option("--spin-us", spin_us,
+                 "wake this many us before a scheduled release and spin to it: removes the timer's wake-up "
+                 "latency from the release for that much busy CPU per release (0: sleep to the release)")
+      ->check(CLI::Range(0, 500))
+      ->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "only the final JSON line on stdout");
   CLI11_PARSE(app, argc, argv);
   if (leader_domain == follower_domain) {
@@ -225,6 +230,7 @@ int main(int argc, char** argv) {
   // new arrivals (their receipt time was stamped by the listener, so polling adds no delay
   // error beyond the wake-up latency).
   constexpr std::int64_t kPollNs = 100'000;
+  const std::int64_t spin_ns = static_cast<std::int64_t>(spin_us) * 1000;
   const std::int64_t t0 = runtime::monotonic_ns();
   std::int64_t next_stats = t0 + static_cast<std::int64_t>(stats_interval_s * 1e9);
   while (!runtime::shutdown_requested()) {
@@ -237,11 +243,18 @@ int main(int argc, char** argv) {
       print_table(a);
       next_stats += static_cast<std::int64_t>(stats_interval_s * 1e9);
     }
-    std::int64_t wake = runtime::monotonic_ns() + kPollNs;
+    const std::int64_t poll = runtime::monotonic_ns() + kPollNs;
+    std::int64_t release = INT64_MAX;
     for (auto& c : chans)
-      if (auto r = c->next_release_ns()) wake = std::min(wake, *r);
+      if (auto r = c->next_release_ns()) release = std::min(release, *r);
+    // A release due before the next poll: sleep to spin_ns ahead of it, then spin onto it.
+    const bool spin = release <= poll && spin_ns > 0;
+    const std::int64_t wake = spin ? release - spin_ns : std::min(poll, release);
     timespec ts{static_cast<time_t>(wake / 1'000'000'000), static_cast<long>(wake % 1'000'000'000)};
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    if (spin)
+      while (runtime::monotonic_ns() < release) {
+      }
   }
 
   nlohmann::json j;

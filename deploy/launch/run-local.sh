@@ -5,9 +5,12 @@
 # and the plots in the output folder.
 #
 #   deploy/launch/run-local.sh [--scenario FILE] [--profile FILE] [--duration S] [--out DIR]
-#                              [--leader-dds V] [--follower-dds V] [--no-rt] [-- extra node options]
-# The three control/relay loops run SCHED_FIFO (priority 80, nodes; 70, relay) when this user
-# may (root, or an rtprio limit >= 80); --no-rt runs them with normal scheduling.
+#                              [--leader-dds V] [--follower-dds V] [--no-rt] [--spin-us N]
+#                              [-- extra node options]
+# The three control/relay loops run SCHED_FIFO (priority 80, nodes; 85, relay: its releases are
+# the link's timing) when this user may (root, or an rtprio limit >= 85); --no-rt runs them with
+# normal scheduling. --spin-us N: the loops wake N us early and spin onto each deadline (an idle
+# host then adds ~40 us less latency; a loaded one does worse, docs/nodes.md "Spinning").
 # Exit code: the follower's (0 ok; see docs/nodes.md), or 1 when a process failed to start.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -23,6 +26,7 @@ leader_dds=fastdds
 follower_dds=cyclonedds
 extra=()
 rt=1
+spin=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
@@ -32,7 +36,8 @@ while [[ $# -gt 0 ]]; do
     --leader-dds) leader_dds="$2"; shift 2 ;;
     --follower-dds) follower_dds="$2"; shift 2 ;;
     --no-rt) rt=0; shift ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    --spin-us) spin="$2"; shift 2 ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "run-local.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -49,12 +54,13 @@ echo "teleop: scenario $(basename "$scenario") (${scen_s} s), profile $(basename
 node_rt=() relay_rt=()
 if [[ $rt -eq 1 ]]; then
   rtprio="$(ulimit -r 2>/dev/null || echo 0)"
-  if [[ $EUID -eq 0 || "$rtprio" == unlimited || "${rtprio:-0}" -ge 80 ]]; then
-    node_rt=(--fifo 80) relay_rt=(--fifo 70)
+  if [[ $EUID -eq 0 || "$rtprio" == unlimited || "${rtprio:-0}" -ge 85 ]]; then
+    node_rt=(--fifo 80) relay_rt=(--fifo 85)
   else
     echo "teleop: normal scheduling (not root and rtprio limit ${rtprio}); README 'Real-time scheduling' says how to allow it"
   fi
 fi
+node_rt+=(--spin-us "$spin") relay_rt+=(--spin-us "$spin")
 
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; }

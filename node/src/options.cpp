@@ -18,6 +18,21 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--fifo", o.fifo_priority, "SCHED_FIFO priority for the control loop (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
   app.add_flag("--mlock", o.mlock, "lock all memory (mlockall)");
+  app.add_option("--spin-us", o.spin_us,
+                 "wake this many us before each deadline and spin to it: removes the timer's wake-up latency "
+                 "from every tick for that much busy CPU per period (0: sleep to the deadline)")
+      ->check(CLI::Range(0, 500))
+      ->capture_default_str();
+  app.add_flag("--clock-sync", o.clock_sync,
+               "leader: before the session, measure the offset to the follower's clock (NTP-style ClockSync "
+               "exchange, as teleop_clock) and run the session on the follower's clock; for two machines "
+               "without a common time source (the follower always answers)");
+  app.add_option("--clock-sync-exchanges", o.clock_sync_exchanges, "ClockSync requests for that estimate (50 Hz)")
+      ->check(CLI::Range(4, 10000))
+      ->capture_default_str();
+  app.add_option("--clock-shift-ms", o.clock_shift_ms,
+                 "testing: run this node's clock this far ahead of CLOCK_REALTIME (a machine whose clock is off)")
+      ->capture_default_str();
   app.add_option("--cpu", o.cpu, "pin the control loop to this CPU (-1: no pinning)");
   app.add_option("--peer-timeout", o.peer_timeout_s, "seconds to wait for a compatible peer before giving up (exit 4)")
       ->capture_default_str();

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "teleop/delay/stats.hpp"
+#include "teleop/node/clock_sync.hpp"
 #include "teleop/node/compat.hpp"
 #include "teleop/node/exit_codes.hpp"
 #include "teleop/node/gate.hpp"
@@ -51,11 +52,10 @@ using model::VecX;
 using transport::Role;
 using transport::TaskSpaceState;
 
-std::int64_t realtime_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+// Every stamp, arrival and event of the session is on this clock (clock_sync.hpp): the
+// follower's CLOCK_REALTIME, and the leader's corrected by --clock-sync.
+SessionClock g_clock;
+std::int64_t realtime_ns() noexcept { return g_clock.now_ns(); }
 
 struct Arrival {
   TaskSpaceState msg;
@@ -156,12 +156,13 @@ int run_node(const NodeOptions& o) {
     err("--dds: expected fastdds or cyclonedds, got '" + o.dds + "'");
     return kExitUsage;
   }
-  transport::TopicQos state_qos, announce_qos, monitor_qos;
+  transport::TopicQos state_qos, announce_qos, monitor_qos, clock_qos;
   try {
     const transport::QosProfile qos = o.qos_file.empty() ? transport::default_qos_profile() : transport::load_qos_profile(o.qos_file);
     state_qos = qos.at(transport::kQosState);
     announce_qos = qos.at(transport::kQosAnnounce);
     monitor_qos = qos.at(transport::kQosMonitor);
+    clock_qos = qos.at(transport::kQosClockSync);
   } catch (const transport::QosConfigError& e) {
     err(e.what());
     return kExitUsage;
@@ -215,6 +216,8 @@ int run_node(const NodeOptions& o) {
   std::optional<transport::Writer<transport::SessionAnnounce>> announce_writer;
   std::optional<transport::Reader<transport::MonitorReport>> monitor_reader;
   std::optional<transport::Writer<transport::MonitorReport>> monitor_writer;
+  std::optional<ClockServer> clock_server;
+  g_clock.set_shift_ns(static_cast<std::int64_t>(std::llround(o.clock_shift_ms * 1e6)));
   runtime::set_inherited_priority_for_helper_threads(o.fifo_priority);  // DDS threads: FIFO below the loop
   try {
     transport::ParticipantOptions po;
@@ -245,6 +248,7 @@ int run_node(const NodeOptions& o) {
     monitor_reader.emplace(
         part->make_reader<transport::MonitorReport>(transport::topics::monitor(peer_role), monitor_qos, rm));
     monitor_writer.emplace(part->make_writer<transport::MonitorReport>(transport::topics::monitor(o.role), monitor_qos));
+    if (!leader) clock_server.emplace(*part, clock_qos, g_clock);  // a --clock-sync leader asks; costs nothing otherwise
   } catch (const transport::TransportError& e) {
     err(std::string("transport: ") + e.what());
     return kExitTransport;
@@ -314,6 +318,35 @@ int run_node(const NodeOptions& o) {
   }
   say(std::string(peer_name) + " compatible (" + model_pair(sc) + ", lambda " + std::to_string(sc.gains.lambda) + ")");
 
+  // ---- clock: a --clock-sync leader moves onto the follower's clock before its first stamp
+  ClockProbeResult clock_probe;
+  std::uint64_t clock_discarded = 0;
+  if (leader && o.clock_sync) {
+    try {
+      clock_probe = probe_clock_offset(*part, clock_qos, g_clock, o.clock_sync_exchanges, 50.0, 5.0);
+    } catch (const transport::TransportError& e) {
+      err(std::string("--clock-sync: transport: ") + e.what());
+      return kExitTransport;
+    }
+    if (!clock_probe.estimate) {
+      err("--clock-sync: no clock estimate from the follower (" + std::to_string(clock_probe.replies) + " replies to " +
+          std::to_string(clock_probe.requests) +
+          " requests; a relay between them needs a 'clock' link in its profile, deploy/profiles/)");
+      return kExitNoPeer;
+    }
+    g_clock.set_offset_ns(clock_probe.estimate->offset_ns);
+    // The follower's states that came meanwhile were stamped on the uncorrected clock (and the
+    // ring overflowed while nobody popped): discarded, not counted as rejects of the session.
+    Arrival stale;
+    while (arrivals.try_pop(stale)) ++clock_discarded;
+    clock_discarded += arrival_drops.exchange(0);
+    char line[160];
+    std::snprintf(line, sizeof line, "clock offset to the follower %+.3f ms +- %.3f ms (%zu of %llu exchanges)",
+                  static_cast<double>(clock_probe.estimate->offset_ns) * 1e-6, clock_probe.estimate->uncertainty_s * 1e3,
+                  clock_probe.estimate->samples, static_cast<unsigned long long>(clock_probe.requests));
+    say(line);
+  }
+
   // ---- output
   std::unique_ptr<sim::CsvLog> csv;
   std::vector<std::string> header;
@@ -382,7 +415,9 @@ int run_node(const NodeOptions& o) {
   std::vector<ModeEvent> events(256);
   std::size_t n_events = 0;
   std::uint64_t events_dropped = 0;
-  delay::Histogram one_way(20e-6, 100000);
+  delay::Histogram one_way(5e-6, 1000000);  // 5 us bins up to 5 s
+  // Nominal tick time -> the state's write call: the sender's share of one_way (wake-up + step).
+  delay::Histogram publish_lateness(1e-6, 100000);
   InboundStream stream(period_ns, static_cast<std::int64_t>(std::llround((tbar_in + o.late_margin_s) * 1e9)));
   GateConfig gc;
   gc.hold_timeout_s = o.hold_timeout_s;
@@ -456,6 +491,7 @@ int run_node(const NodeOptions& o) {
   };
 
   runtime::PeriodicLoop loop(period_ns);
+  loop.set_wake_ahead_ns(static_cast<std::int64_t>(o.spin_us) * 1000);
   const std::int64_t rt_off = realtime_ns() - runtime::monotonic_ns();
   loop.start();
   std::int64_t first_deadline = 0, g_prev = INT64_MIN, steps = 1;
@@ -607,6 +643,7 @@ int run_node(const NodeOptions& o) {
         fill(out.force, robot.force());
         out.storage = own_terms;
         out.storage_count = session ? static_cast<std::uint8_t>(NodeSupervision::kTerms) : 0;
+        if (session) publish_lateness.add(static_cast<double>(realtime_ns() - now_rt) * 1e-9);
         (void)state_writer->write(out);
         if (session && tick % report_every == 0) {
           report.seq = ++reports_sent;
@@ -667,6 +704,19 @@ int run_node(const NodeOptions& o) {
             {"effective_delay_s", {{"count", ed.count()}, {"p50", finite_or_null(ed.percentile(0.5))},
                                    {"p99", finite_or_null(ed.percentile(0.99))}, {"max", finite_or_null(ed.max())}}}};
   };
+  auto clock_json = [&]() -> nlohmann::json {
+    nlohmann::json c = {{"sync", leader && o.clock_sync}, {"shift_s", static_cast<double>(g_clock.shift_ns()) * 1e-9},
+                        {"offset_s", static_cast<double>(g_clock.offset_ns()) * 1e-9}};
+    if (clock_server) c["answered"] = clock_server->answered();
+    if (clock_probe.estimate) {
+      c["uncertainty_s"] = clock_probe.estimate->uncertainty_s;
+      c["round_trip_s"] = clock_probe.estimate->round_trip_s;
+      c["exchanges"] = {{"requests", clock_probe.requests}, {"replies", clock_probe.replies},
+                        {"rejected", clock_probe.rejected}, {"in_window", clock_probe.estimate->samples}};
+      c["states_discarded_before_sync"] = clock_discarded;
+    }
+    return c;
+  };
   j["node"] = {
       {"role", transport::role_name(o.role)},
       {"dds", o.dds},
@@ -688,6 +738,9 @@ int run_node(const NodeOptions& o) {
                            {"min", finite_or_null(one_way.min())}, {"p50", finite_or_null(one_way.percentile(0.5))},
                            {"p99", finite_or_null(one_way.percentile(0.99))}, {"max", finite_or_null(one_way.max())},
                            {"configured_s", tbar_in}}},
+      {"publish_lateness_s", {{"count", publish_lateness.count()}, {"p50", finite_or_null(publish_lateness.percentile(0.5))},
+                              {"p99", finite_or_null(publish_lateness.percentile(0.99))},
+                              {"max", finite_or_null(publish_lateness.max())}}},
       {"holds", holds},
       {"resyncs", resyncs},
       {"hold_time_s", hold_time_s},
@@ -703,6 +756,7 @@ int run_node(const NodeOptions& o) {
                          : "core/monitor Supervisor observing only (--observe-only); HoldGate hold/resync"},
       {"monitor_reports", {{"sent", reports_sent}, {"peer_received", peer_reports}}},
       {"playout", playout_json()},
+      {"clock", clock_json()},
   };
   if (hw) {
     const bridge::HardwareStatus& hs = hw->status();

@@ -6,17 +6,21 @@
 #     the teleop_ping --raw round trip p50, same vendor pairing (leader Fast DDS -> follower Cyclone);
 #  3. emulator accuracy: delivered minus configured delay (relay's own release lateness, and
 #     the follower's measured one-way delay minus T_r) with the dissertation profile.
-# Prints a table and one JSON line. Usage: tests/bench/node/bench_nodes.sh [--build DIR] [--seconds S] [--fifo P]
+# Prints a table and one JSON line.
+# Usage: tests/bench/node/bench_nodes.sh [--build DIR] [--seconds S] [--fifo P] [--spin-us N]
+#   --spin-us N: nodes and relay wake N us early and spin onto each deadline/release
 set -euo pipefail
 BUILD_DIR=${BUILD_DIR:-build}
 SECONDS_RUN=15
 FIFO=0
+SPIN=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD_DIR=$2; shift 2 ;;
     --seconds) SECONDS_RUN=$2; shift 2 ;;
     --fifo) FIFO=$2; shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --spin-us) SPIN=$2; shift 2 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench_nodes: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -31,6 +35,9 @@ cleanup() { for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done; }
 trap cleanup EXIT
 rt=()
 [ "$FIFO" -gt 0 ] && rt=(--fifo "$FIFO" --mlock)
+rt+=(--spin-us "$SPIN")
+relay_rt=(--spin-us "$SPIN")
+[ "$FIFO" -gt 0 ] && relay_rt+=(--fifo $((FIFO + RELAY_ABOVE)))
 
 # pair NAME DOMAIN [node options...]: leader + follower directly on one domain. No operator
 # schedule: with a direct link (no 0.3/0.4 s delay) the forced phases of spatial_rtsbt are not
@@ -55,7 +62,7 @@ taskset -c 1 sh -c 'while :; do :; done' &
 busy=$!; PIDS+=("$busy")
 pair load 213 --cpu 0
 kill "$busy" 2>/dev/null || true
-"$D" --profile "$ROOT/deploy/profiles/dissertation.yaml" --leader-domain 214 --follower-domain 215 --json "$OUT/delay.json" -q >/dev/null &
+"$D" --profile "$ROOT/deploy/profiles/dissertation.yaml" --leader-domain 214 --follower-domain 215 --json "$OUT/delay.json" -q "${relay_rt[@]}" >/dev/null &
 dp=$!; PIDS+=("$dp")
 "$F" --config "$SC" --dds cyclonedds --domain 215 --duration "$SECONDS_RUN" --log "$OUT/emu/f" --no-plots -q "${rt[@]}" &
 fp=$!
@@ -65,6 +72,9 @@ wait "$fp"; kill -TERM "$dp"; wait "$dp" || true
 raw_p50=$(sed -E 's/.*"p50":([-0-9.e+]+).*/\1/' <<<"$raw_json")
 node_p50_us=$(jq '.node.one_way_delay_s.p50*1e6' "$OUT/idle/f/summary.json")
 added=$(awk -v n="$node_p50_us" -v r="$raw_p50" 'BEGIN{printf "%.1f", n - r/2}')
+# The sender's share: nominal tick time -> its write call (wake-up lateness + control step).
+pub_p50_us=$(jq '.node.publish_lateness_s.p50*1e6' "$OUT/idle/l/summary.json")
+transport_added=$(awk -v n="$node_p50_us" -v p="$pub_p50_us" -v r="$raw_p50" 'BEGIN{printf "%.1f", n - p - r/2}')
 printf "\n%-44s %12s %12s\n" "" "no load" "other core busy"
 for side in l f; do
   nm=$([ $side = l ] && echo leader || echo follower)
@@ -74,6 +84,8 @@ done
 printf "%-44s %12s\n" "raw DDS round trip p50 [us] (teleop_ping --raw)" "$raw_p50"
 printf "%-44s %12s\n" "node one-way p50 leader->follower [us]" "$node_p50_us"
 printf "%-44s %12s\n" "added by the nodes at p50 [us]" "$added"
+printf "%-44s %12s\n" "  of which leader tick -> write p50 [us]" "$pub_p50_us"
+printf "%-44s %12s\n" "  write -> follower listener above raw [us]" "$transport_added"
 emu_late=$(jq '[.channels[] | select(.channel|startswith("state")) | .release_lateness_us.p99] | max' "$OUT/delay.json")
 emu_node=$(jq '(.node.one_way_delay_s.p99 - 0.3)*1e6' "$OUT/emu/f/summary.json")
 printf "%-44s %12s\n" "emulator release lateness p99 [us]" "$emu_late"
@@ -81,8 +93,10 @@ printf "%-44s %12s\n" "follower one-way p99 minus T_r [us]" "$emu_node"
 jq -cn --argjson idle_l "$(jq .node.loop "$OUT/idle/l/summary.json")" --argjson idle_f "$(jq .node.loop "$OUT/idle/f/summary.json")" \
   --argjson load_l "$(jq .node.loop "$OUT/load/l/summary.json")" --argjson load_f "$(jq .node.loop "$OUT/load/f/summary.json")" \
   --argjson raw "$raw_json" --argjson node_p50 "$node_p50_us" --argjson added "$added" \
+  --argjson pub "$pub_p50_us" --argjson tr_added "$transport_added" --argjson spin "$SPIN" \
   --argjson emu_late "$emu_late" --argjson emu_node "$emu_node" --arg load "$(cut -d' ' -f1-3 /proc/loadavg)" \
   '{bench:"nodes", loadavg:$load, loop:{idle:{leader:$idle_l, follower:$idle_f}, busy_other_core:{leader:$load_l, follower:$load_f}},
-    raw_ping:$raw, node_one_way_p50_us:$node_p50, node_added_p50_us:$added,
+    spin_us:$spin, raw_ping:$raw, node_one_way_p50_us:$node_p50, node_added_p50_us:$added,
+    leader_tick_to_write_p50_us:$pub, write_to_listener_added_p50_us:$tr_added,
     emulator:{release_lateness_p99_us:$emu_late, follower_one_way_p99_minus_Tr_us:$emu_node}}'
 rm -rf "$OUT"

@@ -28,8 +28,9 @@ inline std::vector<std::string> relay(const std::string& profile, int ld, int fd
 }
 
 inline std::vector<std::string> node(const std::string& exe, const std::string& dds, int domain, const std::string& log,
-                                     const std::string& duration, std::vector<std::string> extra = {}) {
-  std::vector<std::string> a{exe, "--config", kScenario, "--dds", dds, "--domain", std::to_string(domain),
+                                     const std::string& duration, std::vector<std::string> extra = {},
+                                     const std::string& scenario = kScenario) {
+  std::vector<std::string> a{exe, "--config", scenario, "--dds", dds, "--domain", std::to_string(domain),
                              "--log", log, "--duration", duration, "--no-plots", "--peer-timeout", "40"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;

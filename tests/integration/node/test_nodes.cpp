@@ -124,29 +124,34 @@ TEST(NodesThroughRelay, AcrossTwoNetworkNamespaces) {
   expect_close_to_sim(load_json(dir + "/f/summary.json"), run_sim(dir, dur));
 }
 
+// On the planar rig scenario (4.6, T 0.04 s): the spatial follower's phi chatter (docs/control.md)
+// moves its tip at up to 3 m/s even while it holds still, which would hide a jump on resync.
 TEST(LeaderLoss, FollowerHoldsWithinBoundThenResyncsWithoutJump) {
   const std::string dir = teleop::test::fresh_dir("loss");
+  const std::string planar = teleop::test::kRoot + "/sim/scenarios/planar_rtsbt_exp.yaml";
   const double hold_timeout = 0.3, t_r = 0.02, resync_speed = 0.1;
   Proc d(relay("short.yaml", 65, 66, dir + "/delay.json"), dir + "/delay.log");
   // The follower's supervisor returns to run recover_clear_s + 0.5 s (sync settle) after the new
-  // leader's samples flow; only then does the gate resync. The new leader starts ~1 m away and
-  // its operator pushes 5 s into its session (then it moves faster than the 0.1 m/s ramp): with the
-  // default 2 s clear the ramp sometimes cannot close the gap before that (seen 1 in 3), so 0.5 s.
+  // leader's samples flow; only then does the gate resync (0.5 s instead of the default 2 s clear).
   Proc f(node(kFollower, "cyclonedds", 66, dir + "/f", "24",
               {"--hold-timeout", "0.3", "--resync-speed", "0.1", "--late-margin", "1", "--set",
-               "monitor.supervisor.recover_clear_s=0.5"}),
+               "monitor.supervisor.recover_clear_s=0.5"},
+              planar),
          dir + "/f.log");
   std::int64_t kill_ns = 0;
   {
-    Proc l1(node(kLeader, "fastdds", 65, dir + "/l1", "24"), dir + "/l1.log");
-    // Wait until the follower's session runs (first leader's preroll 1.7 s + discovery), then 4 s more.
-    std::this_thread::sleep_for(seconds(9));
+    Proc l1(node(kLeader, "fastdds", 65, dir + "/l1", "24", {}, planar), dir + "/l1.log");
+    // Kill at session time ~7 s (handshake, the preroll of 1 + 0.04 + 0.04 s, then 7 s): inside the
+    // operator's first push (5-15 s), so the new leader (at rest) starts away from the held follower.
+    for (int i = 0; i < 1500 && teleop::test::slurp(dir + "/f.log").find("leader compatible") == std::string::npos; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1080 + 7000));
     kill_ns = realtime_ns();
     l1.signal(SIGKILL);
     l1.wait_for(seconds(5));
   }
   std::this_thread::sleep_for(seconds(2));
-  Proc l2(node(kLeader, "fastdds", 65, dir + "/l2", "6"), dir + "/l2.log");
+  Proc l2(node(kLeader, "fastdds", 65, dir + "/l2", "6", {}, planar), dir + "/l2.log");
   EXPECT_EQ(l2.wait_for(seconds(60)), 0) << teleop::test::slurp(dir + "/l2.log");
   f.signal(SIGTERM);  // the follower holds, then exits cleanly
   EXPECT_EQ(f.wait_for(seconds(20)), 0) << teleop::test::slurp(dir + "/f.log");
@@ -180,6 +185,42 @@ TEST(LeaderLoss, FollowerHoldsWithinBoundThenResyncsWithoutJump) {
   EXPECT_LE(fs["node"]["max_tip_speed_m_s"]["resync"].get<double>(), 5 * resync_speed);
   // The second leader's stream ended before the follower's SIGTERM: the follower ends in hold.
   EXPECT_EQ(ev.back()["to"], "hold");
+}
+
+// Two machines without a common time source, stood in for by a leader whose clock runs 250 ms
+// ahead (--clock-shift-ms): with --clock-sync it measures the offset to the follower's clock
+// through the relay's ideal clock link and runs the session on it, so both sides see the
+// profile's true delays (20 / 30 ms) and reject nothing. Without the correction the follower
+// would see 270 ms, far beyond Tbar 0.04 s + the late margin, and reject every sample.
+TEST(ClockSync, LeaderWithAClockOffRunsTheSessionOnTheFollowersClock) {
+  const std::string dir = teleop::test::fresh_dir("clock");
+  const std::string planar = teleop::test::kRoot + "/sim/scenarios/planar_rtsbt_exp.yaml";
+  Proc d(relay("short.yaml", 96, 97, dir + "/delay.json"), dir + "/delay.log");
+  Proc f(node(kFollower, "cyclonedds", 97, dir + "/f", "4", {}, planar), dir + "/f.log");
+  Proc l(node(kLeader, "fastdds", 96, dir + "/l", "4", {"--clock-sync", "--clock-shift-ms", "250"}, planar),
+         dir + "/l.log");
+  ASSERT_EQ(l.wait_for(seconds(60)), 0) << teleop::test::slurp(dir + "/l.log");
+  ASSERT_EQ(f.wait_for(seconds(30)), 0) << teleop::test::slurp(dir + "/f.log");
+  const auto ls = load_json(dir + "/l/summary.json");
+  const auto fs = load_json(dir + "/f/summary.json");
+  const auto& c = ls["node"]["clock"];
+  ASSERT_TRUE(c["sync"].get<bool>()) << c.dump();
+  // Within the estimate's own uncertainty (half its best round trip + drift) plus 1 ms for the
+  // relay's hops, which a two-way method sees only as a possible asymmetry.
+  EXPECT_NEAR(c["offset_s"].get<double>(), 0.25, c["uncertainty_s"].get<double>() + 1e-3) << c.dump();
+  EXPECT_GE(fs["node"]["clock"]["answered"].get<int>(), 4);
+  // The delays as configured (short.yaml) plus the transport's hops, not shifted by 250 ms.
+  const double f_ow = fs["node"]["one_way_delay_s"]["p50"].get<double>();
+  const double l_ow = ls["node"]["one_way_delay_s"]["p50"].get<double>();
+  EXPECT_GT(f_ow, 0.020 - 1e-3);
+  EXPECT_LT(f_ow, 0.020 + 0.010);
+  EXPECT_GT(l_ow, 0.030 - 1e-3);
+  EXPECT_LT(l_ow, 0.030 + 0.010);
+  EXPECT_EQ(fs["node"]["rejects"]["too_late"].get<int>(), 0);
+  EXPECT_EQ(ls["node"]["rejects"]["too_late"].get<int>(), 0);
+  EXPECT_EQ(ls["node"]["rejects"]["queue_full"].get<int>(), 0);  // the states before the sync are not session rejects
+  EXPECT_LT(fs["sync_error_m"]["rms"].get<double>(), 0.05);     // and it tracks (sim: 0.017 m over 4 s)
+  d.signal(SIGTERM);
 }
 
 TEST(Handshake, IncompatiblePeerIsRefusedNamingTheMismatch) {

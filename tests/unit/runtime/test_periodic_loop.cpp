@@ -65,3 +65,29 @@ TEST(LoopStats, PercentilesFromTheHistogram) {
   EXPECT_EQ(s.overruns(), 1u);
   EXPECT_DOUBLE_EQ(s.max_us(), 2000.0);
 }
+
+// The wake-ahead sleeps short of the deadline and spins the rest: it must still never hand a
+// tick out before its deadline, stay on the grid, and allocate nothing.
+TEST(PeriodicLoop, WakeAheadSpinsOntoTheDeadlineNeverBeforeIt) {
+  PeriodicLoop loop(1'000'000);
+  loop.set_wake_ahead_ns(300'000);
+  EXPECT_EQ(loop.wake_ahead_ns(), 300'000);
+  loop.start();
+  const auto d0 = loop.deadline_ns();
+  teleop::testing::AllocationScope scope;
+  for (int i = 1; i <= 50; ++i) {
+    const auto late = loop.wait_next();
+    EXPECT_GE(late, 0);
+    EXPECT_GE(teleop::runtime::monotonic_ns(), loop.deadline_ns());
+    EXPECT_EQ((loop.deadline_ns() - d0) % 1'000'000, 0);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+}
+
+TEST(PeriodicLoop, WakeAheadIsClampedToHalfAPeriodAndNeverNegative) {
+  PeriodicLoop loop(1'000'000);
+  loop.set_wake_ahead_ns(5'000'000);
+  EXPECT_EQ(loop.wake_ahead_ns(), 500'000);  // a longer spin would be a busy loop, not a loop
+  loop.set_wake_ahead_ns(-1);
+  EXPECT_EQ(loop.wake_ahead_ns(), 0);
+}

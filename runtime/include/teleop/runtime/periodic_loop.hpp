@@ -23,6 +23,12 @@ class PeriodicLoop {
   // and skipped (the loop re-phases to the next future deadline: no burst of catch-up ticks).
   std::int64_t wait_next() noexcept;
 
+  // Sleeps only until deadline - ahead_ns and spins on the clock for the rest: the timer's
+  // wake-up latency (37 us p50 on the VM, bench_loop_jitter) then no longer delays the tick,
+  // at the price of up to ahead_ns of busy CPU per period. 0 (default) = sleep to the deadline.
+  void set_wake_ahead_ns(std::int64_t ahead_ns) noexcept;
+  [[nodiscard]] std::int64_t wake_ahead_ns() const noexcept { return ahead_ns_; }
+
   [[nodiscard]] std::int64_t period_ns() const noexcept { return period_ns_; }
   [[nodiscard]] std::int64_t deadline_ns() const noexcept { return deadline_ns_; }
   [[nodiscard]] std::uint64_t ticks() const noexcept { return ticks_; }
@@ -32,6 +38,7 @@ class PeriodicLoop {
  private:
   std::int64_t period_ns_;
   std::int64_t deadline_ns_ = 0;
+  std::int64_t ahead_ns_ = 0;
   std::uint64_t ticks_ = 0;
   LoopStats stats_;
 };

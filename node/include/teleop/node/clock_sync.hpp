@@ -1,0 +1,58 @@
+// The node's session clock and the clock-offset exchange of the handshake: the follower's clock
+// is the session's; a leader started with --clock-sync measures its offset to it (NTP-style
+// ClockSync ping-pong, core/delay's min filter) and stamps, ages and schedules in that clock,
+// so two machines without a common time source still see the true one-way delays.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <optional>
+
+#include "teleop/delay/clock_offset.hpp"
+#include "teleop/transport/participant.hpp"
+
+namespace teleop::node {
+
+// CLOCK_REALTIME + shift (--clock-shift-ms: a test stand-in for a machine whose clock is off)
+// - offset (local - follower, measured). Read from the loop and the DDS threads: atomics only.
+class SessionClock {
+ public:
+  [[nodiscard]] std::int64_t now_ns() const noexcept;
+  // The local clock before the offset correction (what the exchange measures).
+  [[nodiscard]] std::int64_t local_ns() const noexcept;
+  void set_shift_ns(std::int64_t ns) noexcept { shift_ns_.store(ns, std::memory_order_relaxed); }
+  void set_offset_ns(std::int64_t ns) noexcept { offset_ns_.store(ns, std::memory_order_relaxed); }
+  [[nodiscard]] std::int64_t shift_ns() const noexcept { return shift_ns_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::int64_t offset_ns() const noexcept { return offset_ns_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<std::int64_t> shift_ns_{0};
+  std::atomic<std::int64_t> offset_ns_{0};
+};
+
+// Follower: answers the leader's ClockSync requests from the DDS listener thread with its
+// receive and send times (t2, t3) on its session clock.
+class ClockServer {
+ public:
+  ClockServer(transport::Participant& part, const transport::TopicQos& qos, const SessionClock& clock);
+  [[nodiscard]] std::uint64_t answered() const noexcept { return answered_.load(std::memory_order_relaxed); }
+
+ private:
+  const SessionClock& clock_;
+  std::atomic<std::uint64_t> answered_{0};
+  transport::Writer<transport::ClockSync> writer_;
+  transport::Reader<transport::ClockSync> reader_;
+};
+
+struct ClockProbeResult {
+  std::optional<delay::OffsetEstimate> estimate;  // offset = local - follower
+  std::uint64_t requests = 0, replies = 0, rejected = 0;
+};
+
+// Leader, before the session: `exchanges` requests at rate_hz (after the reply path matched, up
+// to timeout_s), then the min-filter estimate. Not a real-time path (it allocates, it sleeps).
+[[nodiscard]] ClockProbeResult probe_clock_offset(transport::Participant& part, const transport::TopicQos& qos,
+                                                  const SessionClock& clock, int exchanges, double rate_hz,
+                                                  double timeout_s);
+
+}  // namespace teleop::node
