@@ -37,7 +37,8 @@ rt=()
 [ "$FIFO" -gt 0 ] && rt=(--fifo "$FIFO" --mlock)
 rt+=(--spin-us "$SPIN")
 relay_rt=(--spin-us "$SPIN")
-[ "$FIFO" -gt 0 ] && relay_rt+=(--fifo $((FIFO + RELAY_ABOVE)))
+# The relay above the loops (as the launcher): its releases are the emulated link's timing.
+[ "$FIFO" -gt 0 ] && relay_rt+=(--fifo $((FIFO + ${RELAY_ABOVE:-5})))
 
 # pair NAME DOMAIN [node options...]: leader + follower directly on one domain. No operator
 # schedule: with a direct link (no 0.3/0.4 s delay) the forced phases of spatial_rtsbt are not
