@@ -56,7 +56,7 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
       ->capture_default_str();
   app.add_flag("--playout", o.playout,
                "pass the peer's states through a playout buffer at the constant Tbar of that direction "
-               "(the law sees exactly Tbar; hosts' clocks assumed synchronised)");
+               "(the law sees exactly Tbar; clocks synchronised, or the leader with --clock-sync)");
   app.add_flag("!--no-plots", o.plots, "skip the gnuplot PNGs");
   app.add_flag("-q,--quiet", o.quiet, "no start-up and end messages on stdout");
   if (o.role == transport::Role::follower) {  // --plant hardware (docs/hil.md)
