@@ -530,6 +530,7 @@ int run_node(const NodeOptions& o) {
       have_remote = true;
       last_arrival_ns = a.arrival_ns;
       // Delayed assembly (as teleop_sim): the peer's terms for its stamp meet ours of that instant.
+      supervision.on_peer_energy(a.msg.energy_in);
       if (session) (void)supervision.on_peer_state(static_cast<double>(a.msg.stamp_ns - E) * 1e-9, v.age_s, rX,
                                                    a.msg.storage, a.msg.storage_count);
       if (have_E) assemble(a.msg);
@@ -642,6 +643,7 @@ int run_node(const NodeOptions& o) {
         fill(out.xdot, robot.Xdot());
         fill(out.force, robot.force());
         out.storage = own_terms;
+        out.energy_in = supervision.energy_in();
         out.storage_count = session ? static_cast<std::uint8_t>(NodeSupervision::kTerms) : 0;
         if (session) publish_lateness.add(static_cast<double>(realtime_ns() - now_rt) * 1e-9);
         (void)state_writer->write(out);

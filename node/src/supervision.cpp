@@ -40,6 +40,11 @@ struct NodeSupervision::Impl {
   VecQ tau_prev;
   bool have_prev = false;
   std::array<double, kTerms> terms{};
+  // Passivity observer/controller on this side's channel port (as teleop_sim): f = -taubar.
+  monitor::PassivityPort pass;
+  bool pass_control = false;
+  double e_in_peer = 0.0;  // the peer's E_in as last received (it carries its own delay)
+  VecX f_pass;             // f after the controller (sized once)
   // V_2 bound integration for the log (as teleop_sim: from the last restart of the history).
   bool anchored = false;
   double bound_t = 0.0, bound_g = 0.0;
@@ -88,6 +93,12 @@ NodeSupervision::NodeSupervision(const sim::Scenario& sc, bool leader, const mod
     lc.lambda_nominal = m.params.lambda;
     m.sched.emplace(lc);
   }
+  // The controller acts only when enabled and supervising; otherwise it observes.
+  monitor::PassivityConfig pcfg = ms.passivity;
+  pcfg.control = pcfg.control && ms.passivity_enabled && opt.apply;
+  m.pass = monitor::PassivityPort(pcfg);
+  m.pass_control = pcfg.control;
+  m.f_pass = VecX::Zero(ctrl.task_dim());
   m.lambda_now = m.lambda_min_applied = m.params.lambda;
   m.tau_prev = VecQ::Zero(ctrl.dof());
   rec_.present = true;
@@ -141,6 +152,10 @@ bool NodeSupervision::on_peer_state(double t_stamp_s, double delay_s, const VecX
   return true;
 }
 
+void NodeSupervision::on_peer_energy(double e_in_peer) noexcept { p_->e_in_peer = e_in_peer; }
+
+double NodeSupervision::energy_in() const noexcept { return p_->pass.e_in(); }
+
 void NodeSupervision::on_peer_report(const transport::MonitorReport& r) noexcept {
   peer_mode_ = r.mode;
   p_->peer_factor = r.mode == static_cast<std::uint8_t>(monitor::Mode::kDegraded) ? p_->sup_cfg.degrade_lambda_factor : 1.0;
@@ -169,6 +184,19 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
     // ramps out gravity compensation (the arm sagged and the coupled follower diverged), and the
     // nominal hold torque K^0 q + G^0 winds theta up whenever k^0 > k (docs/nodes.md).
     if (m.leader) monitor::apply_leader_coupling(*m.ctrl, m.d_ctrl, 1.0, so.leader_damping, q, qdot, law.Xdot, tau);
+  }
+  {
+    // Channel port: f = -taubar (the force of the channel on this robot), v = Xdot. When the
+    // energy leaving here would exceed what entered at the peer, the controller damps the deficit.
+    const VecX f = -law.taubar;
+    const monitor::PassivityResult pr = m.pass.step(m.dt, f, law.Xdot, m.e_in_peer, m.f_pass);
+    rec_.passivity_w_s = pr.w;
+    if (pr.active) {
+      m.ctrl->compute_kinematics(m.d_ctrl, q, qdot);
+      tau.noalias() += m.d_ctrl.J.transpose() * (m.f_pass - f);
+    }
+  }
+  if (opt_.apply) {
     if (m.sched) {
       // Inbound: the measured peak; outbound: its bound (the peer measures that direction).
       const double req = std::max(m.tbar_in, m.peak_in_s) + m.tbar_out;
@@ -249,6 +277,13 @@ nlohmann::json NodeSupervision::summary(const char* side_name) const {
               {"bound_radius", finite_or_null(s.bound_radius)},
               {"bound_max_ratio", s.bound_max_ratio},
               {"history_truncated", s.history_truncated},
+              {"passivity", {{"control", m.pass_control},
+                             {"min_observed_w", std::isfinite(m.pass.min_observed()) ? m.pass.min_observed() : 0.0},
+                             {"dissipated_J", m.pass.dissipated()},
+                             {"active_steps", m.pass.active_steps()},
+                             {"energy_in_J", m.pass.e_in()},
+                             {"energy_out_J", m.pass.e_out()},
+                             {"peer_energy_in_J", m.e_in_peer}}},
               {"delay_uncertainty_s", opt_.delay_uncertainty_s},
               {"peer_timeout_s", opt_.peer_timeout_s}};
 }

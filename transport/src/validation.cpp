@@ -56,10 +56,11 @@ std::optional<RejectReason> check_content(const TaskSpaceState& s, const Validat
   if (auto bad = check_role(s.role, r)) return bad;
   if (auto bad = check_dim(s.dim, r)) return bad;
   if (s.storage_count > kStorageTermsMax) return RejectReason::bad_count;
-  if (!all_finite(s.x) || !all_finite(s.xdot) || !all_finite(s.force) || !all_finite(s.storage))
+  if (!all_finite(s.x) || !all_finite(s.xdot) || !all_finite(s.force) || !all_finite(s.storage) ||
+      !std::isfinite(s.energy_in))
     return RejectReason::non_finite;
-  if (!within(s.x, r.max_abs) || !within(s.xdot, r.max_abs) || !within(s.force, r.max_abs))
-    return RejectReason::out_of_range;
+  if (!within(s.x, r.max_abs) || !within(s.xdot, r.max_abs) || !within(s.force, r.max_abs) || s.energy_in < 0.0)
+    return RejectReason::out_of_range;  // E_in integrates max(-p, 0): never negative
   return std::nullopt;
 }
 

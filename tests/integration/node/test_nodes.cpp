@@ -87,6 +87,15 @@ TEST(NodesThroughRelay, FollowerSummaryAgreesWithTeleopSim) {
   const auto ls = load_json(dir + "/l/summary.json");
   EXPECT_NEAR(ls["node"]["one_way_delay_s"]["p50"].get<double>(), 0.4, 0.005);
   EXPECT_GT(fs["node"]["rows"]["written"].get<int>(), 10000);
+  // The passivity observer's E_in crossed the relay in TaskSpaceState.energy_in (both vendors):
+  // what the follower last received is the leader's E_in of 0.3 s before the end, so at most
+  // the leader's final value, and the observer ran (it only observes: passivity not enabled).
+  const auto& fp = fs["monitor"]["passivity"];
+  const auto& lp = ls["monitor"]["passivity"];
+  EXPECT_GT(fp["peer_energy_in_J"].get<double>(), 0.0) << fp.dump();
+  EXPECT_LE(fp["peer_energy_in_J"].get<double>(), lp["energy_in_J"].get<double>() + 1e-12) << lp.dump();
+  EXPECT_GT(lp["peer_energy_in_J"].get<double>(), 0.0) << lp.dump();
+  EXPECT_EQ(fp["active_steps"].get<int>(), 0);
 }
 
 TEST(NodesThroughRelay, AcrossTwoNetworkNamespaces) {

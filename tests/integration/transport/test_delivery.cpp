@@ -23,6 +23,7 @@ tp::TaskSpaceState sample_state(std::uint64_t seq) {
   s.force = {-25.0, 0.0, 24.999};
   for (std::size_t i = 0; i < s.storage.size(); ++i) s.storage[i] = 0.5 * static_cast<double>(i) - 1.0;
   s.storage_count = 6;
+  s.energy_in = 0.3125 + static_cast<double>(seq);  // every field crosses, across vendors
   return s;
 }
 

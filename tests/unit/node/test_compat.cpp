@@ -42,7 +42,7 @@ TEST(Compatibility, EachMismatchIsNamed) {
     const char* field;
     void (*mutate)(transport::SessionAnnounce&);
   } cases[] = {
-      {"protocol_version", [](transport::SessionAnnounce& a) { a.protocol_version = 2; }},
+      {"protocol_version", [](transport::SessionAnnounce& a) { a.protocol_version = transport::kProtocolVersion + 1; }},
       {"dim", [](transport::SessionAnnounce& a) { a.dim = 2; }},
       {"control_rate_hz", [](transport::SessionAnnounce& a) { a.control_rate_hz = 500; }},
       {"lambda", [](transport::SessionAnnounce& a) { a.lambda = 1.2; }},

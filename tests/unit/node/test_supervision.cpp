@@ -20,6 +20,7 @@ struct Packet {
   double stamp = 0.0;
   VecX X, Xdot;
   std::array<double, transport::kStorageTermsMax> storage{};
+  double e_in = 0.0;
 };
 
 // One node's side driven by its simulated robot, with its supervision.
@@ -61,6 +62,7 @@ struct NodeSide {
     const auto& terms = sup->after_law(t, lo, r.q(), r.qdot(), fin, node::PeerStatus{peer_alive, true}, tau);
     std::copy(terms.begin(), terms.end(), p.storage.begin());
     p.stamp = t;
+    p.e_in = sup->energy_in();
     p.X = r.X();
     p.Xdot = r.Xdot();
     r.command(tau);
@@ -93,6 +95,7 @@ struct Pair {
       const Packet& p = l2f.front();
       f.ref.X = p.X;
       f.ref.Xdot = p.Xdot;
+      f.sup->on_peer_energy(p.e_in);
       (void)f.sup->on_peer_state(p.stamp, 0.3 + extra_delay_r, p.X, p.storage, 8);
       l2f.pop_front();
     }
@@ -100,6 +103,7 @@ struct Pair {
       const Packet& p = f2l.front();
       l.ref.X = p.X;
       l.ref.Xdot = p.Xdot;
+      l.sup->on_peer_energy(p.e_in);
       (void)l.sup->on_peer_state(p.stamp, 0.4, p.X, p.storage, 8);
       f2l.pop_front();
     }
@@ -205,6 +209,33 @@ TEST(NodeSupervision, ReportCarriesModeAndStorage) {
   p.l.sup->on_peer_report(r);
   (void)p.l.tick(p.t, true);
   EXPECT_EQ(p.l.sup->record().mode_s, static_cast<int>(monitor::Mode::kRun));
+}
+
+// The passivity observer/controller on each node's channel port, with E_in carried by the
+// peer's states: observing only, it sees the energy deficit of the delayed channel (W < 0) and
+// changes nothing; enabled, it damps exactly that deficit and E_out stays within what the peer
+// put in (W >= 0 up to the last step's rounding).
+TEST(NodeSupervision, PassivityControllerDampsTheChannelsDeficitOnlyWhenEnabled) {
+  Pair off;
+  Pair on(true, {"monitor.passivity.enabled=true"});
+  for (int k = 0; k < 3000; ++k) {
+    off.step();
+    on.step();
+  }
+  for (auto* side : {&off.f, &off.l}) {
+    const auto j = side->sup->summary("x")["passivity"];
+    EXPECT_FALSE(j["control"].get<bool>());
+    EXPECT_EQ(j["active_steps"].get<int>(), 0);
+    EXPECT_LT(j["min_observed_w"].get<double>(), 0.0) << j.dump();  // the delayed channel generates energy
+    EXPECT_GT(j["peer_energy_in_J"].get<double>(), 0.0) << j.dump();  // the peer's E_in arrived
+  }
+  for (auto* side : {&on.f, &on.l}) {
+    const auto j = side->sup->summary("x")["passivity"];
+    EXPECT_TRUE(j["control"].get<bool>());
+    EXPECT_GT(j["active_steps"].get<int>(), 0);
+    EXPECT_GT(j["dissipated_J"].get<double>(), 0.0);
+    EXPECT_LE(j["energy_out_J"].get<double>(), j["peer_energy_in_J"].get<double>() + 1e-6) << j.dump();
+  }
 }
 
 TEST(NodeSupervision, TickAllocatesNothing) {

@@ -22,13 +22,14 @@ tp::TaskSpaceState valid_state() {
 TEST(TransportValidation, ValidStateIsAccepted) { EXPECT_FALSE(tp::check_content(valid_state(), {}).has_value()); }
 
 TEST(TransportValidation, NanAndInfAnywhereAreNonFinite) {
-  for (int field = 0; field < 4; ++field) {
+  for (int field = 0; field < 6; ++field) {
     tp::TaskSpaceState s = valid_state();
     const double bad = field % 2 ? std::numeric_limits<double>::infinity() : std::nan("");
     if (field == 0) s.x[1] = bad;
     if (field == 1) s.xdot[2] = bad;
     if (field == 2) s.force[0] = bad;
     if (field == 3) s.storage[7] = bad;
+    if (field >= 4) s.energy_in = bad;
     EXPECT_EQ(tp::check_content(s, {}), tp::RejectReason::non_finite) << field;
   }
 }
@@ -62,6 +63,15 @@ TEST(TransportValidation, OptionalRangeBoundRejectsLargeValues) {
   tp::ValidationRules r;
   r.max_abs = 100.0;
   EXPECT_EQ(tp::check_content(s, r), tp::RejectReason::out_of_range);
+}
+
+// E_in integrates the power into the channel, max(-p, 0): a negative value is not a state.
+TEST(TransportValidation, NegativePassivityEnergyIsOutOfRange) {
+  tp::TaskSpaceState s = valid_state();
+  s.energy_in = 12.5;
+  EXPECT_FALSE(tp::check_content(s, {}).has_value());
+  s.energy_in = -1e-9;
+  EXPECT_EQ(tp::check_content(s, {}), tp::RejectReason::out_of_range);
 }
 
 TEST(TransportValidation, StorageCountAboveCapacityIsRejected) {

@@ -79,6 +79,7 @@ void state_fields(const In& in, Out& out) noexcept {
   copy(in.force, out.force);
   copy(in.storage, out.storage);
   out.storage_count = in.storage_count;
+  out.energy_in = in.energy_in;
 }
 
 template <class In, class Out>

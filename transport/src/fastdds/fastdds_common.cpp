@@ -88,6 +88,7 @@ void to_wire(const TaskSpaceState& in, gen::TaskSpaceState_& out) {
   out.force() = in.force;
   out.storage() = in.storage;
   out.storage_count(in.storage_count);
+  out.energy_in(in.energy_in);
 }
 
 void from_wire(const gen::TaskSpaceState_& in, TaskSpaceState& out) {
@@ -102,6 +103,7 @@ void from_wire(const gen::TaskSpaceState_& in, TaskSpaceState& out) {
   out.force = in.force();
   out.storage = in.storage();
   out.storage_count = in.storage_count();
+  out.energy_in = in.energy_in();
 }
 
 void to_wire(const SessionAnnounce& in, gen::SessionAnnounce_& out) {

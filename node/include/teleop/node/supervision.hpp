@@ -17,6 +17,7 @@
 #include "teleop/model/model.hpp"
 #include "teleop/monitor/lambda_scheduler.hpp"
 #include "teleop/monitor/node_monitor.hpp"
+#include "teleop/monitor/passivity_observer.hpp"
 #include "teleop/monitor/supervisor.hpp"
 #include "teleop/sim/records.hpp"
 #include "teleop/sim/scenario.hpp"
@@ -58,6 +59,10 @@ class NodeSupervision {
   // one-way delay, its X and storage terms. Returns true when it was assembled into V_1/V_2.
   bool on_peer_state(double t_stamp_s, double delay_s, const model::VecX& X,
                      const std::array<double, transport::kStorageTermsMax>& storage, std::uint8_t count) noexcept;
+  // Every accepted peer sample: its E_in (TaskSpaceState.energy_in), for the passivity observer.
+  void on_peer_energy(double e_in_peer) noexcept;
+  // This side's E_in for the outgoing TaskSpaceState.energy_in.
+  [[nodiscard]] double energy_in() const noexcept;
   // The peer's MonitorReport: its mode (lambda agreement, log column).
   void on_peer_report(const transport::MonitorReport& r) noexcept;
 

@@ -12,7 +12,7 @@ namespace teleop::transport {
 inline constexpr std::size_t kTaskDimMax = 3;      // idl TASK_DIM_MAX
 inline constexpr std::size_t kStorageTermsMax = 8; // idl STORAGE_TERMS_MAX
 inline constexpr std::size_t kModelNameMax = 63;   // idl MODEL_NAME_MAX (without the terminator)
-inline constexpr std::uint32_t kProtocolVersion = 1;
+inline constexpr std::uint32_t kProtocolVersion = 2;  // 2: TaskSpaceState.energy_in
 
 enum class Role : std::uint8_t { unknown = 0, leader = 1, follower = 2 };
 
@@ -37,6 +37,7 @@ struct TaskSpaceState {
   std::array<double, kTaskDimMax> force{};  // F_h at the leader, F_e at the follower
   std::array<double, kStorageTermsMax> storage{};  // local storage-function terms (4.11), (4.17)
   std::uint8_t storage_count{0};
+  double energy_in{0.0};      // passivity observer: E_in at the sender's port (J), non-decreasing, >= 0
   bool operator==(const TaskSpaceState&) const = default;
 };
 
