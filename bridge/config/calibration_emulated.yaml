@@ -1,30 +1,33 @@
 # Torque -> PWM calibration (2.6.1.3): per compartment tau = c0 + c1 u + c2 u^2 + c3 u^3,
 # u = duty in [0, 1], tau [Nm] = stiffness * steady curvature. a: tau > 0, b: tau < 0.
-# fitted by teleop_calibrate from teleop_pneumatic_emulator --step-response-csv (default plant)
-stiffness: 1
+# Fitted from the emulated rig (docs/hil.md: compartments 2.4 / 2.2 Nm at full supply, k 0.75):
+#   teleop_pneumatic_emulator --scenario sim/scenarios/planar_rtsbt_rig.yaml --step-response-csv steps.csv
+#   teleop_calibrate steps.csv -k 0.75 -o bridge/config/calibration_emulated.yaml
+# The stand-in plant (no --scenario) has the same compartments, so this map serves it too.
+stiffness: 0.75
 torque_deadband: 0
 segments:
   - a:
-      coefficients: [-0.002318203049, 2.123498248, -1.848562585, 0.5979631235]
+      coefficients: [0.008299331649, 6.071854785, -5.750224919, 2.06783358]
       duty_min: 0
       duty_max: 1
     b:
-      coefficients: [-0.002771453986, 1.869667502, -1.613112599, 0.5136037685]
+      coefficients: [0.00742130785, 5.561940365, -5.266983138, 1.89253361]
       duty_min: 0
       duty_max: 1
   - a:
-      coefficients: [-0.006912202517, 2.162763485, -1.936490711, 0.6485921911]
+      coefficients: [0.004853611731, 6.101280375, -5.816229187, 2.105870527]
       duty_min: 0
       duty_max: 1
     b:
-      coefficients: [-0.005024387063, 1.897487493, -1.680888578, 0.5598899573]
+      coefficients: [0.005730785927, 5.58274895, -5.317765953, 1.927240457]
       duty_min: 0
       duty_max: 1
   - a:
-      coefficients: [-0.002162362126, 2.107451905, -1.823973207, 0.5894081274]
+      coefficients: [0.00841712153, 6.059741452, -5.731715503, 2.061401289]
       duty_min: 0
       duty_max: 1
     b:
-      coefficients: [-0.0006234954545, 1.87884321, -1.665040676, 0.5579616356]
+      coefficients: [0.009031894406, 5.568728584, -5.305826399, 1.925767483]
       duty_min: 0
       duty_max: 1

@@ -1,20 +1,23 @@
 # Hardware emulators for the follower bridge: the pneumatic unit on a pty (running the
-# firmware's own board logic) with a soft-plant stand-in, and a NatNet (OptiTrack) server.
+# firmware's own board logic) driving the scenario's PCC plant (or a first-order stand-in),
+# and a NatNet (OptiTrack) server.
 add_library(teleop_sim_emulators
   src/pty_board.cpp
+  src/pneumatic_valves.cpp
   src/pneumatic_plant.cpp
+  src/pcc_rig.cpp
   src/rig_geometry.cpp
   src/natnet_writer.cpp
   src/natnet_server.cpp
 )
 add_library(teleop::sim_emulators ALIAS teleop_sim_emulators)
 target_include_directories(teleop_sim_emulators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(teleop_sim_emulators PUBLIC teleop_bridge_board teleop_bridge
+target_link_libraries(teleop_sim_emulators PUBLIC teleop_bridge_board teleop_bridge teleop::sim
   PRIVATE util Threads::Threads)
 teleop_warnings(teleop_sim_emulators)
 
 add_executable(teleop_pneumatic_emulator apps/pneumatic_emulator_main.cpp)
-target_link_libraries(teleop_pneumatic_emulator PRIVATE teleop::sim_emulators CLI11::CLI11)
+target_link_libraries(teleop_pneumatic_emulator PRIVATE teleop::sim_emulators teleop::runtime CLI11::CLI11)
 teleop_warnings(teleop_pneumatic_emulator)
 
 add_executable(teleop_natnet_emulator apps/natnet_emulator_main.cpp)

@@ -1,26 +1,54 @@
 // teleop_pneumatic_emulator: the pneumatic unit on a pty (the firmware's board logic), driving
-// a stand-in soft plant, optionally streaming the plant's markers as a NatNet server. The
-// follower runs against it exactly as against the rig: --serial <link> --natnet 127.0.0.1.
+// the scenario's PCC plant (--scenario, the HIL rig) or a first-order stand-in, optionally
+// streaming the plant's markers as a NatNet server. The follower runs against it exactly as
+// against the rig: --serial <link> --natnet 127.0.0.1.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <optional>
 #include <random>
+#include <variant>
 
 #include "common.hpp"
+#include "teleop/runtime/realtime.hpp"
 #include "teleop/sim/emulators/natnet_server.hpp"
+#include "teleop/sim/emulators/pcc_rig.hpp"
 #include "teleop/sim/emulators/pneumatic_plant.hpp"
 #include "teleop/sim/emulators/pty_board.hpp"
 #include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/sim/scenario.hpp"
 
 namespace em = teleop::sim::emulators;
 
 namespace {
 
+// The two plants behind the board, behind one face: step with the duties, read curvature.
+struct AnyPlant {
+  std::variant<em::PneumaticPlant, em::PccRig> p;
+  void step(std::span<const std::uint16_t> duty) {
+    if (auto* s = std::get_if<em::PneumaticPlant>(&p)) s->step(1e-3, duty);
+    else std::get<em::PccRig>(p).step(duty);
+  }
+  void reset() {
+    if (auto* s = std::get_if<em::PneumaticPlant>(&p)) s->reset();
+    else std::get<em::PccRig>(p).reset();
+  }
+  [[nodiscard]] std::span<const double> curvature() const {
+    if (const auto* s = std::get_if<em::PneumaticPlant>(&p)) return s->curvature();
+    return std::get<em::PccRig>(p).curvature();
+  }
+  [[nodiscard]] const std::vector<double>& pressure_kpa() const {
+    if (const auto* s = std::get_if<em::PneumaticPlant>(&p)) return s->pressure_kpa();
+    return std::get<em::PccRig>(p).pressure_kpa();
+  }
+};
+
 // Offline step responses for tools/teleop_calibrate: hold each duty, record steady curvature.
-int write_step_csv(const std::string& path, em::PneumaticPlantConfig pc, double noise_rad, double hold_s) {
+int write_step_csv(const std::string& path, AnyPlant& plant, int segments, const std::string& what, double noise_rad,
+                   double hold_s) {
   std::ofstream out(path);
   if (!out) {
     std::fprintf(stderr, "cannot write %s\n", path.c_str());
@@ -28,17 +56,17 @@ int write_step_csv(const std::string& path, em::PneumaticPlantConfig pc, double 
   }
   std::mt19937 rng(11);
   std::normal_distribution<double> noise(0.0, noise_rad);
-  out << "# steady curvature under constant duty, teleop_pneumatic_emulator plant\n";
+  out << "# steady curvature under constant duty, teleop_pneumatic_emulator " << what << "\n";
   out << "segment,compartment,duty,curvature\n";
-  em::PneumaticPlant plant(pc);
-  std::vector<std::uint16_t> duty(static_cast<std::size_t>(2 * pc.segments));
-  for (int seg = 0; seg < pc.segments; ++seg) {
+  std::vector<std::uint16_t> duty(static_cast<std::size_t>(2 * segments));
+  const auto ticks = static_cast<long>(std::lround(hold_s * 1000.0));
+  for (int seg = 0; seg < segments; ++seg) {
     for (int comp = 0; comp < 2; ++comp) {
       for (int k = 0; k <= 10; ++k) {
         plant.reset();
         std::fill(duty.begin(), duty.end(), 0);
         duty[static_cast<std::size_t>(2 * seg + comp)] = static_cast<std::uint16_t>(k * 1000);
-        plant.step(hold_s, duty);
+        for (long t = 0; t < ticks; ++t) plant.step(duty);
         out << seg << ',' << (comp == 0 ? 'a' : 'b') << ',' << k / 10.0 << ','
             << plant.curvature()[static_cast<std::size_t>(seg)] + noise(rng) << '\n';
       }
@@ -48,12 +76,22 @@ int write_step_csv(const std::string& path, em::PneumaticPlantConfig pc, double 
   return 0;
 }
 
+// The scenario follower's true stiffness k (the parameter named "k"), for the calibration hint.
+double true_stiffness(const em::PccRig& rig) {
+  const auto names = rig.plant().model().param_names();
+  const auto theta = rig.plant().model().params();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == "k") return theta[static_cast<Eigen::Index>(i)];
+  return 1.0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Pneumatic-unit emulator: the board protocol (bridge/PROTOCOL.md) on a pseudo-terminal, with\n"
-               "watchdog, faults, pressure lag, dead time and hysteresis, driving a first-order soft-plant\n"
-               "stand-in; optionally a NatNet server streaming the plant's markers and rigid bodies."};
+               "watchdog, faults, valve dead time, pressure lag and torque play, driving the PCC plant of a\n"
+               "scenario's follower (--scenario, the HIL rig: docs/hil.md) or, without it, a first-order\n"
+               "soft-plant stand-in; optionally a NatNet server streaming the plant's markers and rigid bodies."};
   std::string link = "/tmp/teleop_pneumatic";
   std::uint32_t boot_delay_ms = 300;
   em::PneumaticPlantConfig pc;
@@ -63,19 +101,30 @@ int main(int argc, char** argv) {
   std::string version = "4.1";
   double rate_hz = 120, latency_ms = 4, duration_s = 0;
   em::RigGeometry geo;
-  std::string step_csv;
+  std::string step_csv, scenario_file;
+  double torque_play = 0.01;
+  int fifo = 0;
   double csv_noise = 0.002, hold_s = 3.0;
+  app.add_option("--scenario", scenario_file,
+                 "drive the follower's PCC truth plant of this scenario YAML (model, params, q0, integrator,\n"
+                 "plant rate); dead time and pressure lag default to its follower.actuator block")
+      ->check(CLI::ExistingFile);
   app.add_option("--link", link, "symlink to the pty slave the follower opens");
-  app.add_option("--segments", pc.segments, "segments (1..6)")->check(CLI::Range(1, 6));
+  auto* seg_opt = app.add_option("--segments", pc.segments, "segments (1..6; with --scenario: the model's)")
+                      ->check(CLI::Range(1, 6));
   app.add_option("--boot-delay-ms", boot_delay_ms, "bootloader delay between port open and HELLO");
-  app.add_option("--dead-time-ms", dead_ms, "valve/tubing dead time");
-  app.add_option("--pressure-tau-ms", ptau_ms, "compartment pressure time constant");
-  app.add_option("--curvature-tau-ms", ctau_ms, "curvature response time constant");
-  app.add_option("--hysteresis", pc.hysteresis_rad, "play-operator half width [rad]");
+  auto* dead_opt = app.add_option("--dead-time-ms", dead_ms, "valve/tubing dead time (default 20, or the scenario's)");
+  auto* ptau_opt =
+      app.add_option("--pressure-tau-ms", ptau_ms, "compartment pressure time constant (default 80, or the scenario's)");
+  app.add_option("--curvature-tau-ms", ctau_ms, "stand-in only: curvature response time constant");
+  app.add_option("--hysteresis", pc.hysteresis_rad, "stand-in only: play-operator half width on curvature [rad]");
+  app.add_option("--torque-play", torque_play, "with --scenario: play-operator half width on the torque [Nm]")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--torque-a", pc.torque_a_nm, "steady torque at full supply, compartment A [Nm]");
   app.add_option("--torque-b", pc.torque_b_nm, "steady torque at full supply, compartment B [Nm]");
-  app.add_option("--stiffness", pc.stiffness, "segment stiffness k [Nm/rad]");
-  app.add_option("--segment-length", geo.segment_length_m, "segment length for the markers [m]");
+  auto* k_opt = app.add_option("--stiffness", pc.stiffness, "stand-in only: segment stiffness k [Nm/rad]");
+  auto* len_opt = app.add_option("--segment-length", geo.segment_length_m,
+                                 "segment length for the markers [m] (with --scenario: the model's)");
   app.add_flag("--natnet", natnet, "also run a NatNet server streaming the plant");
   app.add_option("--natnet-bind", nc.bind_address, "NatNet server address");
   app.add_option("--natnet-port", nc.command_port, "NatNet command port (0 = ephemeral)");
@@ -86,6 +135,10 @@ int main(int argc, char** argv) {
   app.add_option("--latency-ms", latency_ms, "exposure -> transmit latency");
   app.add_option("--dropout", nc.dropout, "probability a frame is dropped")->check(CLI::Range(0.0, 1.0));
   app.add_option("--occlusion", nc.occlusion, "probability a marker is flagged occluded")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--fifo", fifo,
+                 "SCHED_FIFO priority for the 1 kHz loop (0: normal scheduling). A starved emulator stalls the\n"
+                 "board's clock and trips its 200 ms host-silence watchdog; hardware does not get starved")
+      ->check(CLI::Range(0, 99));
   app.add_option("--duration-s", duration_s, "stop after this long (0 = until SIGINT/SIGTERM)");
   app.add_option("--step-response-csv", step_csv, "write offline step responses for teleop_calibrate and exit");
   app.add_option("--csv-noise", csv_noise, "curvature noise added to the step-response CSV [rad]");
@@ -93,12 +146,48 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
+    std::optional<teleop::sim::Scenario> sc;
+    if (!scenario_file.empty()) {
+      sc = teleop::sim::load_scenario(scenario_file);
+      const auto& act = sc->follower.actuator;
+      // One description of the pneumatics: the lag and dead time the scenario's simulated
+      // actuator has are the emulated valves' (docs/hil.md), unless overridden here.
+      if (act.enabled && dead_opt->count() == 0) dead_ms = act.dead_time_s * 1e3;
+      if (act.enabled && act.time_constant_s > 0 && ptau_opt->count() == 0) ptau_ms = act.time_constant_s * 1e3;
+      if (k_opt->count() > 0) throw std::runtime_error("--stiffness: the scenario's true k is the plant's; drop the flag");
+    }
     pc.dead_time_s = dead_ms * 1e-3;
     pc.pressure_tau_s = ptau_ms * 1e-3;
     pc.curvature_tau_s = ctau_ms * 1e-3;
-    if (!step_csv.empty()) return write_step_csv(step_csv, pc, csv_noise, hold_s);
 
-    em::PneumaticPlant plant(pc);
+    AnyPlant plant{em::PneumaticPlant(pc)};
+    std::string what = "first-order stand-in";
+    if (sc) {
+      em::PneumaticValvesConfig vc;
+      vc.supply_kpa = pc.supply_kpa;
+      vc.dead_time_s = pc.dead_time_s;
+      vc.pressure_tau_s = pc.pressure_tau_s;
+      vc.valve_shape = pc.valve_shape;
+      vc.torque_a_nm = pc.torque_a_nm;
+      vc.torque_b_nm = pc.torque_b_nm;
+      vc.torque_play_nm = torque_play;
+      em::PccRig rig(*sc, vc);
+      const int n = static_cast<int>(rig.dof());
+      if (seg_opt->count() > 0 && pc.segments != n)
+        throw std::runtime_error("--segments " + std::to_string(pc.segments) + ": the scenario's follower has " +
+                                 std::to_string(n));
+      if (len_opt->count() > 0 && std::abs(geo.segment_length_m - rig.segment_length_m()) > 1e-6)
+        throw std::runtime_error("--segment-length: the scenario's segments are " +
+                                 std::to_string(rig.segment_length_m()) + " m");
+      pc.segments = n;
+      geo.segment_length_m = rig.segment_length_m();
+      what = "PCC plant of " + scenario_file + " (" + std::string(rig.plant().model().name()) + ", k = " +
+             std::to_string(true_stiffness(rig)) + " Nm/rad: fit with teleop_calibrate -k " +
+             std::to_string(true_stiffness(rig)) + ")";
+      plant.p.emplace<em::PccRig>(std::move(rig));
+    }
+    if (!step_csv.empty()) return write_step_csv(step_csv, plant, pc.segments, what, csv_noise, hold_s);
+
     em::PtyBoard board(em::PtyBoardConfig{link, boot_delay_ms});
     std::optional<em::NatNetServer> server;
     if (natnet) {
@@ -107,10 +196,17 @@ int main(int argc, char** argv) {
       nc.latency_s = latency_ms * 1e-3;
       server.emplace(nc);
     }
-    std::printf("pneumatic emulator: %s -> %s%s\n", link.c_str(), board.slave_path().c_str(),
-                server ? (", NatNet on " + nc.bind_address + ":" + std::to_string(server->command_port())).c_str() : "");
+    std::printf("pneumatic emulator: %s -> %s%s; plant: %s; dead time %.0f ms, pressure lag %.0f ms, "
+                "torque A %.2f / B %.2f Nm\n",
+                link.c_str(), board.slave_path().c_str(),
+                server ? (", NatNet on " + nc.bind_address + ":" + std::to_string(server->command_port())).c_str() : "",
+                what.c_str(), dead_ms, ptau_ms, pc.torque_a_nm, pc.torque_b_nm);
     std::fflush(stdout);
     em::app::install_signals();
+    teleop::runtime::RealtimeOptions rto;
+    rto.fifo_priority = fifo;
+    const auto rtr = teleop::runtime::apply_realtime(rto);
+    if (!rtr.problems.empty()) std::fprintf(stderr, "teleop_pneumatic_emulator: warning: %s\n", rtr.problems.c_str());
 
     const auto t0 = std::chrono::steady_clock::now();
     timespec next{};
@@ -118,11 +214,23 @@ int main(int argc, char** argv) {
     const double frame_period = 1.0 / rate_hz;
     double next_frame = 0;
     teleop::bridge::natnet::FrameOfData frame;
-    for (std::uint64_t tick = 0; !em::app::g_stop; ++tick) {
+    // Real-time evidence, printed at exit: plant step cost and how late the loop woke.
+    double step_sum_us = 0, step_max_us = 0, late_max_ms = 0;
+    std::uint64_t late_ticks = 0, ticks = 0;
+    for (; !em::app::g_stop; ++ticks) {
       const auto now = std::chrono::steady_clock::now();
       const double t = std::chrono::duration<double>(now - t0).count();
       if (duration_s > 0 && t >= duration_s) break;
-      plant.step(1e-3, board.board().channel_duty);
+      const double late_ms = (t - static_cast<double>(ticks) * 1e-3) * 1e3;
+      // One plant millisecond per loop tick; a tick that wakes late still advances 1 ms, so a
+      // lagging loop shows up here rather than as a silently slower plant.
+      if (late_ms > 1.0) ++late_ticks;
+      late_max_ms = std::max(late_max_ms, late_ms);
+      const auto s0 = std::chrono::steady_clock::now();
+      plant.step(board.board().channel_duty);
+      const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - s0).count();
+      step_sum_us += us;
+      step_max_us = std::max(step_max_us, us);
       for (std::size_t c = 0; c < plant.pressure_kpa().size(); ++c)
         board.board().pressure[c] = static_cast<std::uint16_t>(plant.pressure_kpa()[c] * 10.0 + 0.5);
       board.step(static_cast<std::uint32_t>(t * 1000.0));
@@ -136,6 +244,10 @@ int main(int argc, char** argv) {
       }
       em::app::sleep_until(next, 1000000L);
     }
+    std::printf("pneumatic emulator: %llu ticks, plant step mean %.1f us, max %.1f us; %llu ticks woke > 1 ms "
+                "behind schedule (worst %.1f ms)\n",
+                static_cast<unsigned long long>(ticks), ticks ? step_sum_us / static_cast<double>(ticks) : 0.0,
+                step_max_us, static_cast<unsigned long long>(late_ticks), late_max_ms);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_pneumatic_emulator: %s\n", e.what());
     return 1;

@@ -1,11 +1,14 @@
 // Hardware in the loop: teleop_follower --plant hardware closes its loop through the
-// pneumatic-board emulator (pty, the firmware's board.c) and its NatNet stream, driven by a
-// simulated teleop_leader over Cyclone DDS, with its sync error within a stated margin of the
-// same session on --plant sim. Also: a rig that cannot start is reported as unavailable.
+// pneumatic-board emulator (pty, the firmware's board.c) driving the scenario's PCC plant, and
+// its NatNet stream, driven by a simulated teleop_leader over Cyclone DDS; it tracks as the
+// same session on --plant sim does, within a stated tolerance. Also: a rig that is lost mid
+// session ends it naming the cause, and a rig that cannot start is reported as unavailable.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "proc.hpp"
@@ -21,45 +24,67 @@ const std::string kLeader = TELEOP_LEADER_EXE;
 const std::string kFollower = TELEOP_FOLLOWER_EXE;
 const std::string kEmulator = TELEOP_PNEUMATIC_EMULATOR;
 const std::string kRoot = TELEOP_SOURCE_DIR;
-const std::string kScenario = kRoot + "/sim/scenarios/planar_rtsbt_exp.yaml";  // 3 segments = the rig's
+const std::string kScenario = kRoot + "/sim/scenarios/planar_rtsbt_rig.yaml";  // the rig's scenario (docs/hil.md)
 const std::string kDuration = "10";  // the operator's first move (target [0, 0.3] from 5 s) and 5 s of it
-// Margins over the --plant sim run, see the comment at the assertions and docs/hil.md.
-constexpr double kRmsMargin = 0.08;
-constexpr double kMaxMargin = 0.15;
+constexpr int kRows = 1000;          // 10 s of log rows at the scenario's 100 Hz
+// Stated tolerance (docs/hil.md), hardware run against the sim run of the same session:
+constexpr double kSyncRmsTol = 0.006;  // |rms sync error (hw) - rms sync error (sim)| [m]
+constexpr double kTipRmsTol = 0.010;   // rms over t of |X_s,hw(t) - X_s,sim(t)| [m]
+constexpr double kTipMaxTol = 0.025;   // max over t of the same [m]
+// SCHED_FIFO for both nodes and the emulator (best effort: without the capability they run
+// normally and say so). A starved emulator stalls the board's clock, and its 200 ms host-silence
+// watchdog then latches a fault: a loaded 2-core host, not the code, would fail the test.
+const std::string kNodeFifo = "80";
+const std::string kEmulatorFifo = "70";
 
 std::vector<std::string> node(const std::string& exe, int domain, const std::string& log,
                               std::vector<std::string> extra = {}) {
   std::vector<std::string> a{exe,        "--config", kScenario,  "--dds",         "cyclonedds", "--domain",
                              std::to_string(domain), "--log", log, "--duration", kDuration, "--no-plots",
-                             "--peer-timeout", "30", "--hold-timeout", "1", "--late-margin", "1"};
+                             "--peer-timeout", "30", "--hold-timeout", "1", "--late-margin", "1", "--fifo", kNodeFifo};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
 
-// Min and max of one column of a node's log.csv.
-std::pair<double, double> column_range(const std::string& csv, const std::string& name) {
-  std::istringstream in(slurp(csv));
-  std::string line, cell;
-  std::getline(in, line);
-  std::istringstream h(line);
-  int col = -1;
-  for (int i = 0; std::getline(h, cell, ','); ++i)
-    if (cell == name) col = i;
-  double lo = 1e9, hi = -1e9;
-  while (col >= 0 && std::getline(in, line)) {
-    std::istringstream r(line);
-    for (int i = 0; std::getline(r, cell, ','); ++i)
-      if (i == col) {
-        lo = std::min(lo, std::stod(cell));
-        hi = std::max(hi, std::stod(cell));
-      }
+struct Row {
+  double sync_error = 0, sx = 0, sy = 0;  // follower tip X_s
+};
+
+// One session's rows by grid time (10 ms), from BOTH nodes' log.csv. Each node writes a row when
+// the peer's sample for an instant meets its own, so which node logs an instant depends on which
+// loop ran first in that millisecond; the union covers the session, either log alone may not.
+std::map<long, Row> session_rows(const std::string& dir) {
+  std::map<long, Row> out;
+  for (const char* side : {"/l/log.csv", "/f/log.csv"}) {
+    std::istringstream in(slurp(dir + side));
+    std::string line, cell;
+    std::getline(in, line);
+    std::istringstream h(line);
+    std::map<std::string, int> col;
+    for (int i = 0; std::getline(h, cell, ','); ++i) col[cell] = i;
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::istringstream r(line);
+      while (std::getline(r, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
+      if (v.size() < col.size()) continue;
+      out[std::lround(v[static_cast<std::size_t>(col["t"])] * 100)] =
+          Row{v[static_cast<std::size_t>(col["sync_error"])], v[static_cast<std::size_t>(col["s_X_x"])],
+              v[static_cast<std::size_t>(col["s_X_y"])]};
+    }
   }
-  return {lo, hi};
+  return out;
+}
+
+double rms_sync(const std::map<long, Row>& rows) {
+  double s = 0;
+  for (const auto& [t, r] : rows) s += r.sync_error * r.sync_error;
+  return rows.empty() ? 0.0 : std::sqrt(s / static_cast<double>(rows.size()));
 }
 
 struct Session {
   int leader_rc = -2, follower_rc = -2;
   nlohmann::json follower;
+  std::map<long, Row> rows;
 };
 
 Session run_session(const std::string& dir, int domain, const std::vector<std::string>& plant) {
@@ -69,19 +94,18 @@ Session run_session(const std::string& dir, int domain, const std::vector<std::s
   r.follower_rc = f.wait_for(seconds(40));
   r.leader_rc = l.wait_for(seconds(10));
   if (std::filesystem::exists(dir + "/f/summary.json")) r.follower = load_json(dir + "/f/summary.json");
+  r.rows = session_rows(dir);
   return r;
 }
 
-// The emulated rig (docs/bridge.md): stiffness set to the scenario's true k (0.75 Nm/rad) so
-// that the emulator and the simulated plant agree at steady state; the shipped calibration
-// (torque -> duty) does not depend on k. Segment length 0.125 m as planar3_exp.
+// The emulated rig as docs/hil.md runs it: the scenario's PCC plant behind the valves (dead time
+// and pressure lag from its follower.actuator), 120 Hz motion capture with 0.1 mm marker noise.
 std::vector<std::string> emulator(const std::string& link, std::uint16_t port) {
-  return {kEmulator, "--link", link, "--segments", "3", "--segment-length", "0.125", "--stiffness", "0.75",
-          "--boot-delay-ms", "200", "--natnet", "--natnet-port", std::to_string(port), "--rate", "120",
-          "--noise", "0.0001", "--duration-s", "60"};
+  return {kEmulator, "--scenario", kScenario, "--link", link, "--boot-delay-ms", "200", "--natnet", "--natnet-port",
+          std::to_string(port), "--rate", "120", "--noise", "0.0001", "--duration-s", "60", "--fifo", kEmulatorFifo};
 }
 
-TEST(HardwareInTheLoop, FollowerClosesItsLoopThroughBothEmulatorsWithBoundedSyncError) {
+TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance) {
   const std::string dir = teleop::test::fresh_dir("hil");
   const Session sim = run_session(dir + "/sim", 81, {"--plant", "sim"});
   ASSERT_EQ(sim.follower_rc, 0) << slurp(dir + "/sim/f.log");
@@ -92,8 +116,11 @@ TEST(HardwareInTheLoop, FollowerClosesItsLoopThroughBothEmulatorsWithBoundedSync
   for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(std::filesystem::exists(link)) << slurp(dir + "/emu.log");
   const Session hw = run_session(dir + "/hw", 82,
-                             {"--plant", "hardware", "--serial", link, "--natnet", "127.0.0.1:" + std::to_string(port)});
-  ASSERT_EQ(hw.follower_rc, 0) << slurp(dir + "/hw/f.log");
+                                 {"--plant", "hardware", "--serial", link, "--natnet", "127.0.0.1:" + std::to_string(port)});
+  emu.signal(SIGTERM);  // prints its step cost and lateness
+  (void)emu.wait_for(seconds(5));
+  std::printf("%s", slurp(dir + "/emu.log").c_str());
+  ASSERT_EQ(hw.follower_rc, 0) << slurp(dir + "/hw/f.log") << slurp(dir + "/emu.log");
   EXPECT_EQ(hw.leader_rc, 0) << slurp(dir + "/hw/l.log");
 
   const auto& hs = hw.follower["node"]["hardware"];
@@ -102,24 +129,44 @@ TEST(HardwareInTheLoop, FollowerClosesItsLoopThroughBothEmulatorsWithBoundedSync
   EXPECT_EQ(hs["failure"].get<std::string>(), "none");
   EXPECT_GT(hs["duty_frames_sent"].get<int>(), 500);  // 100 Hz for the whole session
 
-  // The loop really closes through both emulators: the duties bend the segments and the motion
-  // capture sees it (a follower left straight, or reading a frozen estimate, fails here).
-  const auto [q_lo, q_hi] = column_range(dir + "/hw/f/log.csv", "s_q2");
-  EXPECT_GT(q_hi - q_lo, 0.1) << "segment 2 curvature range [" << q_lo << ", " << q_hi << "] rad";
+  // Both sessions logged (nearly) every instant, so the figures below cover the whole 10 s.
+  ASSERT_GT(sim.rows.size(), static_cast<std::size_t>(0.9 * kRows)) << "sim rows";
+  ASSERT_GT(hw.rows.size(), static_cast<std::size_t>(0.9 * kRows)) << "hardware rows";
 
-  const double sim_rms = sim.follower["sync_error_m"]["rms"].get<double>();
-  const double hw_rms = hw.follower["sync_error_m"]["rms"].get<double>();
-  const double sim_max = sim.follower["sync_error_m"]["max"].get<double>();
-  const double hw_max = hw.follower["sync_error_m"]["max"].get<double>();
-  std::printf("sync error rms: sim %.4f m, hardware %.4f m; max: sim %.4f m, hardware %.4f m; holds %d\n", sim_rms,
-              hw_rms, sim_max, hw_max, hw.follower["node"]["holds"].get<int>());
-  // Stated tolerance (docs/hil.md): the emulated rig's torque saturates at 0.9 Nm while the law,
-  // tuned for the simulated actuator, asks for several Nm, and the plant is 5x slower
-  // (80 ms pressure + 250 ms curvature lag + 20 ms dead time) with +-0.03 rad hysteresis. The
-  // loop then chatters around the leader: measured rms 0.027-0.056 m vs 0.015-0.016 m for sim.
-  // The margin bounds that chatter (an unstable loop, or one holding most of the time, exceeds it).
-  EXPECT_LT(hw_rms, sim_rms + kRmsMargin);
-  EXPECT_LT(hw_max, sim_max + kMaxMargin);
+  // The follower tip, instant by instant, on the rig and in simulation.
+  double sum_sq = 0, tip_max = 0, y_lo = 1e9, y_hi = -1e9, straight_sq = 0;
+  int common = 0;
+  for (const auto& [t, h] : hw.rows) {
+    y_lo = std::min(y_lo, h.sy);
+    y_hi = std::max(y_hi, h.sy);
+    const auto it = sim.rows.find(t);
+    if (it == sim.rows.end()) continue;
+    const double d = std::hypot(h.sx - it->second.sx, h.sy - it->second.sy);
+    sum_sq += d * d;
+    tip_max = std::max(tip_max, d);
+    // Reference: a follower left straight (tip [0, 0.375]) against the sim follower.
+    straight_sq += std::pow(std::hypot(it->second.sx, it->second.sy - 0.375), 2);
+    ++common;
+  }
+  ASSERT_GT(common, static_cast<int>(0.8 * kRows));
+  const double tip_rms = std::sqrt(sum_sq / common);
+  const double sim_rms = rms_sync(sim.rows), hw_rms = rms_sync(hw.rows);
+  std::printf("sync error rms: sim %.2f mm, hardware %.2f mm (|diff| %.2f mm, tolerance %.1f); follower tip hw vs sim: "
+              "rms %.2f mm (tolerance %.1f), max %.2f mm (tolerance %.1f), over %d instants; a straight follower: "
+              "rms %.2f mm; holds %d\n",
+              sim_rms * 1e3, hw_rms * 1e3, std::abs(hw_rms - sim_rms) * 1e3, kSyncRmsTol * 1e3, tip_rms * 1e3,
+              kTipRmsTol * 1e3, tip_max * 1e3, kTipMaxTol * 1e3, common, std::sqrt(straight_sq / common) * 1e3,
+              hw.follower["node"]["holds"].get<int>());
+  // The loop really closes through both emulators: the duties bend the arm and the motion
+  // capture sees it (the operator pulls the tip from y = 0.375 to below 0.34 m).
+  EXPECT_GT(y_hi - y_lo, 0.03) << "hardware follower tip y range [" << y_lo << ", " << y_hi << "] m";
+  // Stated tolerance (docs/hil.md). Measured spread: see docs/hil.md (|diff| 1-4 mm, tip rms 3-7 mm,
+  // tip max 8-14 mm). What remains is the rig's measurement and command path (120 Hz motion
+  // capture with noise and an alpha-beta velocity, 100 Hz duties with a slew limit, the cubic
+  // calibration's 0.01 Nm residual, 0.01 Nm of torque play), not the plant, which is the same.
+  EXPECT_LT(std::abs(hw_rms - sim_rms), kSyncRmsTol);
+  EXPECT_LT(tip_rms, kTipRmsTol);
+  EXPECT_LT(tip_max, kTipMaxTol);
 }
 
 TEST(HardwareInTheLoop, RigLostMidSessionHoldsThenEndsWithExitCode7NamingTheCause) {

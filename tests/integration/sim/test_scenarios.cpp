@@ -177,7 +177,7 @@ TEST(Scenarios, EveryShippedFileParsesAndStartsCleanly) {
     const auto r = sim::run_scenario(sc, sim::RunOptions{});
     EXPECT_FALSE(r.diverged) << e.path() << ": " << r.divergence_reason;
   }
-  EXPECT_EQ(n, 7);
+  EXPECT_EQ(n, 8);  // + planar_rtsbt_rig.yaml (the HIL rig, docs/hil.md)
 }
 
 TEST(TeleopSimCli, UnknownKeyStopsWithFileAndKey) {

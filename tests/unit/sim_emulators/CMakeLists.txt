@@ -1,0 +1,6 @@
+# The emulated rig's actuation and plant: pneumatic valves and the PCC rig (sim/emulators).
+teleop_add_gtest(test_sim_emulators_rig
+  SOURCES test_pcc_rig.cpp
+  LIBS teleop::sim_emulators teleop::test_alloc
+  TIMEOUT 60)
+target_compile_definitions(test_sim_emulators_rig PRIVATE TELEOP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
