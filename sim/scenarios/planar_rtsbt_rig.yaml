@@ -63,7 +63,11 @@ follower:
   limits: {tau_max: 2.0}                    # chosen, see header
   actuator: {time_constant_s: 0.08, dead_time_s: 0.02, rate_limit_per_s: 20}   # chosen, see header
   subtasks:
-    posture: {gain: 0.5, q_rest: [0.0, 0.0, 0.0]}   # chosen, as planar_rtsbt_exp
+    # chosen q_rest: the straight arm (q0) is singular for motion along it (the y row of J is
+    # zero), so a rest posture of q = 0 leaves the tip stuck until noise or the x coupling bends
+    # it: on the rig that took up to 1.5 s, in sim none. This rest posture (the shape the arm
+    # takes for the schedule's first targets) bends it in the free phase, on both plants.
+    posture: {gain: 0.5, q_rest: [-0.3, 0.3, 0.3]}
 
 operator:
   stiffness: 150

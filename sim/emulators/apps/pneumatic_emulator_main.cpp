@@ -235,9 +235,14 @@ int main(int argc, char** argv) {
         board.board().pressure[c] = static_cast<std::uint16_t>(plant.pressure_kpa()[c] * 10.0 + 0.5);
       board.step(static_cast<std::uint32_t>(t * 1000.0));
       if (server) {
-        if (t >= next_frame) {
+        // The camera exposes at the plant state's own instant, not the wall clock's: after a
+        // host stall the loop catches up in a burst of ticks, and wall-clock stamps would put a
+        // millisecond of motion between frames microseconds apart (a velocity spike for the
+        // estimator that no camera makes). Late frames then arrive late, as over a slow network.
+        const double t_plant = static_cast<double>(ticks) * 1e-3;
+        if (t_plant >= next_frame) {
           em::planar_frame(geo, plant.curvature(), frame);
-          server->publish(frame, now);
+          server->publish(frame, t0 + std::chrono::milliseconds(ticks));
           next_frame += frame_period;
         }
         server->service(now);
