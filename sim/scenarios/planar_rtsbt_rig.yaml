@@ -12,8 +12,8 @@
 # cannot reproduce such a cycle, so sim and rig cannot agree. Here G ~ (0.1 + 2 * 0.22) / 0.2 ~ 3
 # at the most, and the loop is smooth (torque changes ~0.002 Nm per 10 ms) on both plants.
 #
-# chosen K_s = 0.1, k_J = 1: keep the loop smooth with up to 150 ms of dead time in sim (10 s
-#                sync rms 8.6 / 10.9 / 13.4 mm at 20 / 100 / 150 ms), so the rig's extra delay
+# chosen K_s = 0.1, k_J = 1: keep the loop smooth with up to 100 ms of dead time in sim (10 s
+#                sync rms 6.0 / 6.7 mm at 20 / 100 ms; 24 mm at 150 ms), so the rig's extra delay
 #                (100 Hz duties, 120 Hz motion capture, the alpha-beta velocity) is covered.
 #                K_s = 0.3 was smooth in sim up to 50 ms but oscillated at ~0.7 Hz on the
 #                emulated rig (hw rms 38 mm); K_s = 0.2 fails at 100 ms in sim.

@@ -27,10 +27,14 @@ const std::string kRoot = TELEOP_SOURCE_DIR;
 const std::string kScenario = kRoot + "/sim/scenarios/planar_rtsbt_rig.yaml";  // the rig's scenario (docs/hil.md)
 const std::string kDuration = "10";  // the operator's first move (target [0, 0.3] from 5 s) and 5 s of it
 constexpr int kRows = 1000;          // 10 s of log rows at the scenario's 100 Hz
-// Stated tolerance (docs/hil.md), hardware run against the sim run of the same session:
-constexpr double kSyncRmsTol = 0.006;  // |rms sync error (hw) - rms sync error (sim)| [m]
-constexpr double kTipRmsTol = 0.010;   // rms over t of |X_s,hw(t) - X_s,sim(t)| [m]
-constexpr double kTipMaxTol = 0.025;   // max over t of the same [m]
+// Stated tolerance (docs/hil.md), hardware run against the sim run of the same session, with
+// margin over the worst of 10 runs (3 beside three busy loops, 2 beside a build; 100 ms host
+// stalls). The tip comparison is the looser one: with no operator force (0-5 s) the leader and
+// follower pair is neutrally stable, so a disturbance on the rig shifts both and the shift stays
+// (once: 15 mm at 2.2 s, tip rms 9.5 mm), while the sync error hardly changes.
+constexpr double kSyncRmsTol = 0.003;  // |rms sync error (hw) - rms sync error (sim)| [m]; seen <= 1.1 mm
+constexpr double kTipRmsTol = 0.012;   // rms over t of |X_s,hw(t) - X_s,sim(t)| [m]; seen 4.1-9.5 mm
+constexpr double kTipMaxTol = 0.030;   // max over t of the same [m]; seen 9-19 mm
 // SCHED_FIFO for both nodes and the emulator (best effort: without the capability they run
 // normally and say so). A starved emulator stalls the board's clock, and its 200 ms host-silence
 // watchdog then latches a fault: a loaded 2-core host, not the code, would fail the test.
@@ -129,9 +133,10 @@ TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance
   EXPECT_EQ(hs["failure"].get<std::string>(), "none");
   EXPECT_GT(hs["duty_frames_sent"].get<int>(), 500);  // 100 Hz for the whole session
 
-  // Both sessions logged (nearly) every instant, so the figures below cover the whole 10 s.
-  ASSERT_GT(sim.rows.size(), static_cast<std::size_t>(0.9 * kRows)) << "sim rows";
-  ASSERT_GT(hw.rows.size(), static_cast<std::size_t>(0.9 * kRows)) << "hardware rows";
+  // Both sessions logged most instants (92-100 % seen; a host stall costs some), so the figures
+  // below cover the whole 10 s.
+  ASSERT_GT(sim.rows.size(), static_cast<std::size_t>(0.8 * kRows)) << "sim rows";
+  ASSERT_GT(hw.rows.size(), static_cast<std::size_t>(0.8 * kRows)) << "hardware rows";
 
   // The follower tip, instant by instant, on the rig and in simulation.
   double sum_sq = 0, tip_max = 0, y_lo = 1e9, y_hi = -1e9, straight_sq = 0;
@@ -148,7 +153,7 @@ TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance
     straight_sq += std::pow(std::hypot(it->second.sx, it->second.sy - 0.375), 2);
     ++common;
   }
-  ASSERT_GT(common, static_cast<int>(0.8 * kRows));
+  ASSERT_GT(common, static_cast<int>(0.7 * kRows));
   const double tip_rms = std::sqrt(sum_sq / common);
   const double sim_rms = rms_sync(sim.rows), hw_rms = rms_sync(hw.rows);
   std::printf("sync error rms: sim %.2f mm, hardware %.2f mm (|diff| %.2f mm, tolerance %.1f); follower tip hw vs sim: "
@@ -158,12 +163,13 @@ TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance
               kTipRmsTol * 1e3, tip_max * 1e3, kTipMaxTol * 1e3, common, std::sqrt(straight_sq / common) * 1e3,
               hw.follower["node"]["holds"].get<int>());
   // The loop really closes through both emulators: the duties bend the arm and the motion
-  // capture sees it (the operator pulls the tip from y = 0.375 to below 0.34 m).
+  // capture sees it (the operator pulls the tip from y = 0.375 to ~0.32 m).
   EXPECT_GT(y_hi - y_lo, 0.03) << "hardware follower tip y range [" << y_lo << ", " << y_hi << "] m";
-  // Stated tolerance (docs/hil.md). Measured spread: see docs/hil.md (|diff| 1-4 mm, tip rms 3-7 mm,
-  // tip max 8-14 mm). What remains is the rig's measurement and command path (120 Hz motion
-  // capture with noise and an alpha-beta velocity, 100 Hz duties with a slew limit, the cubic
-  // calibration's 0.01 Nm residual, 0.01 Nm of torque play), not the plant, which is the same.
+  EXPECT_EQ(hw.follower["node"]["holds"].get<int>(), 0) << "the rig held (stale motion capture or board)";
+  // Stated tolerance (docs/hil.md, with the measured spread). What remains is the rig's
+  // measurement and command path (120 Hz motion capture with noise and an alpha-beta velocity,
+  // 100 Hz duties with a slew limit, the cubic calibration's ~0.01 Nm misfit, 0.01 Nm of torque
+  // play), not the plant, which is the same. A follower left straight is ~31 mm rms away.
   EXPECT_LT(std::abs(hw_rms - sim_rms), kSyncRmsTol);
   EXPECT_LT(tip_rms, kTipRmsTol);
   EXPECT_LT(tip_max, kTipMaxTol);
