@@ -28,7 +28,7 @@
 # chosen actuator: the emulated pneumatics, one description for both plants. The emulator takes
 #                its valve dead time and pressure lag from this block (the lag of A minus B is
 #                the compartments' common first-order lag); the rate limit is the board's duty
-#                slew (10 /s of full duty, ~20 Nm/s near the operating point).
+#                slew (10 /s of full duty, ~20-30 Nm/s at the duties steady tracking uses).
 # chosen limits.tau_max = 2 Nm: the targets near the base need curvatures up to 2 rad, i.e.
 #                k q = 1.5 Nm in steady tracking; the emulated compartments give 2.4 (A) and
 #                2.2 (B) Nm at full supply, so the torque map never clips what the law asks.
