@@ -28,7 +28,7 @@ const std::string kScenario = kRoot + "/sim/scenarios/planar_rtsbt_rig.yaml";  /
 const std::string kDuration = "10";  // the operator's first move (target [0, 0.3] from 5 s) and 5 s of it
 constexpr int kRows = 1000;          // 10 s of log rows at the scenario's 100 Hz
 // Stated tolerance (docs/hil.md), hardware run against the sim run of the same session, with
-// margin over the worst of 10 runs (3 beside three busy loops, 2 beside a build; 100 ms host
+// margin over the worst of 13 runs (3 beside three busy loops, 2 beside a build; 100 ms host
 // stalls). The tip comparison is the looser one: with no operator force (0-5 s) the leader and
 // follower pair is neutrally stable, so a disturbance on the rig shifts both and the shift stays
 // (once: 15 mm at 2.2 s, tip rms 9.5 mm), while the sync error hardly changes.
