@@ -465,12 +465,27 @@ int run_node(const NodeOptions& o) {
     if (n_events < events.size()) events[n_events++] = ModeEvent{t, realtime_ns(), to, cause, silence};
     else ++events_dropped;
   };
+  // A peer sample can arrive before this node's own tick of the same instant (a direct link,
+  // delay below a period, loops out of phase): it waits here for that tick instead of being lost,
+  // else the summary would cover only the instants at which this loop happened to run first.
+  constexpr std::size_t kEarly = 64;
+  std::vector<TaskSpaceState> early(kEarly);
+  std::vector<std::int64_t> early_grid(kEarly, INT64_MIN);
+  std::int64_t own_grid = INT64_MIN;  // newest instant in the own history
+  std::uint64_t rows_early = 0;
   auto assemble = [&](const TaskSpaceState& m) {
     const auto g = static_cast<std::int64_t>(std::llround(static_cast<double>(m.stamp_ns - E) / static_cast<double>(period_ns)));
     const double ts = static_cast<double>(g) * dt;
     if (g < 0 || ts >= sc.duration_s - 0.5 * dt) return;
     const HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
     if (h.grid != g) {
+      if (g > own_grid && g - own_grid <= static_cast<std::int64_t>(kEarly)) {
+        const std::size_t slot = static_cast<std::size_t>(g) % kEarly;
+        early[slot] = m;
+        early_grid[slot] = g;
+        ++rows_early;
+        return;
+      }
       ++rows_unassembled;
       return;
     }
@@ -617,6 +632,7 @@ int run_node(const NodeOptions& o) {
         if (g >= 0) {
           HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
           h.grid = g;
+          own_grid = g;
           h.rec.present = true;
           h.rec.q = robot.q();
           h.rec.qdot = robot.qdot();
@@ -629,6 +645,11 @@ int run_node(const NodeOptions& o) {
           h.rec.disturbance_inside = lo.disturbance_layer.inside;
           h.penetration_m = robot.penetration_m();
           h.mode = static_cast<int>(supervision.mode());
+          const std::size_t es = static_cast<std::size_t>(g) % kEarly;
+          if (early_grid[es] == g) {  // the peer's sample of this instant came first
+            early_grid[es] = INT64_MIN;
+            assemble(early[es]);
+          }
         }
         if (!robot.healthy(sc.divergence_limit) || !tau_cmd.allFinite()) {
           diverged = true;
@@ -751,7 +772,8 @@ int run_node(const NodeOptions& o) {
       {"hold_timeout_s", o.hold_timeout_s},
       {"mode_changes", ev},
       {"mode_changes_dropped", events_dropped},
-      {"rows", {{"written", rows_written}, {"unassembled", rows_unassembled}, {"dropped", rows_dropped}}},
+      {"rows", {{"written", rows_written}, {"unassembled", rows_unassembled}, {"dropped", rows_dropped},
+                {"peer_first", rows_early}}},
       {"supervisor", supervision.applying()
                          ? "core/monitor Supervisor (applied: hold and re-coupling through the HoldGate's reference, "
                            "leader damping, lambda scheduler)"

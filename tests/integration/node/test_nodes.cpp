@@ -232,6 +232,28 @@ TEST(ClockSync, LeaderWithAClockOffRunsTheSessionOnTheFollowersClock) {
   d.signal(SIGTERM);
 }
 
+// A direct link (delay ~0.1 ms, below a period): a peer's sample often arrives before this
+// node's own tick of the same instant. It must wait for that tick, not be lost: both summaries
+// then cover nearly every instant (before, which node logged an instant depended on which loop
+// ran first that millisecond, and either log held 1-99 % of them).
+TEST(DirectLink, BothNodesLogNearlyEveryInstantWhateverTheLoopsPhase) {
+  const std::string dir = teleop::test::fresh_dir("direct");
+  const std::string planar = teleop::test::kRoot + "/sim/scenarios/planar_rtsbt_exp.yaml";
+  Proc f(node(kFollower, "cyclonedds", 98, dir + "/f", "4", {}, planar), dir + "/f.log");
+  Proc l(node(kLeader, "fastdds", 98, dir + "/l", "4", {}, planar), dir + "/l.log");
+  ASSERT_EQ(l.wait_for(seconds(60)), 0) << teleop::test::slurp(dir + "/l.log");
+  ASSERT_EQ(f.wait_for(seconds(30)), 0) << teleop::test::slurp(dir + "/f.log");
+  std::uint64_t peer_first = 0;
+  for (const char* side : {"/l", "/f"}) {
+    const auto rows = load_json(dir + side + "/summary.json")["node"]["rows"];
+    // 4000 instants; the last few tens of ms have no peer sample before the peer stopped, and a
+    // host stall of up to 100 ms can cost its instants (samples beyond the late margin).
+    EXPECT_GE(rows["written"].get<int>(), 3800) << side << " " << rows.dump();
+    peer_first += rows["peer_first"].get<std::uint64_t>();
+  }
+  EXPECT_GT(peer_first, 0u);  // the case this pins down did happen
+}
+
 TEST(Handshake, IncompatiblePeerIsRefusedNamingTheMismatch) {
   const std::string dir = teleop::test::fresh_dir("incompat");
   Proc f(node(kFollower, "cyclonedds", 67, dir + "/f", "5", {"--set", "gains.lambda=1.2"}), dir + "/f.log");
