@@ -50,8 +50,8 @@ control::SubtaskParams all_subtasks(const model::Model& m) {
 
 control::RemoteState remote_at(double t) {
   control::RemoteState r;
-  r.X = VecX(2);
-  r.Xdot = VecX(2);
+  r.X = VecX::Zero(2);  // sized and filled at once: no uninitialised temporary for -Wuninitialized
+  r.Xdot = VecX::Zero(2);
   r.X << 0.6 + 0.1 * t, 0.7 - 0.05 * t;
   r.Xdot << 0.1, -0.05;
   return r;
