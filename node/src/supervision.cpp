@@ -32,6 +32,7 @@ struct NodeSupervision::Impl {
   double tbar_in = 0.0, tbar_out = 0.0;
   double peak_in_s = 0.0;     // decaying peak of the inbound delays (scheduler input)
   double peer_factor = 1.0;   // the peer supervisor's lambda factor (from its report's mode)
+  double peer_peak_in_s = 0.0;  // the peer's measured inbound peak = our outbound direction (its report)
   double lambda_now = 0.0, lambda_dot_now = 0.0, lambda_min_applied = 0.0;
   bool ever_coupled = false;
   // Last tick at which the applied torque was not the full RTSBT law (ramp < 1): windows up to
@@ -158,6 +159,7 @@ double NodeSupervision::energy_in() const noexcept { return p_->pass.e_in(); }
 
 void NodeSupervision::on_peer_report(const transport::MonitorReport& r) noexcept {
   peer_mode_ = r.mode;
+  p_->peer_peak_in_s = r.inbound_delay_peak_s;
   p_->peer_factor = r.mode == static_cast<std::uint8_t>(monitor::Mode::kDegraded) ? p_->sup_cfg.degrade_lambda_factor : 1.0;
 }
 
@@ -198,8 +200,10 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   }
   if (opt_.apply) {
     if (m.sched) {
-      // Inbound: the measured peak; outbound: its bound (the peer measures that direction).
-      const double req = std::max(m.tbar_in, m.peak_in_s) + m.tbar_out;
+      // Inbound: our measured peak; outbound: the peer's (from its report; the bound before one).
+      // Both nodes then schedule on the same Tbar and the same factors, so their lambdas agree
+      // up to the report period and the link delay.
+      const double req = std::max(m.tbar_in, m.peak_in_s) + std::max(m.tbar_out, m.peer_peak_in_s);
       const auto& ls = m.sched->step(m.dt, req, std::min(so.lambda_factor, m.peer_factor));
       if (ls.lambda != m.lambda_now) {
         monitor::RtsbtParams p = m.params;
@@ -242,6 +246,7 @@ void NodeSupervision::fill_report(transport::MonitorReport& r) const noexcept {
   r.transition_count = static_cast<std::uint32_t>(m.sup->transitions());
   r.last_transition_cause =
       m.sup->log_size() ? static_cast<std::uint8_t>(m.sup->log(m.sup->log_size() - 1).cause) : 0;
+  r.inbound_delay_peak_s = m.peak_in_s;
 }
 
 nlohmann::json NodeSupervision::summary(const char* side_name) const {

@@ -77,7 +77,8 @@ std::optional<RejectReason> check_content(const SessionAnnounce& s, const Valida
 std::optional<RejectReason> check_content(const MonitorReport& s, const ValidationRules& r) noexcept {
   if (auto bad = check_role(s.role, r)) return bad;
   if (s.storage_count > kStorageTermsMax) return RejectReason::bad_count;
-  if (!all_finite(s.storage)) return RejectReason::non_finite;
+  if (!all_finite(s.storage) || !std::isfinite(s.inbound_delay_peak_s)) return RejectReason::non_finite;
+  if (s.inbound_delay_peak_s < 0.0) return RejectReason::out_of_range;
   return std::nullopt;
 }
 

@@ -56,6 +56,7 @@ tp::MonitorReport sample_report() {
   m.violation_count = 12;
   m.transition_count = 4;
   m.last_transition_cause = 9;
+  m.inbound_delay_peak_s = 0.4375;
   return m;
 }
 

@@ -188,6 +188,34 @@ TEST(NodeSupervision, DelaysBeyondTbarLeaveRunOnTheLateRate) {
   EXPECT_GT(s["precondition_violations"].get<int>(), 0);
 }
 
+// One direction's delay grows (leader -> follower 0.3 -> 0.4 s): only the follower measures it.
+// With the MonitorReports exchanged (10 Hz, as the nodes do) the leader schedules on the same
+// Tbar and the same supervisor factors, so the two lambdas agree; without them the leader keeps
+// its nominal lambda while the follower's drops, and the theorem's common lambda is lost.
+TEST(NodeSupervision, LambdasOfBothNodesAgreeThroughTheReportsWhenOneDirectionSlows) {
+  auto run = [](bool reports) {
+    Pair p;
+    transport::MonitorReport rl{}, rf{};
+    for (int k = 0; k < 5000; ++k) {
+      p.step(true, k >= 2000 ? 0.1 : 0.0);
+      if (reports && k % 100 == 0) {
+        p.l.sup->fill_report(rl);
+        p.f.sup->fill_report(rf);
+        p.f.sup->on_peer_report(rl);
+        p.l.sup->on_peer_report(rf);
+      }
+    }
+    return std::pair{p.l.sup->lambda(), p.f.sup->lambda()};
+  };
+  const auto [l_on, f_on] = run(true);
+  const auto [l_off, f_off] = run(false);
+  std::printf("lambda with reports: leader %.4f follower %.4f; without: leader %.4f follower %.4f\n", l_on, f_on, l_off,
+              f_off);
+  EXPECT_LT(f_on, 0.95 / 0.8 + 1e-9);  // at most (1 - margin) / (0.4 + 0.4)
+  EXPECT_NEAR(l_on, f_on, 0.01) << "leader " << l_on << " follower " << f_on;
+  EXPECT_GT(l_off - f_off, 0.1) << "leader " << l_off << " follower " << f_off;  // what the reports fix
+}
+
 TEST(NodeSupervision, DelayWithinTheUncertaintyIsNotLate) {
   Pair p;
   for (int k = 0; k < 1500; ++k) p.step(true, 0.001);  // 1 ms over Tbar_r: transport hop, default uncertainty 2 ms

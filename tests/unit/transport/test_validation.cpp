@@ -74,6 +74,17 @@ TEST(TransportValidation, NegativePassivityEnergyIsOutOfRange) {
   EXPECT_EQ(tp::check_content(s, {}), tp::RejectReason::out_of_range);
 }
 
+TEST(TransportValidation, ReportedDelayPeakMustBeFiniteAndNonNegative) {
+  tp::MonitorReport m;
+  m.role = tp::Role::leader;
+  m.inbound_delay_peak_s = 0.41;
+  EXPECT_FALSE(tp::check_content(m, {}).has_value());
+  m.inbound_delay_peak_s = std::nan("");
+  EXPECT_EQ(tp::check_content(m, {}), tp::RejectReason::non_finite);
+  m.inbound_delay_peak_s = -0.001;
+  EXPECT_EQ(tp::check_content(m, {}), tp::RejectReason::out_of_range);
+}
+
 TEST(TransportValidation, StorageCountAboveCapacityIsRejected) {
   tp::TaskSpaceState s = valid_state();
   s.storage_count = tp::kStorageTermsMax + 1;

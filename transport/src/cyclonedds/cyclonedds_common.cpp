@@ -109,6 +109,7 @@ void report_fields(const In& in, Out& out) noexcept {
   out.violation_count = in.violation_count;
   out.transition_count = in.transition_count;
   out.last_transition_cause = in.last_transition_cause;
+  out.inbound_delay_peak_s = in.inbound_delay_peak_s;
 }
 
 template <class In, class Out>

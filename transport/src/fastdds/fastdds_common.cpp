@@ -146,6 +146,7 @@ void to_wire(const MonitorReport& in, gen::MonitorReport_& out) {
   out.violation_count(in.violation_count);
   out.transition_count(in.transition_count);
   out.last_transition_cause(in.last_transition_cause);
+  out.inbound_delay_peak_s(in.inbound_delay_peak_s);
 }
 
 void from_wire(const gen::MonitorReport_& in, MonitorReport& out) {
@@ -160,6 +161,7 @@ void from_wire(const gen::MonitorReport_& in, MonitorReport& out) {
   out.violation_count = in.violation_count();
   out.transition_count = in.transition_count();
   out.last_transition_cause = in.last_transition_cause();
+  out.inbound_delay_peak_s = in.inbound_delay_peak_s();
 }
 
 void to_wire(const ClockSync& in, gen::ClockSync_& out) {

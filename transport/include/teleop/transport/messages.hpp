@@ -12,7 +12,7 @@ namespace teleop::transport {
 inline constexpr std::size_t kTaskDimMax = 3;      // idl TASK_DIM_MAX
 inline constexpr std::size_t kStorageTermsMax = 8; // idl STORAGE_TERMS_MAX
 inline constexpr std::size_t kModelNameMax = 63;   // idl MODEL_NAME_MAX (without the terminator)
-inline constexpr std::uint32_t kProtocolVersion = 2;  // 2: TaskSpaceState.energy_in
+inline constexpr std::uint32_t kProtocolVersion = 2;  // 2: TaskSpaceState.energy_in, MonitorReport.inbound_delay_peak_s
 
 enum class Role : std::uint8_t { unknown = 0, leader = 1, follower = 2 };
 
@@ -70,6 +70,7 @@ struct MonitorReport {
   std::uint32_t violation_count{0};
   std::uint32_t transition_count{0};
   std::uint8_t last_transition_cause{0};
+  double inbound_delay_peak_s{0.0};  // the sender's measured inbound delay peak: the peer's outbound one
   bool operator==(const MonitorReport&) const = default;
 };
 
