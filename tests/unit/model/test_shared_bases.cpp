@@ -107,7 +107,7 @@ TEST_P(SharedBases, SharedEvaluationAllocatesNothing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Presets, SharedBases, ::testing::ValuesIn(list_presets()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& param_info) { return param_info.param; });
 
 TEST(SharedBasesGeometry, DifferentGeometriesAreNotShared) {
   const auto a = as_basis(make_preset("planar3_sim"));

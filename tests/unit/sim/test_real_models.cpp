@@ -84,8 +84,7 @@ TEST(RealModels, CollisionPsiRateMatchesPathDerivativeOnSpatialPcc) {
   m->body_point(q, 1, 1.0, tip, jp);
   for (double dist : {0.4, 0.205}) {  // between r and R, then inside the floor
     auto p = s;
-    model::VecX o = tip;
-    o[0] += dist;
+    const model::VecX o = tip + dist * model::VecX::Unit(3, 0);
     p.collision.obstacles = {o};
     control::NullSpaceSubtasks st(*m, p);
     VecQ psi, psid, pp, pm, tmp;
