@@ -321,6 +321,7 @@ int run_node(const NodeOptions& o) {
   // ---- clock: a --clock-sync leader moves onto the follower's clock before its first stamp
   ClockProbeResult clock_probe;
   std::uint64_t clock_discarded = 0;
+  if (!leader && o.clock_sync) say("--clock-sync is the leader's: the follower's clock is the session's (it answers)");
   if (leader && o.clock_sync) {
     try {
       clock_probe = probe_clock_offset(*part, clock_qos, g_clock, o.clock_sync_exchanges, 50.0, 5.0);
