@@ -48,8 +48,15 @@ TEST(LatestSlot, ConcurrentHandOffIsNeverTornAndMonotonic) {
   });
   std::uint64_t last = 0, taken = 0, torn = 0, backwards = 0;
   Sample s{};
-  while (!done.load() || slot.take(&s)) {
-    if (!slot.take(&s)) continue;
+  // `done` is read before the take: once it was true, every publish happened, so a failed take
+  // means the newest sample was already seen. (The loop used to take in its condition and drop
+  // that sample, which failed the last == kN check once in the session-3 CI runs.)
+  for (;;) {
+    const bool finished = done.load();
+    if (!slot.take(&s)) {
+      if (finished) break;
+      continue;
+    }
     ++taken;
     for (double x : s.a) torn += (x != static_cast<double>(s.seq)) ? 1 : 0;
     backwards += (s.seq <= last) ? 1 : 0;
@@ -59,7 +66,6 @@ TEST(LatestSlot, ConcurrentHandOffIsNeverTornAndMonotonic) {
   EXPECT_EQ(torn, 0u);
   EXPECT_EQ(backwards, 0u);
   EXPECT_GT(taken, 0u);
-  if (slot.take(&s)) last = s.seq;
   EXPECT_EQ(last, kN);
 }
 
