@@ -32,6 +32,18 @@ Eigen::Vector2d theta_phi_from_rotation(const Eigen::Matrix3d& r, double phi_hin
   return {theta, phi};
 }
 
+Eigen::Vector2d bend_vector_from_rotation(const Eigen::Matrix3d& r) noexcept {
+  // Log map through the unit quaternion (Eigen converts stably near any angle): with
+  // q = (cos(a/2), sin(a/2) k) and w >= 0, the rotation vector is a k = 2 atan2(|v|, w) v / |v|.
+  Eigen::Quaterniond q(r);
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  const double n = q.vec().norm();
+  // 2 atan2(n, w) / n -> 2 / w as n -> 0 (the relative error of the limit is n^2 / (3 w^2)).
+  const double f = n > 1e-8 ? 2.0 * std::atan2(n, q.w()) / n : 2.0 / q.w();
+  const Eigen::Vector3d w = f * q.vec();
+  return {w.y(), -w.x()};
+}
+
 ConfigurationEstimator::ConfigurationEstimator(PlanarEstimatorConfig cfg, EstimatorTiming timing)
     : planar_(true), planar_cfg_(std::move(cfg)), timing_(timing) {
   if (planar_cfg_.clusters.size() < 2 || planar_cfg_.clusters.size() > kMaxEstimatedSegments + 1)
@@ -100,6 +112,15 @@ bool ConfigurationEstimator::measure_spatial(const natnet::FrameOfData& f, doubl
       const int i = static_cast<int>(k) - 1;
       // (4.2.1): consecutive backbone frames differ by Rz(phi) Ry(theta) Rz(-phi).
       const Eigen::Matrix3d rel = prev.transpose() * r;
+      if (spatial_cfg_.chart == model::PccChart::kBendVector) {
+        // rel = exp of the rotation vector (-theta_y, theta_x, 0): unique, continuous through
+        // straight, so no branch choice or phi hint.
+        const Eigen::Vector2d b = bend_vector_from_rotation(rel);
+        q[2 * i] = b[0];
+        q[2 * i + 1] = b[1];
+        prev = r;
+        continue;
+      }
       // Extrapolate theta from the last two measurements: at a zero crossing the last value
       // alone (~0) cannot tell which branch continues the motion.
       double theta_prev = have_ ? last_meas_[2 * i] : 0.0;

@@ -102,6 +102,7 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
       c.fail("estimator.clusters", "need segments + 1 = " + std::to_string(h.calibration.segments.size() + 1) +
                                        " clusters (the calibration has " +
                                        std::to_string(h.calibration.segments.size()) + " segments)");
+    if (e["chart"]) c.fail("estimator.chart", "only for kind spatial (planar q is one curvature per segment)");
     h.estimator = p;
   } else if (kind == "spatial") {
     SpatialEstimatorConfig p;
@@ -132,6 +133,11 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
         }
       }
     }
+    // The follower model's chart: bend_angle = (theta, phi) (spatial2_sim), bend_vector =
+    // theta (cos phi, sin phi) (spatial2_sim_cv).
+    const std::string chart = c.get<std::string>(e, "chart", "estimator.chart", "bend_angle");
+    if (chart == "bend_vector") p.chart = model::PccChart::kBendVector;
+    else if (chart != "bend_angle") c.fail("estimator.chart", "must be bend_angle or bend_vector, got '" + chart + "'");
     h.estimator = p;
   } else {
     c.fail("estimator.kind", "must be planar or spatial, got '" + kind + "'");

@@ -4,6 +4,7 @@ add_library(teleop_model STATIC
   src/basis_model.cpp
   src/elbow2.cpp
   src/spatial_pcc.cpp
+  src/spatial_segment.cpp
   src/elbow3.cpp
   src/presets.cpp
   src/planar_pcc.cpp

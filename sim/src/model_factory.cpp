@@ -37,13 +37,19 @@ std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std
     }
     return std::make_unique<model::Elbow3>(spec.preset, p);
   }
-  if (spec.preset == "spatial2_sim") {
-    auto p = model::spatial2_sim_params();
+  if (spec.preset == "spatial2_sim" || spec.preset == "spatial2_sim_cv") {
+    auto p = spec.preset == "spatial2_sim" ? model::spatial2_sim_params() : model::spatial2_sim_cv_params();
     for (const auto& [k, v] : spec.options) {
       if (k == "quadrature_order") p.quadrature_order = static_cast<int>(v);
       else if (k == "alpha_base") p.alpha_base = v;
       else if (k == "phi_base") p.phi_base = v;
-      else unknown(k, "quadrature_order, alpha_base, phi_base");
+      else if (k == "chart") {
+        // Options are numbers: 0 = (theta, phi), 1 = bend vector theta (cos phi, sin phi).
+        if (v != 0.0 && v != 1.0)
+          throw ScenarioError(where + ".options.chart: must be 0 (theta, phi) or 1 (bend vector), got " +
+                              std::to_string(v));
+        p.chart = v == 1.0 ? model::PccChart::kBendVector : model::PccChart::kBendAngle;
+      } else unknown(k, "quadrature_order, alpha_base, phi_base, chart");
     }
     return std::make_unique<model::SpatialPcc>(spec.preset, p);
   }

@@ -72,7 +72,10 @@ int main(int argc, char** argv) {
   std::string preset, q_text, qdot_text, theta_text;
   bool json = false, list_only = false;
   app.add_option("--preset", preset, "preset name (see --list)");
-  app.add_option("--q", q_text, "configuration, comma separated (dof values)");
+  app.add_option("--q", q_text,
+                 "configuration, comma separated (dof values); spatial PCC charts: spatial2_sim takes "
+                 "[theta_1, phi_1, ...] (bend angle, bending plane), spatial2_sim_cv the bend vectors "
+                 "[theta_1 cos phi_1, theta_1 sin phi_1, ...], regular at straight");
   app.add_option("--qdot", qdot_text, "velocity, comma separated (default zeros)");
   app.add_option("--theta", theta_text, "override the parameter vector Theta, comma separated");
   app.add_flag("--json", json, "print one JSON object");

@@ -174,6 +174,14 @@ void BasisModel::compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, con
   }
 }
 
+std::unique_ptr<Model> BasisModel::with_params_sharing_bases(const VecP& theta) const {
+  auto m = with_params(theta);
+  auto* b = dynamic_cast<BasisModel*>(m.get());
+  // share_bases only links the caches (mutable here): this model's results are unchanged.
+  if (b != nullptr) (void)share_bases(const_cast<BasisModel&>(*this), *b);  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+  return m;
+}
+
 bool share_bases(BasisModel& a, BasisModel& b) {
   if (typeid(a) != typeid(b) || a.dof() != b.dof() || a.task_dim() != b.task_dim() || a.kinds_ != b.kinds_) return false;
   const int n = a.dof();

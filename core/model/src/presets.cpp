@@ -54,6 +54,14 @@ SpatialPccParams spatial2_sim_params() {
   return p;
 }
 
+// The 4.5 robot in the bend-vector chart q_i = theta_i (cos phi_i, sin phi_i): same physics
+// and Theta, no singularity at straight (K = k I, B = beta I).
+SpatialPccParams spatial2_sim_cv_params() {
+  SpatialPccParams p = spatial2_sim_params();
+  p.chart = PccChart::kBendVector;
+  return p;
+}
+
 // 3.4: three segments L 1 m, width D 0.05 m, m 5 kg, k 0.5, beta 0.05, horizontal plane.
 // Theta = [m_1, m_2, m_3, k, beta] (3.4.1).
 PlanarPccParams planar3_sim_params() {
@@ -93,8 +101,9 @@ FemPlantParams fem3_sim_params() {
 }
 
 const std::vector<std::string>& list_presets() {
-  static const std::vector<std::string> names{"elbow2_sim",  "elbow2_exp",   "elbow3_sim",     "planar3_sim",
-                                              "planar3_exp", "spatial2_sim", "augmented3_sim", "fem3_sim"};
+  static const std::vector<std::string> names{"elbow2_sim",   "elbow2_exp",      "elbow3_sim",
+                                              "planar3_sim",  "planar3_exp",     "spatial2_sim",
+                                              "spatial2_sim_cv", "augmented3_sim", "fem3_sim"};
   return names;
 }
 
@@ -103,6 +112,7 @@ std::unique_ptr<Model> make_preset(std::string_view name) {
   if (name == "elbow2_exp") return std::make_unique<Elbow2>("elbow2_exp", elbow2_exp_params());
   if (name == "elbow3_sim") return std::make_unique<Elbow3>("elbow3_sim", elbow3_sim_params());
   if (name == "spatial2_sim") return std::make_unique<SpatialPcc>("spatial2_sim", spatial2_sim_params());
+  if (name == "spatial2_sim_cv") return std::make_unique<SpatialPcc>("spatial2_sim_cv", spatial2_sim_cv_params());
   if (name == "planar3_sim") return std::make_unique<PlanarPcc>("planar3_sim", planar3_sim_params());
   if (name == "planar3_exp") return std::make_unique<PlanarPcc>("planar3_exp", planar3_exp_params());
   if (name == "augmented3_sim") return std::make_unique<Augmented>("augmented3_sim", augmented3_sim_params());
@@ -116,7 +126,7 @@ std::optional<VecP> preset_nominal_theta(std::string_view name) {
   if (name == "elbow2_sim") return vec({1.0, 1.0, 1.0});               // 2.5.3 Theta_m(0)
   if (name == "elbow2_exp") return vec({0.05, 0.05, 0.001, 0.001});    // 4.6 Theta_r^0
   if (name == "elbow3_sim") return vec({0.5, 0.5});                    // 4.5 Theta_r^0
-  if (name == "spatial2_sim") return vec({1.25, 1.0, 0.5, 0.75});      // 4.5 Theta_s^0
+  if (name == "spatial2_sim" || name == "spatial2_sim_cv") return vec({1.25, 1.0, 0.5, 0.75});  // 4.5 Theta_s^0
   if (name == "planar3_sim") return vec({4.0, 4.0, 4.0, 0.5, 1.0});     // 3.4.1 Theta_0
   if (name == "planar3_exp") return vec({0.5, 0.5, 0.5, 2.0, 1.0});     // 4.6 Theta_s^0
   if (name == "augmented3_sim") return vec({1, 1, 1, 1, 1, 1});        // 2.5.3 Theta_s(0)

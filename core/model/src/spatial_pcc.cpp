@@ -7,8 +7,8 @@
 
 #include <Eigen/Geometry>
 
+#include "spatial_segment.hpp"
 #include "teleop/model/point_terms.hpp"
-#include "teleop/model/series.hpp"
 
 namespace teleop::model {
 namespace {
@@ -101,57 +101,39 @@ std::unique_ptr<Model> SpatialPcc::with_params(const VecP& theta) const {
   return std::make_unique<SpatialPcc>(std::string(name()), p);
 }
 
-// (4.2.1): R_s = Rz(phi) Ry(theta s) Rz(-phi), t_s = L [c_phi s F, s_phi s F, s G](theta s).
-// Spatial angular velocity of R_s per coordinate: w_theta = s Rz(phi) e_y,
-// w_phi = e_z - R_s e_z; every partial below is differentiated by hand.
+// The chart gives the segment's pose and rates in its base frame (spatial_segment.hpp); the
+// composition with the base frame (the chain T_base H_1^1 ... H_s^i of 4.2.1) is shared.
 void SpatialPcc::segment_point(int i, double s, const Frame& base, const VecQ& q, const VecQ& qdot, Frame& out,
-                               CoordTwist& tw_th, CoordTwist& tw_ph) const {
+                               CoordTwist& tw_0, CoordTwist& tw_1) const {
   const double L = p_.segments[static_cast<std::size_t>(i)].length;
-  const double th = q[2 * i], ph = q[2 * i + 1], thd = qdot[2 * i], phd = qdot[2 * i + 1];
-  const double x = th * s;
-  const ArcFunctions a = arc_functions(x);
-  const double f = s * a.F, ft = s * s * a.dF, ftt = s * s * s * a.ddF;
-  const double g = s * a.G, gt = s * s * a.dG, gtt = s * s * s * a.ddG;
-  const double cp = std::cos(ph), sp = std::sin(ph);
-  const double sa = x * a.G, omc = x * a.F, ca = 1.0 - omc;  // sin, 1 - cos, cos of theta s
+  const double q0 = q[2 * i], q1 = q[2 * i + 1], qd0 = qdot[2 * i], qd1 = qdot[2 * i + 1];
+  spatial::SegmentLocal l;
+  if (p_.chart == PccChart::kBendVector) {
+    spatial::local_bend_vector(L, s, q0, q1, qd0, qd1, l);
+  } else {
+    spatial::local_bend_angle(L, s, q0, q1, qd0, qd1, l);
+  }
 
-  const Vector3d t(L * cp * f, L * sp * f, L * g);
-  const Vector3d dt_th(L * cp * ft, L * sp * ft, L * gt);
-  const Vector3d dt_ph(-L * sp * f, L * cp * f, 0.0);
-  const Vector3d dt_thth(L * cp * ftt, L * sp * ftt, L * gtt);
-  const Vector3d dt_thph(-L * sp * ft, L * cp * ft, 0.0);
-  const Vector3d dt_phph(-L * cp * f, -L * sp * f, 0.0);
-  const Vector3d w_th(-s * sp, s * cp, 0.0);
-  const Vector3d dw_th_ph(-s * cp, -s * sp, 0.0);
-  const Vector3d w_ph(-cp * sa, -sp * sa, omc);
-  const Vector3d dw_ph_th(-s * cp * ca, -s * sp * ca, s * sa);
-  const Vector3d dw_ph_ph(sp * sa, -cp * sa, 0.0);
-
-  Matrix3d Rl;
-  Rl << cp * cp * ca + sp * sp, -cp * sp * omc, cp * sa, -sp * cp * omc, sp * sp * ca + cp * cp, sp * sa, -sa * cp,
-      -sa * sp, ca;
-
-  const Vector3d tdot = dt_th * thd + dt_ph * phd;
-  const Vector3d Rt = base.R * t;
-  out.R = base.R * Rl;
+  const Vector3d Rt = base.R * l.t;
+  out.R = base.R * l.R;
   out.o = base.o + Rt;
-  out.vo = base.vo + base.omega.cross(Rt) + base.R * tdot;
+  out.vo = base.vo + base.omega.cross(Rt) + base.R * l.tdot;
 
-  const Vector3d Wt = base.R * w_th, Wp = base.R * w_ph;
-  out.omega = base.omega + Wt * thd + Wp * phd;
-  const Vector3d Tt = base.R * dt_th, Tp = base.R * dt_ph;
-  const Vector3d Wtd = base.omega.cross(Wt) + base.R * (dw_th_ph * phd);
-  const Vector3d Wpd = base.omega.cross(Wp) + base.R * (dw_ph_th * thd + dw_ph_ph * phd);
-  const Vector3d Ttd = base.omega.cross(Tt) + base.R * (dt_thth * thd + dt_thph * phd);
-  const Vector3d Tpd = base.omega.cross(Tp) + base.R * (dt_thph * thd + dt_phph * phd);
-  tw_th.W = Wt;
-  tw_th.Wd = Wtd;
-  tw_th.V = Tt - Wt.cross(out.o);
-  tw_th.Vd = Ttd - Wtd.cross(out.o) - Wt.cross(out.vo);
-  tw_ph.W = Wp;
-  tw_ph.Wd = Wpd;
-  tw_ph.V = Tp - Wp.cross(out.o);
-  tw_ph.Vd = Tpd - Wpd.cross(out.o) - Wp.cross(out.vo);
+  const Vector3d W0 = base.R * l.w[0], W1 = base.R * l.w[1];
+  out.omega = base.omega + W0 * qd0 + W1 * qd1;
+  const Vector3d T0 = base.R * l.dt[0], T1 = base.R * l.dt[1];
+  const Vector3d W0d = base.omega.cross(W0) + base.R * l.wdot[0];
+  const Vector3d W1d = base.omega.cross(W1) + base.R * l.wdot[1];
+  const Vector3d T0d = base.omega.cross(T0) + base.R * l.dtdot[0];
+  const Vector3d T1d = base.omega.cross(T1) + base.R * l.dtdot[1];
+  tw_0.W = W0;
+  tw_0.Wd = W0d;
+  tw_0.V = T0 - W0.cross(out.o);
+  tw_0.Vd = T0d - W0d.cross(out.o) - W0.cross(out.vo);
+  tw_1.W = W1;
+  tw_1.Wd = W1d;
+  tw_1.V = T1 - W1.cross(out.o);
+  tw_1.Vd = T1d - W1d.cross(out.o) - W1.cross(out.vo);
 }
 
 namespace {
@@ -237,7 +219,10 @@ void SpatialPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Ve
     d.J.col(a) = t.W.cross(f.o) + t.V;
     d.Jdot.col(a) = t.Wd.cross(f.o) + t.W.cross(f.vo) + t.Vd;
   }
-  // (4.2.2 erratum) K_i = diag(k_i, 0), B_i = beta_i diag(1, theta_i^2).
+  // (4.2.2 erratum) K_i = diag(k_i, 0), B_i = beta_i diag(1, theta_i^2). In the bend-vector
+  // chart the same energy k (u^2 + v^2) / 2 and dissipation beta |(udot, vdot)|^2 / 2 give
+  // K_i = k_i I, B_i = beta_i I.
+  const bool bend_vector = p_.chart == PccChart::kBendVector;
   const int e0 = n, ne = p_.shared_elastic ? 1 : n;
   for (int j = 0; j < ne; ++j) {
     VecQ& kq = s.Kq[static_cast<std::size_t>(e0 + j)];
@@ -248,7 +233,12 @@ void SpatialPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Ve
       if (!p_.shared_elastic && i != j) continue;
       kq[2 * i] = q[2 * i];
       bd[2 * i] = 1.0;
-      bd[2 * i + 1] = q[2 * i] * q[2 * i];
+      if (bend_vector) {
+        kq[2 * i + 1] = q[2 * i + 1];
+        bd[2 * i + 1] = 1.0;
+      } else {
+        bd[2 * i + 1] = q[2 * i] * q[2 * i];
+      }
     }
   }
 }
@@ -267,6 +257,7 @@ double SpatialPcc::potential_energy(const VecQ& q) const {
       P -= seg.mass * quad_.weights[k] * p_.gravity.dot(e.o);  // (4.2.2) P_g, cross-section terms cancel
     }
     P += 0.5 * seg.stiffness * q[2 * i] * q[2 * i];
+    if (p_.chart == PccChart::kBendVector) P += 0.5 * seg.stiffness * q[2 * i + 1] * q[2 * i + 1];
     Frame e;
     segment_point(i, 1.0, f, q, zero, e, t0, t1);
     f = e;

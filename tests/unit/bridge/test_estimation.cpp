@@ -1,7 +1,9 @@
 // Configuration estimation from motion capture against the emulated rig's truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -214,4 +216,106 @@ TEST(SpatialEstimator, UntrackedBodyIsHeld) {
   f.rigid_bodies[1].tracked = false;
   est.update(f, 0.01);
   EXPECT_EQ(est.estimate(0.02).status, tb::EstimateStatus::kHeld);
+}
+
+namespace {
+
+tb::SpatialEstimatorConfig bend_vector_config(int segments) {
+  tb::SpatialEstimatorConfig c = spatial_config(segments);
+  c.chart = teleop::model::PccChart::kBendVector;
+  return c;
+}
+
+// The rig's frames for a bend-vector configuration: the emulator takes (theta, phi), and a
+// straight segment's phi does not matter to its frames.
+void bend_vector_frame(const em::RigGeometry& g, const std::vector<double>& qv, bn::FrameOfData& f) {
+  std::vector<double> qa(qv.size());
+  for (std::size_t i = 0; i + 1 < qv.size(); i += 2) {
+    const auto a = teleop::model::bend_angles_from_vector({Eigen::Vector2d(qv[i], qv[i + 1]), Eigen::Vector2d::Zero()}, 0.3);
+    qa[i] = a.q[0];
+    qa[i + 1] = a.q[1];
+  }
+  em::spatial_frame(g, qa, f);
+}
+
+}  // namespace
+
+TEST(BendVector, RecoversTheRotationVectorOfTheSegment) {
+  for (double u : {-2.5, -0.7, -1e-9, 0.0, 3e-7, 0.4, 2.9}) {
+    for (double v : {-1.9, -1e-6, 0.0, 1e-10, 0.6, 2.0}) {
+      const Eigen::Vector3d w(-v, u, 0.0);  // the rotation vector of the whole segment (s = 1)
+      if (w.norm() >= M_PI) continue;      // the log map is unique below pi
+      const Eigen::Matrix3d r =
+          w.norm() > 0 ? Eigen::Matrix3d(Eigen::AngleAxisd(w.norm(), w.normalized())) : Eigen::Matrix3d::Identity();
+      const Eigen::Vector2d b = tb::bend_vector_from_rotation(r);
+      EXPECT_NEAR(b[0], u, 1e-12 * (1.0 + std::abs(u))) << u << " " << v;
+      EXPECT_NEAR(b[1], v, 1e-12 * (1.0 + std::abs(v))) << u << " " << v;
+      // The model's segment rotation is the same one: (theta, phi) -> Rz(phi) Ry(theta) Rz(-phi).
+      const double th = std::hypot(u, v), ph = std::atan2(v, u);
+      EXPECT_LT((em::pcc_segment(th, ph, 1.0).linear() - r).norm(), 1e-12);
+    }
+  }
+  const Eigen::Vector2d z = tb::bend_vector_from_rotation(Eigen::Matrix3d::Identity());
+  EXPECT_EQ(z[0], 0.0);
+  EXPECT_EQ(z[1], 0.0);
+}
+
+TEST(SpatialEstimator, BendVectorMatchesTruthFromRigidBodyFrames) {
+  em::RigGeometry g;
+  g.segment_length_m = 1.0;
+  g.base_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));  // pointing down
+  tb::ConfigurationEstimator est(bend_vector_config(2));
+  // 4.5's q_s(0) in the bend-vector chart, then a straight and a half-straight robot.
+  teleop::model::VecQ qa(4), qd0 = teleop::model::VecQ::Zero(4), qv, qdv;
+  qa << M_PI / 6, -M_PI / 6, M_PI / 12, M_PI / 6;
+  teleop::model::bend_vector_state(qa, qd0, qv, qdv);
+  const std::vector<std::vector<double>> cases{
+      {qv[0], qv[1], qv[2], qv[3]}, {0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, -1.2, 0.5}, {1e-6, -2e-6, 0.0, 0.0}};
+  double t = 0.0;
+  for (const auto& q : cases) {
+    bn::FrameOfData f;
+    bend_vector_frame(g, q, f);
+    est.update(f, t);  // 1 s apart: no velocity smoothing, raw measurement
+    const auto& e = est.estimate(t);
+    ASSERT_EQ(e.status, tb::EstimateStatus::kFresh);
+    // Float quaternions on the wire: ~1e-7 per frame.
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(e.q[i], q[static_cast<std::size_t>(i)], 2e-6) << t << " " << i;
+    t += 1.0;
+  }
+}
+
+// A segment passing straight through theta = 0 (its bending plane flips by pi there): the
+// bend vector moves along a straight line at constant rate, and the estimate follows it with
+// the right velocity, with no branch choice or hint.
+TEST(SpatialEstimator, BendVectorContinuousAcrossStraightWithVelocity) {
+  em::RigGeometry g;
+  tb::ConfigurationEstimator est(bend_vector_config(2));
+  const double dt = 1.0 / 120.0;
+  const Eigen::Vector2d rate1(-0.6, -0.4), rate2(0.3, -0.5);  // rad/s
+  const Eigen::Vector2d start1(0.3, 0.2), start2(-0.25, 0.1);  // segment 1 is straight at t = 0.5 s
+  double worst = 0.0, at_straight = 1.0;
+  bool crossed = false;
+  for (int k = 0; k <= 120; ++k) {
+    const double t = k * dt;
+    const Eigen::Vector2d b1 = start1 + rate1 * t, b2 = start2 + rate2 * t;
+    bn::FrameOfData f;
+    bend_vector_frame(g, {b1[0], b1[1], b2[0], b2[1]}, f);
+    est.update(f, t);
+    const auto& e = est.estimate(t);
+    ASSERT_EQ(e.status, tb::EstimateStatus::kFresh);
+    ASSERT_TRUE(e.q.allFinite() && e.qdot.allFinite()) << k;
+    worst = std::max({worst, (e.q.head<2>() - b1).norm(), (e.q.segment<2>(2) - b2).norm()});
+    if (b1.norm() < 1e-12) {  // k = 60: segment 1 exactly straight
+      crossed = true;
+      at_straight = e.q.head<2>().norm();
+    }
+    if (k > 60) {  // the alpha-beta tracker has converged on the ramp
+      EXPECT_LT((e.qdot.head<2>() - rate1).norm(), 0.01) << k;
+      EXPECT_LT((e.qdot.segment<2>(2) - rate2).norm(), 0.01) << k;
+    }
+  }
+  ASSERT_TRUE(crossed) << "segment 1 never passed through straight; the test would be vacuous";
+  std::printf("bend-vector estimate: |q_1| at straight %.3g rad, worst tracking error %.3g rad\n", at_straight, worst);
+  EXPECT_LT(at_straight, 1e-3);
+  EXPECT_LT(worst, 0.02);  // lag of the tracker while its velocity converges
 }

@@ -94,3 +94,27 @@ TEST(HardwareConfig, SpatialEstimatorWithAlignment) {
                       "estimator:\n  kind: spatial\n  rigid_bodies: [1, 2, 3, 4]\n  alignment: [[0, 0, 1]]\n";
   EXPECT_NE(error_of(p).find("estimator.alignment: expected one [qx, qy, qz, qw] per rigid body"), std::string::npos);
 }
+
+TEST(HardwareConfig, SpatialEstimatorChartIsReadAndChecked) {
+  const auto p = (std::filesystem::temp_directory_path() / ("hw_chart_" + std::to_string(::getpid()) + ".yaml")).string();
+  auto write = [&](const std::string& chart_line) {
+    std::ofstream(p) << "serial: {device: /dev/ttyACM0}\nnatnet: {}\n"
+                        "calibration: " TELEOP_BRIDGE_CONFIG_DIR "/calibration_emulated.yaml\n"
+                        "estimator:\n  kind: spatial\n  rigid_bodies: [1, 2, 3, 4]\n" + chart_line;
+  };
+  write("  chart: bend_vector\n");
+  EXPECT_EQ(std::get<tb::SpatialEstimatorConfig>(tb::load_hardware_config(p).estimator).chart,
+            teleop::model::PccChart::kBendVector);
+  write("  chart: bend_angle\n");
+  EXPECT_EQ(std::get<tb::SpatialEstimatorConfig>(tb::load_hardware_config(p).estimator).chart,
+            teleop::model::PccChart::kBendAngle);
+  write("");  // the default is the dissertation's (theta, phi)
+  EXPECT_EQ(std::get<tb::SpatialEstimatorConfig>(tb::load_hardware_config(p).estimator).chart,
+            teleop::model::PccChart::kBendAngle);
+  write("  chart: sideways\n");
+  EXPECT_NE(error_of(p).find(p + ": estimator.chart: must be bend_angle or bend_vector, got 'sideways'"),
+            std::string::npos);
+  const auto planar = config_with("lateral_side: 1", "lateral_side: 1\n  chart: bend_vector");
+  const std::string e = error_of(planar);
+  EXPECT_NE(e.find("estimator.chart: only for kind spatial"), std::string::npos) << e;
+}

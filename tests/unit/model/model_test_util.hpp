@@ -30,8 +30,8 @@ inline Eval evaluate(const Model& m, const Eigen::VectorXd& q, const Eigen::Vect
   return e;
 }
 
-// Spatial PCC models have q = [theta, phi, ...]: keep |theta| away from 0 where phi is
-// undefined; other models get uniform angles.
+// Spatial PCC models in the (theta, phi) chart: keep |theta| away from 0 where phi is
+// undefined; other models (spatial2_sim_cv's bend vectors included) get uniform angles.
 inline bool is_spatial_pcc(const std::string& preset) { return preset == "spatial2_sim"; }
 inline bool is_fem(const std::string& preset) { return preset == "fem3_sim"; }
 

@@ -307,6 +307,7 @@ TEST_P(EveryPreset, KineticEnergyConservedUnderRk4) {
 std::vector<std::shared_ptr<Model>> gravity_models() {
   std::vector<std::shared_ptr<Model>> v;
   v.push_back(make_preset("spatial2_sim"));
+  v.push_back(make_preset("spatial2_sim_cv"));
   v.push_back(make_preset("elbow3_sim"));
   auto pp = planar3_sim_params();
   pp.gravity = Eigen::Vector2d(1.0, -9.81);

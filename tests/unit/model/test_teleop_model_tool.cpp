@@ -64,6 +64,19 @@ TEST(TeleopModelTool, ThetaOverrideChangesTheDynamics) {
   EXPECT_EQ(j["theta"], nlohmann::json({2.0, 2.0}));
 }
 
+// The bend-vector preset evaluates at exactly straight (where (theta, phi) is singular).
+TEST(TeleopModelTool, BendVectorPresetEvaluatesAtStraight) {
+  const auto r = run("--preset spatial2_sim_cv --q 0,0,0,0 --qdot 0.1,0.2,-0.3,0.4 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["preset"], "spatial2_sim_cv");
+  EXPECT_NEAR(j["h"][2].get<double>(), -2.0, 1e-15);
+  Eigen::Matrix4d M;
+  for (int r2 = 0; r2 < 4; ++r2)
+    for (int c = 0; c < 4; ++c) M(r2, c) = j["M"][r2][c].get<double>();
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(M).eigenvalues().minCoeff(), 0.011);
+}
+
 TEST(TeleopModelTool, ListNamesEveryPreset) {
   const auto r = run("--list");
   ASSERT_EQ(r.code, 0);

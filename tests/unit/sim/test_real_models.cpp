@@ -4,6 +4,7 @@
 #include "teleop/control/sides.hpp"
 #include "teleop/model/presets.hpp"
 #include "teleop/sim/environment.hpp"
+#include "teleop/sim/model_factory.hpp"
 #include "teleop/sim/plant.hpp"
 #include "teleop/testing/alloc_counter.hpp"
 
@@ -96,5 +97,28 @@ TEST(RealModels, CollisionPsiRateMatchesPathDerivativeOnSpatialPcc) {
     const VecQ fd = (pp - pm) / (2 * h);
     EXPECT_LT((psid - fd).norm(), 1e-4 * (1 + fd.norm())) << "dist " << dist << " psid " << psid.transpose()
                                                           << " fd " << fd.transpose();
+  }
+}
+
+// A scenario names the spatial robot in either chart: spatial2_sim_cv, or spatial2_sim with
+// options.chart = 1; other chart values stop with the field named.
+TEST(RealModels, SpatialPresetsTakeTheChartOption) {
+  sim::ModelSpec spec;
+  spec.preset = "spatial2_sim_cv";
+  spec.options = {{"quadrature_order", 12}, {"alpha_base", 3.0}};
+  auto cv = sim::make_model(spec, "follower.model");
+  ASSERT_EQ(dynamic_cast<const model::SpatialPcc&>(*cv).chart(), model::PccChart::kBendVector);
+  EXPECT_EQ(dynamic_cast<const model::SpatialPcc&>(*cv).parameters().quadrature_order, 12);
+  spec.preset = "spatial2_sim";
+  spec.options = {{"chart", 1}};
+  EXPECT_EQ(dynamic_cast<const model::SpatialPcc&>(*sim::make_model(spec, "m")).chart(), model::PccChart::kBendVector);
+  spec.options = {{"chart", 0}};
+  EXPECT_EQ(dynamic_cast<const model::SpatialPcc&>(*sim::make_model(spec, "m")).chart(), model::PccChart::kBendAngle);
+  spec.options = {{"chart", 2}};
+  try {
+    (void)sim::make_model(spec, "follower.model");
+    FAIL() << "chart 2 accepted";
+  } catch (const sim::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("follower.model.options.chart: must be 0"), std::string::npos) << e.what();
   }
 }

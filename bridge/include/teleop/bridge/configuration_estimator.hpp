@@ -1,8 +1,9 @@
 // Follower configuration q, qdot from motion capture. Planar: curvature per segment from
-// three labelled markers (2.6.1.2). Spatial: (theta, phi) per segment from the rigid-body
-// frames at its ends, R_rel = Rz(phi) Ry(theta) Rz(-phi) (4.2.1). Velocity: alpha-beta
-// tracker on the camera exposure times. Occlusion: hold the last estimate for hold_s, then
-// report stale so the supervisor holds. update() does not allocate.
+// three labelled markers (2.6.1.2). Spatial: per segment from the rigid-body frames at its
+// ends, R_rel = Rz(phi) Ry(theta) Rz(-phi) (4.2.1), either as (theta, phi) or as the bend
+// vector theta (cos phi, sin phi) (model/pcc_chart.hpp). Velocity: alpha-beta tracker on the
+// camera exposure times. Occlusion: hold the last estimate for hold_s, then report stale so
+// the supervisor holds. update() does not allocate.
 #pragma once
 
 #include <array>
@@ -13,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include "teleop/bridge/natnet_types.hpp"
+#include "teleop/model/pcc_chart.hpp"
 #include "teleop/model/types.hpp"
 
 namespace teleop::bridge {
@@ -38,6 +40,9 @@ struct SpatialEstimatorConfig {
   std::vector<std::int32_t> rigid_bodies;  // n_segments + 1, index 0 = base
   // Rotation from each rigid body's frame to the backbone frame (z along the tangent).
   std::vector<Eigen::Quaterniond> body_to_backbone;  // empty = identity
+  // The chart of q the follower's model uses (spatial2_sim: kBendAngle, spatial2_sim_cv:
+  // kBendVector). The bend vector needs no branch choice and no phi hint at straight.
+  model::PccChart chart{model::PccChart::kBendAngle};
 };
 
 struct EstimatorTiming {
@@ -65,6 +70,11 @@ struct ConfigurationEstimate {
 
 // (theta in [0, pi], phi) with Rz(phi) Ry(theta) Rz(-phi) = r; phi = phi_hint when theta ~ 0.
 [[nodiscard]] Eigen::Vector2d theta_phi_from_rotation(const Eigen::Matrix3d& r, double phi_hint) noexcept;
+
+// The bend vector (theta cos phi, theta sin phi) of r = exp([(-theta_y, theta_x, 0)]x): the
+// rotation vector w of r's log map gives (w_y, -w_x), unique for rotation angles below pi. A
+// twist about the tangent (w_z, none in PCC kinematics: marker noise or misalignment) is dropped.
+[[nodiscard]] Eigen::Vector2d bend_vector_from_rotation(const Eigen::Matrix3d& r) noexcept;
 
 class ConfigurationEstimator {
  public:

@@ -61,6 +61,12 @@ class BasisModel : public Model {
   // two test states, i.e. their geometries differ. Allocates: call at start-up.
   friend bool share_bases(BasisModel& a, BasisModel& b);
 
+  // The same robot with other parameters, sharing this model's evaluation cache (as
+  // share_bases): for a model held by const reference, such as the law's, whose implicit step
+  // evaluates a prediction model at the state the law has just evaluated. The two then share
+  // mutable state: use them from one thread. Allocates: call at start-up.
+  [[nodiscard]] std::unique_ptr<Model> with_params_sharing_bases(const VecP& theta) const;
+
  protected:
   BasisModel(std::string name, int dof, int task_dim, int bodies, std::vector<std::string> names,
              std::vector<ParamKind> kinds, VecP theta);
@@ -83,7 +89,8 @@ class BasisModel : public Model {
   std::vector<std::string> names_;
   std::vector<ParamKind> kinds_;
   VecP theta_;
-  std::shared_ptr<BasisCache> cache_;  // null unless shared (share_bases)
+  // Null unless shared (share_bases); mutable: sharing changes no result, only their cost.
+  mutable std::shared_ptr<BasisCache> cache_;
 };
 
 bool share_bases(BasisModel& a, BasisModel& b);

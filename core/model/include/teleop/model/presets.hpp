@@ -35,6 +35,7 @@ namespace teleop::model {
 [[nodiscard]] Elbow2Params elbow2_exp_params();
 [[nodiscard]] Elbow3Params elbow3_sim_params();
 [[nodiscard]] SpatialPccParams spatial2_sim_params();
+[[nodiscard]] SpatialPccParams spatial2_sim_cv_params();  // the same robot, bend-vector chart
 [[nodiscard]] PlanarPccParams planar3_sim_params();
 [[nodiscard]] PlanarPccParams planar3_exp_params();
 [[nodiscard]] AugmentedParams augmented3_sim_params();

@@ -1,6 +1,8 @@
-// Spatial PCC soft robot with distributed mass (4.2): n segments, q = [theta_1, phi_1, ...].
-// Uniform solid cylinders (rho_i = m_i d / pi, radius d D_i / 2: SEED_NOTES 4.2.1 erratum);
-// the cross-section integral is done in closed form, the arc integral by Gauss-Legendre.
+// Spatial PCC soft robot with distributed mass (4.2): n segments, q = [theta_1, phi_1, ...]
+// (bend angle, bending plane) or, in the bend-vector chart, q = [theta_1 cos phi_1,
+// theta_1 sin phi_1, ...], which is regular at straight (pcc_chart.hpp). Uniform solid
+// cylinders (rho_i = m_i d / pi, radius d D_i / 2: SEED_NOTES 4.2.1 erratum); the
+// cross-section integral is done in closed form, the arc integral by Gauss-Legendre.
 // Straight, the robot lies along the z axis of its base frame Rz(phi_base) Ry(alpha_base).
 #pragma once
 
@@ -10,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "teleop/model/basis_model.hpp"
+#include "teleop/model/pcc_chart.hpp"
 #include "teleop/model/pcc_segment.hpp"
 #include "teleop/model/quadrature.hpp"
 
@@ -24,6 +27,9 @@ struct SpatialPccParams {
   int quadrature_order = kDefaultQuadratureOrder;
   // Theta = [m_1..m_n, k, beta] (one k, beta for all segments) or [m_1..m_n, k_1..k_n, beta_1..beta_n].
   bool shared_elastic = true;
+  // Coordinates of each segment's bend. kBendVector: K_i = k_i I, B_i = beta_i I (the same
+  // elastic energy k theta^2 / 2 and damping beta (thetadot^2 + theta^2 phidot^2) / 2).
+  PccChart chart = PccChart::kBendAngle;
 };
 
 class SpatialPcc final : public BasisModel {
@@ -41,6 +47,7 @@ class SpatialPcc final : public BasisModel {
                        MatXQ& Jpdot) const override;
   // World rotation of the base frame, Rz(phi_base) Ry(alpha_base).
   [[nodiscard]] Eigen::Matrix3d base_rotation() const { return base_R_; }
+  [[nodiscard]] PccChart chart() const { return p_.chart; }
 
   // World-frame twist of one coordinate: dp/dq_a = W x p + V for every point downstream,
   // and d/dt of that column = Wd x p + W x pdot + Vd.
@@ -58,9 +65,9 @@ class SpatialPcc final : public BasisModel {
 
  private:
   // Frame at arc fraction s of segment i (given its base frame) and the twists of its two
-  // coordinates there.
+  // coordinates there: the chart's local kinematics composed with the base frame.
   void segment_point(int i, double s, const Frame& base, const VecQ& q, const VecQ& qdot, Frame& out,
-                     CoordTwist& tw_theta, CoordTwist& tw_phi) const;
+                     CoordTwist& tw_0, CoordTwist& tw_1) const;
   SpatialPccParams p_;
   Quadrature quad_;
   Eigen::Matrix3d base_R_;
