@@ -1,6 +1,7 @@
 # sim/: plants, operator, environment, delay lines, the scenario runner and teleop_sim.
 add_library(teleop_sim STATIC
   src/actuator.cpp
+  src/continuous_reference.cpp
   src/delay_line.cpp
   src/environment.cpp
   src/log_writer.cpp

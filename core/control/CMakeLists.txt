@@ -2,6 +2,7 @@
 # Pure computation on top of core/model; step() never allocates and never throws.
 add_library(teleop_control STATIC
   src/subtasks.cpp
+  src/implicit_step.cpp
   src/task_space_law.cpp
   src/torque_limits.cpp
 )

@@ -629,6 +629,7 @@ int run_node(const NodeOptions& o) {
         tau_cmd = lo.tau;
         force_in = leader ? robot.force() : VecX(-robot.force());  // F_in: F_h, -F_e (4.18)
         own_terms = supervision.after_law(tk, lo, robot.q(), robot.qdot(), force_in, peer, tau_cmd);
+        side.law().note_applied_torque(tau_cmd);  // what the plant gets, for the implicit step's observer
         robot.command(tau_cmd);
         if (g >= 0) {
           HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
@@ -644,6 +645,8 @@ int run_node(const NodeOptions& o) {
           h.rec.force = robot.force();
           h.rec.robust_inside = lo.robust_layer.inside;
           h.rec.disturbance_inside = lo.disturbance_layer.inside;
+          h.rec.saturated = lo.limits.saturated;
+          h.rec.implicit_fallback = lo.implicit_fallback;
           h.penetration_m = robot.penetration_m();
           h.mode = static_cast<int>(supervision.mode());
           const std::size_t es = static_cast<std::size_t>(g) % kEarly;

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "teleop/sim/continuous_reference.hpp"
 #include "teleop/sim/runner.hpp"
 #include "teleop/sim/scenario.hpp"
 
@@ -13,18 +14,32 @@ int main(int argc, char** argv) {
   CLI::App app{"Simulate a bilateral teleoperation scenario (RTSBT / ATSBT) faster than real time."};
   std::string scenario_file, out_dir;
   std::vector<std::string> sets;
-  bool no_plots = false, no_log = false, quiet = false;
+  bool no_plots = false, no_log = false, quiet = false, continuous = false;
+  double continuous_rate_hz = teleop::sim::kContinuousReferenceRateHz;
   app.add_option("--scenario", scenario_file, "scenario YAML (see sim/scenarios/)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out_dir, "output directory (created)")->required();
   app.add_option("--set", sets, "override a scenario key: dotted.key=value (YAML value), repeatable");
   app.add_flag("--no-plots", no_plots, "skip the gnuplot PNGs");
   app.add_flag("--no-log", no_log, "skip log.csv (and the plots)");
   app.add_flag("-q,--quiet", quiet, "no progress bar and no summary on stdout");
+  app.add_flag("--continuous", continuous,
+               "run the scenario's continuous-time reference instead: both laws evaluated at the integrator's "
+               "rate (RK4, --continuous-rate), to compare a 1 kHz run against the continuous law it approximates");
+  app.add_option("--continuous-rate", continuous_rate_hz, "control = plant rate of --continuous [Hz]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.footer(
+      "Examples:\n"
+      "  teleop_sim --scenario sim/scenarios/spatial_rtsbt.yaml --out out/spatial\n"
+      "  teleop_sim --scenario sim/scenarios/spatial_rtsbt.yaml --out out/spatial_ct --continuous\n"
+      "  teleop_sim --scenario sim/scenarios/spatial_rtsbt.yaml --out out/explicit --set discretization=explicit\n"
+      "Exit codes: 0 finished, 1 bad scenario or arguments, 2 diverged.");
   CLI11_PARSE(app, argc, argv);
 
   teleop::sim::Scenario sc;
   try {
     sc = teleop::sim::load_scenario(scenario_file, sets);
+    if (continuous) sc = teleop::sim::continuous_reference(sc, continuous_rate_hz);
   } catch (const teleop::sim::ScenarioError& e) {
     std::cerr << "teleop_sim: " << e.what() << "\n";
     return 1;

@@ -4,8 +4,12 @@
 # Truth plant: the augmented model with its true parameters [1, 1, 1, 0.05, 0.5, 0.2].
 # The text's FEM plant (2.5.1) is one --set away:
 #   --set 'follower.plant_model={preset: fem3_sim}'
-# but under 1 kHz sampled control that run diverges within a few ticks (and with torque
-# limits after 6-27 s); see docs/sim.md. The FEM also lacks the 0.05 kg tip mass.
+# but under 1 kHz sampled control that run diverges within 4 ms, with the explicit and the
+# implicit law alike (docs/control.md "Discrete time"). The FEM also lacks the 0.05 kg tip mass.
+# chosen leader prediction_params: Theta_m(0) = [1, 1, 1] of the minimal set (A.3) is not a
+# physical inertia (M(q_2 = 0) = [[3, 2], [2, 1]] is indefinite), so the implicit step could
+# not predict with it (it would hold the explicit law every period); 0.8x the preset's set is.
+# The adaptive estimate itself still starts at Theta_m(0).
 name: planar_atsbt_sim
 description: ATSBT (2.4) with an FEM truth plant and the curvature-limit sub-task (A.4.2).
 duration_s: 30                 # chosen: the text's schedule ends in free motion at 20 s
@@ -13,6 +17,7 @@ control_rate_hz: 1000
 plant_rate_hz: 2000            # chosen
 integrator: implicit_damping   # chosen: stable for the stiff FEM links as well (I ~ 4e-4 kg m^2, d 1.2)
 law: atsbt
+discretization: implicit       # the laws' damping and robust terms at the end of each period (docs/control.md)
 gains: {lambda: 10.0, k_r: 1.0, k_J: 1.0}
 delay: {leader_to_follower_s: 0.004, follower_to_leader_s: 0.004}   # chosen: the Ch. 2 lab delay
 
@@ -21,6 +26,7 @@ leader:
   q0: [0.7853981633974483, 0.7853981633974483]
   K: 1
   theta0: [1.0, 1.0, 1.0]       # Theta_m(0)
+  prediction_params: [3.1233, 0.899, 0.5607]   # chosen, see header
   adaptive: {Gamma: 0.75}
 
 follower:

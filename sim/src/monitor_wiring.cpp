@@ -148,6 +148,7 @@ struct SimMonitoring::Impl {
   double passivity_dissipated_extra = 0.0;
   // Follower hold by reference (follower_reference): the supervisor's last ramp and the held point.
   double ramp_f = 0.0;
+  double ramp_l = 0.0;  // the leader's coupling ramp (supervised): 1 = fully coupled
   bool hold_f = true;
   bool holding = false;
   VecX held_X;
@@ -163,7 +164,11 @@ struct SimMonitoring::Impl {
       d.last_arrival_s = now;
       d.peak_delay_s = std::max(d.peak_delay_s, delay);
       d.e_in_peer = r->sample.e_in;
-      const bool valid = !sched || sched->state().settled;
+      // The storage argument is that of the coupled loop: while a supervisor ramps the coupling
+      // in (after sync or a hold) the reference and the torque are not the law's, so the
+      // checks skip those samples, as they skip a moving lambda.
+      const bool coupled = !spec.supervise || (ramp_l >= 1.0 && ramp_f >= 1.0);
+      const bool valid = (!sched || sched->state().settled) && coupled;
       const auto a = rx.on_peer_sample(r->sample.stamp_s, r->sample.X,
                                        monitor::LocalTerms::unpack(r->sample.terms), valid);
       if (rx_is_follower && a.status == monitor::AssembleStatus::kOk) {
@@ -351,6 +356,7 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
     // nominal hold torque K^0 q + G^0 that was used here is unstable whenever k^0 > k: the excess
     // stiffness compensation pushes q further (measured: theta wound up 1.3 -> 999 rad in 16 s).
     m.ramp_f = sf.ramp;
+    m.ramp_l = sl.ramp;
     m.hold_f = sf.follower_hold;
     // Leader: the coupling ramps, extra damping -d Xdot in task space (core/monitor/supervisor_actions.hpp).
     monitor::apply_leader_coupling(*m.ctrl_l, m.data_cl, sl.ramp, sl.leader_damping, L.q, L.qdot, ol.Xdot, tau_l);

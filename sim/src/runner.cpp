@@ -233,6 +233,9 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       const VecX fin_f = -cs.F_e;  // F_in,s = -F_e (4.18)
       rec.monitor = mon->after_laws(t, SideTick{ol, lead->q, lead->qdot, rec.leader.force},
                                     SideTick{of, fol.q, fol.qdot, fin_f}, tau_l, tau_f);
+      // What the plants get after the supervisor, for the implicit steps' observers.
+      lside->law().note_applied_torque(tau_l);
+      fside->law().note_applied_torque(tau_f);
     }
     fol.actuator->command(tau_f);
     if (teleop) lead->actuator->command(tau_l);
@@ -247,6 +250,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     rec.follower.e = of->e;
     rec.follower.robust_inside = of->robust_layer.inside;
     rec.follower.disturbance_inside = of->disturbance_layer.inside;
+    rec.follower.saturated = of->limits.saturated;
+    rec.follower.implicit_fallback = of->implicit_fallback;
     rec.follower.force = cs.F_e;
     rec.penetration_m = cs.penetration_m;
     rec.min_clearance_m = sc.obstacles.empty() ? std::numeric_limits<double>::infinity()
@@ -261,6 +266,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       rec.leader.Xdot = pl.Xdot();
       rec.leader.e = ol->e;
       rec.leader.robust_inside = ol->robust_layer.inside;
+      rec.leader.saturated = ol->limits.saturated;
+      rec.leader.implicit_fallback = ol->implicit_fallback;
     } else {
       rec.leader.X = VecX::Zero(nx);
       rec.leader.Xdot = VecX::Zero(nx);

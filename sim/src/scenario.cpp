@@ -144,7 +144,15 @@ std::vector<control::BodyPoint> read_points(Reader& r, const std::string& key) {
   return pts;
 }
 
-void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind) {
+control::Discretization read_discretization(Reader& r, const std::string& key, control::Discretization def) {
+  if (!r.has(key)) return def;
+  const auto v = r.str(key);
+  if (v == "implicit") return control::Discretization::kImplicit;
+  if (v == "explicit") return control::Discretization::kExplicit;
+  r.fail(key, "expected implicit or explicit, got '" + v + "'");
+}
+
+void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind, control::Discretization disc) {
   {
     Reader m = r.sub("model");
     s.model.preset = m.str("preset");
@@ -170,6 +178,7 @@ void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind) {
     r.fail("qdot0", "expected " + std::to_string(n) + " entries like q0");
   auto& L = s.law;
   L.kind = kind;
+  L.discretization = read_discretization(r, "discretization", disc);
   L.lambda = g.lambda;
   L.k_r = g.k_r;
   L.k_J = g.k_J;
@@ -181,6 +190,13 @@ void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind) {
   if (th.size() > static_cast<std::size_t>(model::kMaxParams))
     r.fail("theta0", "more than " + std::to_string(model::kMaxParams) + " entries");
   L.theta0 = to_vecq(th).head(static_cast<Eigen::Index>(th.size()));
+  L.observer_gain = r.num("observer_gain", L.observer_gain);
+  if (!(L.observer_gain >= 0 && L.observer_gain < 1)) r.fail("observer_gain", "must be in [0, 1)");
+  const auto pp = r.list("prediction_params");
+  if (!pp.empty()) {
+    if (pp.size() != th.size()) r.fail("prediction_params", "expected " + std::to_string(th.size()) + " entries like theta0");
+    L.prediction_theta = to_vecq(pp).head(static_cast<Eigen::Index>(pp.size()));
+  }
   if (auto rb = r.opt_sub("robust")) {
     L.robust.gamma = rb->num("gamma");
     L.robust.epsilon = rb->num("epsilon");
@@ -308,6 +324,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   if (law == "rtsbt") sc.law = control::LawKind::kRobust;
   else if (law == "atsbt") sc.law = control::LawKind::kAdaptive;
   else r.fail("law", "expected rtsbt or atsbt, got '" + law + "'");
+  sc.discretization = read_discretization(r, "discretization", sc.discretization);
   if (auto g = r.opt_sub("gains")) {
     sc.gains.lambda = g->num("lambda", sc.gains.lambda);
     sc.gains.k_r = g->num("k_r", sc.gains.k_r);
@@ -324,7 +341,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 
   if (auto l = r.opt_sub("leader")) {
     SideSpec s;
-    read_side(*l, s, sc.gains, sc.law);
+    read_side(*l, s, sc.gains, sc.law, sc.discretization);
     l->finish();
     sc.leader = std::move(s);
   } else if (sc.mode == Mode::kTeleoperation) {
@@ -332,7 +349,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   }
   {
     Reader f = r.sub("follower");
-    read_side(f, sc.follower, sc.gains, sc.law);
+    read_side(f, sc.follower, sc.gains, sc.law, sc.discretization);
     if (auto st = f.opt_sub("subtasks")) {
       auto& S = sc.follower.subtasks;
       S.psi_max_norm = st->num("psi_max_norm", S.psi_max_norm);

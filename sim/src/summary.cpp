@@ -1,8 +1,51 @@
 #include "teleop/sim/summary.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace teleop::sim {
+
+void SideStats::add(double t_s, const SideRecord& s) {
+  if (!s.present || s.tau.size() == 0) return;
+  ++ticks_;
+  saturated_ += s.saturated ? 1 : 0;
+  fallbacks_ += s.implicit_fallback ? 1 : 0;
+  const double m = s.tau.cwiseAbs().maxCoeff();
+  if (m > max_tau_) {
+    max_tau_ = m;
+    max_tau_t_ = t_s;
+  }
+  if (t_s >= kSettleS) max_tau_settled_ = std::max(max_tau_settled_, m);
+  const auto cell = static_cast<long>(std::floor(t_s * kGridHz + 1e-9));
+  if (cell == last_cell_) return;
+  last_cell_ = cell;
+  if (tau_grid_.size() == s.tau.size()) tv_ += (s.tau - tau_grid_).cwiseAbs().sum();
+  tau_grid_ = s.tau;
+  if (s.Xdot.size()) speeds_.push_back(s.Xdot.norm());
+}
+
+nlohmann::json SideStats::finish(double sim_time_s) const {
+  using nlohmann::json;
+  if (ticks_ == 0) return nullptr;
+  std::vector<double> v = speeds_;
+  double p99 = 0.0, vmax = 0.0;
+  if (!v.empty()) {
+    const auto k = static_cast<std::size_t>(std::floor(0.99 * static_cast<double>(v.size() - 1)));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    p99 = v[k];
+    vmax = *std::max_element(v.begin(), v.end());
+  }
+  return {{"max_abs_torque", max_tau_},
+          {"max_abs_torque_t_s", max_tau_t_},
+          {"max_abs_torque_after_settle", max_tau_settled_},
+          {"settle_s", kSettleS},
+          {"saturated_ticks", saturated_},
+          {"ticks", ticks_},
+          {"saturated_fraction", static_cast<double>(saturated_) / static_cast<double>(ticks_)},
+          {"implicit_fallback_ticks", fallbacks_},
+          {"torque_variation_Nm_per_s", sim_time_s > 0 ? tv_ / sim_time_s : 0.0},
+          {"tip_speed_m_s", {{"max", vmax}, {"p99", p99}, {"grid_hz", kGridHz}, {"samples", v.size()}}}};
+}
 
 SummaryBuilder::SummaryBuilder(std::string scenario, std::vector<Phase> full, bool has_obstacles, bool has_walls)
     : scenario_(std::move(scenario)), has_obstacles_(has_obstacles), has_walls_(has_walls) {
@@ -25,6 +68,8 @@ void SummaryBuilder::add(const TickRecord& r) {
       max_tau_t_ = r.t_s;
     }
   }
+  leader_stats_.add(r.t_s, r.leader);
+  follower_stats_.add(r.t_s, r.follower);
   min_clear_ = std::min(min_clear_, r.min_clearance_m);
   max_pen_ = std::max(max_pen_, r.penetration_m);
   const double fh = r.leader.force.size() ? r.leader.force.norm() : 0.0;
@@ -87,6 +132,8 @@ nlohmann::json SummaryBuilder::finish(double sim_time_s, double wall_s, bool div
   j["phases"] = ph;
   j["max_abs_torque"] = max_tau_;
   j["max_abs_torque_t_s"] = max_tau_t_;
+  j["leader"] = leader_stats_.finish(sim_time_s);
+  j["follower"] = follower_stats_.finish(sim_time_s);
   j["min_obstacle_distance_m"] = has_obstacles_ ? json(min_clear_) : json(nullptr);
   j["max_wall_penetration_m"] = has_walls_ ? json(max_pen_) : json(nullptr);
   if (has_walls_) {

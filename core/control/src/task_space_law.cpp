@@ -1,5 +1,7 @@
 #include "teleop/control/task_space_law.hpp"
 
+#include "teleop/model/basis_model.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -32,10 +34,14 @@ void validate(const LawParams& p, int dof, int task_dim, int num_params) {
   if ((p.K.array() <= 0).any()) bad("K", "every entry must be > 0");
   if (p.theta0.size() != num_params) bad("theta0", size_msg(num_params, p.theta0.size()));
   if (p.robust.gamma < 0) bad("robust.gamma", "must be >= 0");
-  if (!(p.robust.epsilon > 0)) bad("robust.epsilon", "must be > 0");
+  // The explicit law divides by its layer widths; the implicit one also takes 0 (set-valued).
+  const bool implicit = p.discretization == Discretization::kImplicit;
+  const auto layer_ok = [implicit](double w) { return implicit ? (w >= 0 && std::isfinite(w)) : (w > 0 && std::isfinite(w)); };
+  const char* layer_why = implicit ? "must be >= 0 (0 = set-valued)" : "must be > 0 (the explicit law divides by it)";
+  if (!layer_ok(p.robust.epsilon)) bad("robust.epsilon", layer_why);
   if (p.disturbance.enabled) {
     if (p.disturbance.eta < 0) bad("disturbance.eta", "must be >= 0");
-    if (!(p.disturbance.varepsilon > 0)) bad("disturbance.varepsilon", "must be > 0");
+    if (!layer_ok(p.disturbance.varepsilon)) bad("disturbance.varepsilon", layer_why);
     if (p.disturbance.w0.size() != 0 && p.disturbance.w0.size() != task_dim)
       bad("disturbance.w0", size_msg(task_dim, p.disturbance.w0.size()));
   }
@@ -45,9 +51,15 @@ void validate(const LawParams& p, int dof, int task_dim, int num_params) {
     if ((p.adaptive.gamma_diag.array() < 0).any()) bad("adaptive.Gamma", "entries must be >= 0");
   }
   if (!(p.K_sampled_cap >= 0) || !std::isfinite(p.K_sampled_cap)) bad("K_sampled_cap", "must be >= 0 (0 = off)");
+  if (!(p.observer_gain >= 0 && p.observer_gain < 1)) bad("observer_gain", "must be in [0, 1)");
   if (!(p.limits.tau_max > 0)) bad("limits.tau_max", "must be > 0");
   if (!(p.limits.rate_max_per_s > 0)) bad("limits.rate_max_per_s", "must be > 0");
   if (!(p.pinv.det_threshold > 0) || p.pinv.mu_max < 0) bad("pinv", "need det_threshold > 0, mu_max >= 0");
+  if (p.prediction_theta.size() != 0) {
+    if (p.prediction_theta.size() != num_params) bad("prediction_theta", size_msg(num_params, p.prediction_theta.size()));
+    if (!p.prediction_theta.allFinite() || (p.prediction_theta.array() < 0).any())
+      bad("prediction_theta", "entries must be finite and >= 0");
+  }
 }
 
 TaskSpaceLaw::TaskSpaceLaw(const model::Model& m, LawParams params, SubtaskParams subtasks)
@@ -57,6 +69,13 @@ TaskSpaceLaw::TaskSpaceLaw(const model::Model& m, LawParams params, SubtaskParam
     nominal_ = m.with_params(params_.theta0);
     nominal_data_ = nominal_->make_data();
   }
+  if (params_.discretization == Discretization::kImplicit) {
+    // Evaluated every tick at the law's own state: share the law model's evaluation when it can.
+    const VecP& tp = params_.prediction_theta.size() ? params_.prediction_theta : params_.theta0;
+    const auto* basis = dynamic_cast<const model::BasisModel*>(&m);
+    prediction_ = basis ? basis->with_params_sharing_bases(tp) : m.with_params(tp);
+    prediction_data_ = prediction_->make_data();
+  }
   if (subtasks.any()) {
     if (m.dof() <= m.task_dim()) bad("subtasks", "null-space sub-tasks need a redundant robot (dof > task_dim)");
     subtasks_ = NullSpaceSubtasks(m, std::move(subtasks));
@@ -65,6 +84,9 @@ TaskSpaceLaw::TaskSpaceLaw(const model::Model& m, LawParams params, SubtaskParam
   if (params_.disturbance.w0.size() == 0) params_.disturbance.w0 = VecX::Zero(x);
   out_.tau = VecQ::Zero(n);
   out_.tau_raw = VecQ::Zero(n);
+  out_.tau_law = VecQ::Zero(n);
+  out_.s_next = VecQ::Zero(n);
+  out_.f_hat = VecQ::Zero(n);
   out_.s = out_.v = out_.a = out_.psi = out_.K_applied = VecQ::Zero(n);
   out_.X = out_.Xdot = out_.e = out_.edot = out_.Js = out_.taubar = out_.delta = VecX::Zero(x);
   out_.theta_hat = params_.theta0;
@@ -76,6 +98,7 @@ void TaskSpaceLaw::reset() noexcept {
   theta_adaptive_ = params_.theta0;
   has_prev_ = false;
   tau_prev_ = VecQ::Zero(model_.dof());
+  implicit_.reset();
 }
 
 const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const RemoteState& remote,
@@ -143,14 +166,15 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
   // (4.7) taubar = k_r(-lambda e + Xdot) - k_J edot   (feed-forward: -r instead of -lambda e)
   o.taubar = P.k_r * (o.Xdot - r) - P.k_J * o.edot;
 
-  // (4.6) tau = Y Theta_hat - K s - J^T taubar
-  o.tau_raw.noalias() = data_.Y * o.theta_hat;
   if (nominal_) {
     nominal_->compute_dynamics(nominal_data_, q, qdot);
     o.K_applied = P.K.cwiseMin(P.K_sampled_cap / dt * nominal_data_.M.diagonal());
   } else {
     o.K_applied = P.K;
   }
+  // (4.6) tau = Y Theta_hat - K s - J^T taubar at the sample: tau_raw, the continuous law the
+  // proof of Thm 4.1 reasons about (operation order kept: explicit runs are bitwise the old ones).
+  o.tau_raw.noalias() = data_.Y * o.theta_hat;
   o.tau_raw.array() -= o.K_applied.array() * o.s.array();
   o.tau_raw.noalias() -= J.transpose() * o.taubar;
   if (P.disturbance.enabled) {
@@ -162,9 +186,61 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
     o.delta.setZero(o.Js.size());
   }
 
+  o.implicit_fallback = false;
+  if (prediction_) {
+    // The law without u and delta, which the implicit step evaluates at the end of the period.
+    const VecP& theta_base = P.kind == LawKind::kRobust ? P.theta0 : o.theta_hat;
+    VecQ tau_base;
+    tau_base.noalias() = data_.Y * theta_base;
+    tau_base.array() -= o.K_applied.array() * o.s.array();
+    tau_base.noalias() -= J.transpose() * o.taubar;
+    if (P.disturbance.enabled) tau_base.noalias() -= J.transpose() * P.disturbance.w0;
+    prediction_->compute_dynamics(prediction_data_, q, qdot);
+    ImplicitStepInput in;
+    in.h = dt;
+    in.nominal = &prediction_data_;
+    in.qdot = &qdot;
+    in.s = &o.s;
+    in.a = &o.a;
+    in.Y = &data_.Y;
+    in.J = &J;
+    in.K = &o.K_applied;
+    in.k_coupling = P.k_r + P.k_J;
+    in.tau_base = &tau_base;
+    in.robust = P.kind == LawKind::kRobust;
+    in.gamma = P.robust.gamma;
+    in.epsilon = P.robust.epsilon;
+    in.disturbance = P.disturbance.enabled;
+    in.eta = P.disturbance.eta;
+    in.varepsilon = P.disturbance.varepsilon;
+    in.observer_gain = P.observer_gain;
+    o.implicit_fallback = !implicit_.solve(in, implicit_out_);
+  }
+  if (prediction_ && !o.implicit_fallback) {
+    o.tau_law = implicit_out_.tau;
+    o.s_next = implicit_out_.s_next;
+    o.implicit_sweeps = implicit_out_.sweeps;
+    o.f_hat = implicit_out_.f_hat;
+    if (P.kind == LawKind::kRobust) {
+      o.u = implicit_out_.u;
+      o.theta_hat = P.theta0 + o.u;
+      if (P.robust.gamma > 0) o.robust_layer = implicit_out_.robust_layer;
+    }
+    if (P.disturbance.enabled) {
+      o.delta = implicit_out_.delta;
+      o.disturbance_layer = implicit_out_.disturbance_layer;
+    }
+  } else {
+    o.tau_law = o.tau_raw;
+    o.s_next = o.s;
+    o.implicit_sweeps = 0;
+  }
+
   const VecQ tau_last = o.tau;  // previous tick's command (fixed capacity: no allocation)
-  o.tau = o.tau_raw;
+  o.tau = o.tau_law;
   o.limits = apply_torque_limits(P.limits, dt, has_prev_, tau_prev_, o.tau);
+  if (prediction_) implicit_.applied(o.tau, dt);
+  dt_last_ = dt;
   o.unmodelled_power = std::max(0.0, o.s.dot(o.tau - o.tau_raw));
   if (has_prev_ && tau_last.size() == o.tau.size()) o.unmodelled_power += 0.5 * std::abs(o.s.dot(o.tau - tau_last));
   has_prev_ = true;

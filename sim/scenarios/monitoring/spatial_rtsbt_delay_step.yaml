@@ -10,6 +10,7 @@ control_rate_hz: 1000
 plant_rate_hz: 2000          # chosen: 2 plant steps per control tick (torque held: ZOH)
 integrator: implicit_damping # chosen for speed; rk4 at 1-5 kHz gives free-phase errors within 1.5 mm of these
 law: rtsbt
+discretization: implicit     # the laws' damping and robust terms at the end of each period (docs/control.md, "Discrete time")
 gains: {lambda: 1.4, k_r: 1.0, k_J: 0.1}
 delay: {leader_to_follower_s: 0.3, follower_to_leader_s: 0.4}
 
@@ -24,27 +25,21 @@ leader:
   robust: {gamma: 1.0, epsilon: 0.01}
   disturbance_rejection: {eta: 0.1, varepsilon: 0.1}
   adaptive: {Gamma: 5.0}                  # used only with law: atsbt (4.5.1)
-  limits: {tau_max: 40, tau_rate_max_per_s: 2000}   # chosen remedy (SEED_NOTES 7), see docs/control.md
 
 follower:
   model:
-    preset: spatial2_sim
+    preset: spatial2_sim_cv               # the bend-vector chart: no singularity at straight (docs/model.md)
     params: [1.0, 1.0, 0.4, 0.25]         # true Theta_s = [m_1, m_2, k, beta]
     options: {quadrature_order: 6}        # chosen: 6 Gauss points per segment (speed; errors unchanged vs 10)
-  q0: [0.5235987755982988, -0.5235987755982988, 0.2617993877991494, 0.5235987755982988]
+  q0: [0.45344984105855446, -0.26179938779914935, 0.22672492052927723, 0.13089969389957468]   # (theta, phi) = (pi/6, -pi/6, pi/12, pi/6) in the bend-vector chart
   K: 2.5
   theta0: [1.25, 1.0, 0.5, 0.75]
   robust: {gamma: 1.0, epsilon: 0.01}
   disturbance_rejection: {eta: 2.0, varepsilon: 0.01, w0: [0, 0, 0]}
   adaptive: {Gamma: 5.0}
-  limits: {tau_max: 40, tau_rate_max_per_s: 2000}   # chosen remedy (SEED_NOTES 7), see docs/control.md
   subtasks:
     # chosen (SEED_NOTES 7): without it the follower drifts in its null space.
-    posture: {gain: 0.5, q_rest: [0.5235987755982988, 0.0, 0.2617993877991494, 0.0], weights: [1, 0.2, 1, 0.2]}
-    # chosen (docs/control.md, singularity): (A.4.2) keeps each theta_i above 0.08 rad. In (theta, phi)
-    # the phi inertia scales with theta^2, so a segment crossing theta = 0 spins phi like a polar angle
-    # through the origin and no fixed-step loop survives it (seen in the nodes at ~6 s without this).
-    curvature_limits: {gain: 0.02, limits: [{index: 0, min: 0.08, max: 3.0}, {index: 2, min: 0.08, max: 3.0}]}
+    posture: {gain: 0.5, q_rest: [0.5235987755982988, 0.0, 0.2617993877991494, 0.0]}
   disturbance: {preset: eq_4_24}
 
 operator:

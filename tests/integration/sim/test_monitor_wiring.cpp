@@ -102,20 +102,24 @@ TEST(MonitorWiring, DelayStepBeyondBoundsIsDetectedAndSupervised) {
   EXPECT_DOUBLE_EQ(un.summary["monitor"]["lambda_min_applied"].get<double>(), 1.4);
 }
 
-// A run the delay itself destabilises, kept bounded by the supervisor. lambda = 5 (lambda Tbar
-// = 3.5: the premise is broken from the start, but with the constant 0.3 / 0.4 s delays the
-// 60 s run stays bounded). The step of both delays to 1.5 s at 8 s makes the unsupervised
-// follower diverge during the fourth push (54 s in this deterministic run). Supervised: the
+// A run the delay itself destabilises, kept bounded by the supervisor. lambda = 8 (lambda Tbar
+// = 5.6: the premise is broken from the start, but with the constant 0.3 / 0.4 s delays the
+// 60 s run stays bounded). The step of both delays to 3 s at 8 s makes the unsupervised
+// follower diverge during the fourth push (41.7 s in this deterministic run). Supervised: the
 // precondition check degrades lambda from the start (scheduler: lambda Tbar < 0.95), and
 // the late samples put both sides in hold within Tbar_i + peer_timeout (0.25 s) of the
-// step; the follower then holds its position, bounded, for the rest of the run.
+// step; the follower then holds its position, bounded, for the rest of the run. (With the
+// explicit law a step to 1.5 s at lambda = 5 was enough; the implicit law rides that out.)
 TEST(MonitorWiring, DelayStepThatDestabilisesTheUnsupervisedRunIsHeldBySupervisor) {
-  const auto constant = run("spatial_rtsbt", {"gains.lambda=5", "duration_s=60"});
+  const std::string step3 =
+      "link={leader_to_follower: {trace: {file: traces/step_300_to_3000ms.txt, loop: false}},"
+      " follower_to_leader: {trace: {file: traces/step_400_to_3000ms.txt, loop: false}}}";
+  const auto constant = run("spatial_rtsbt", {"gains.lambda=8", "duration_s=60"});
   ASSERT_FALSE(constant.diverged) << constant.divergence_reason;
-  const auto un = run("spatial_rtsbt_delay_step", {"gains.lambda=5", "duration_s=60"});
+  const auto un = run("spatial_rtsbt_delay_step", {"gains.lambda=8", "duration_s=60", step3});
   EXPECT_TRUE(un.diverged) << "the unsupervised run no longer diverges: find another setting (docs/monitor.md)";
   double max_tip_after = 0.0;
-  const auto sup = run("spatial_rtsbt_delay_step", {"gains.lambda=5", "duration_s=60", "monitor.supervise=true"},
+  const auto sup = run("spatial_rtsbt_delay_step", {"gains.lambda=8", "duration_s=60", "monitor.supervise=true", step3},
                        [&](const sim::TickRecord& rec) {
                          if (rec.t_s > 9.0) max_tip_after = std::max(max_tip_after, rec.follower.X.norm());
                        });

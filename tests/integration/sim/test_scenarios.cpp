@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -38,57 +39,73 @@ std::vector<double> let_go_drifts(const sim::RunResult& r) {
 // Threshold: at a free-phase end the robots are nearly at rest (Xdot ~ 0), so while
 // J_s s_s is inside the disturbance boundary layer, lambda ||e_s|| = ||J_s s_s - Xdot_s||
 // <= varepsilon_s, i.e. ||e_s|| <= varepsilon_s / lambda = 0.01 / 1.4 = 7.1 mm, and with the
-// robots at rest the undelayed sync error equals ||e_s||. We allow twice that (14.3 mm) for
-// residual motion and the sampled-data chatter outside the layer (SEED_NOTES 7). The proof's
-// own ultimate bound sqrt(xi / lambda_min(Q)) = sqrt(0.0125 / 0.02) = 0.79 m is far looser.
-// The closed loop is chaotic in the phi angles: starts that differ by 1e-15 relative end the
-// phases differently, so the claim is checked on three such starts, not on one bit pattern.
-// The first free phase (0-5 s) is the start-up from a follower 0.17 m off the leader, with
-// the phi_2 mode sampled-unstable while theta_2 is small (SEED_NOTES 7): over nine perturbed
-// starts its end error was 2.2-21.3 mm, so it gets its own bound of 30 mm; the five phases
-// after a let-go were 3.3-4.8 mm on all nine, against the derived 14.3 mm.
+// robots at rest the undelayed sync error equals ||e_s||. The proof's own ultimate bound
+// sqrt(xi / lambda_min(Q)) = sqrt(0.0125 / 0.02) = 0.79 m is far looser. The run has no torque
+// or rate limits and no curvature limits (the bend-vector chart and the implicit law made them
+// unnecessary: docs/control.md "Discrete time"); what the patches used to hide is asserted here:
+// the follower's torque after the start-up, its tip speed and its torque variation.
 TEST(SpatialRtsbt, BoundedOver80sAndSynchronisedAtEveryFreePhaseEnd) {
   const auto sc = sim::load_scenario(file("spatial_rtsbt"));
-  const double threshold = 2.0 * sc.follower.law.disturbance.varepsilon / sc.gains.lambda;
-  const double startup_bound = 0.030;
-  for (int k = 0; k < 3; ++k) {
-    char q0[160];
-    std::snprintf(q0, sizeof q0, "follower.q0=[%.17g, -0.5235987755982988, 0.2617993877991494, 0.5235987755982988]",
-                  sc.follower.q0[0] * (1.0 + k * 1e-15));
-    const auto r = run("spatial_rtsbt", {q0});
-    ASSERT_FALSE(r.diverged) << "start " << k << ": " << r.divergence_reason;
-    EXPECT_NEAR(r.sim_time_s, 80.0, 1e-9);
-    EXPECT_LT(r.summary["sync_error_m"]["max"].get<double>(), 2.5);
-    int free_phases = 0;
-    for (const auto& p : r.phases) {
-      if (p.phase.target) continue;
-      const double bound = free_phases == 0 ? startup_bound : threshold;
-      ++free_phases;
-      EXPECT_LT(p.final_sync_error_m, bound) << "start " << k << ", free phase ending at " << p.phase.end_s << " s";
-    }
-    EXPECT_EQ(free_phases, 6);
+  const double threshold = sc.follower.law.disturbance.varepsilon / sc.gains.lambda;
+  const auto r = run("spatial_rtsbt");
+  ASSERT_FALSE(r.diverged) << r.divergence_reason;
+  EXPECT_NEAR(r.sim_time_s, 80.0, 1e-9);
+  int free_phases = 0;
+  for (const auto& p : r.phases) {
+    EXPECT_LT(p.final_sync_error_m, p.phase.target ? 2.0 * threshold : threshold) << "phase ending at " << p.phase.end_s;
+    if (!p.phase.target) ++free_phases;
   }
+  EXPECT_EQ(free_phases, 6);
+  const auto& f = r.summary["follower"];
+  EXPECT_LE(f["max_abs_torque_after_settle"].get<double>(), 20.0);
+  EXPECT_LE(f["tip_speed_m_s"]["max"].get<double>(), 5.0);
+  EXPECT_LE(f["torque_variation_Nm_per_s"].get<double>(), 726.0 / 5.0);  // 5x below the explicit (theta, phi) run
+  EXPECT_EQ(f["saturated_ticks"].get<int>(), 0);
+  std::printf("sync rms %.4f m, follower |tau| after 0.5 s %.2f Nm, tip speed max %.2f m/s, torque variation %.1f Nm/s\n",
+              r.summary["sync_error_m"]["rms"].get<double>(), f["max_abs_torque_after_settle"].get<double>(),
+              f["tip_speed_m_s"]["max"].get<double>(), f["torque_variation_Nm_per_s"].get<double>());
 }
 
-// The (theta, phi) chart is singular at theta_i = 0: the phi inertia scales with theta^2, so
-// phi behaves like a polar angle through the origin and a fixed-step loop blows up when a
-// segment crosses straight. Started with theta_1 = 0.12 rad moving at -2 rad/s towards 0, the
-// follower diverges at once without the scenario's curvature limits (A.4.2) and stays bounded,
-// with theta_1 > 0, with them (docs/control.md "Singularity").
-TEST(SpatialRtsbt, CurvatureLimitsKeepTheFollowerOutOfTheThetaZeroSingularity) {
-  const std::vector<std::string> start = {"duration_s=12", "follower.q0=[0.12, -0.5, 0.26, 0.5]",
-                                          "follower.qdot0=[-2.0, 0, 0, 0]"};
-  double min_theta1 = 1e9;
-  const auto with = run("spatial_rtsbt", start, [&](const sim::TickRecord& r) {
-    if (r.follower.present) min_theta1 = std::min(min_theta1, r.follower.q[0]);
-  });
-  ASSERT_FALSE(with.diverged) << with.divergence_reason;
-  EXPECT_GT(min_theta1, 0.02);
-  auto off = start;
-  off.push_back("follower.subtasks.curvature_limits.enabled=false");
-  const auto without = run("spatial_rtsbt", off);
-  EXPECT_TRUE(without.diverged) << "crossing theta_1 = 0 without limits no longer diverges: revisit docs/control.md";
-  std::printf("min theta_1 with limits %.3f rad; without: %s\n", min_theta1, without.divergence_reason.c_str());
+// A chaotic run is a sampled-data symptom, not a property of the law: starts perturbed by
+// 1e-9 rad give nearly the same run (the explicit (theta, phi) run spread 0.41-0.96 m rms over
+// starts 1e-15 apart). 30 s covers the start-up and two pushes.
+TEST(SpatialRtsbt, StartsPerturbedBy1e9GiveNearlyTheSameRun) {
+  const auto sc = sim::load_scenario(file("spatial_rtsbt"));
+  std::vector<double> rms;
+  for (int k = 0; k < 4; ++k) {
+    std::string q0 = "follower.q0=[";
+    for (std::size_t i = 0; i < sc.follower.q0.size(); ++i) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%s%.17g", i ? ", " : "", sc.follower.q0[i] + ((k >> (i % 2)) & 1 ? 1e-9 : -1e-9) * (k > 0));
+      q0 += b;
+    }
+    q0 += "]";
+    const auto r = run("spatial_rtsbt", {q0, "duration_s=30"});
+    ASSERT_FALSE(r.diverged) << "start " << k << ": " << r.divergence_reason;
+    rms.push_back(r.summary["sync_error_m"]["rms"].get<double>());
+  }
+  const auto [lo, hi] = std::minmax_element(rms.begin(), rms.end());
+  std::printf("sync rms over 4 starts: %.6f - %.6f m (spread %.3g)\n", *lo, *hi, *hi / *lo - 1.0);
+  EXPECT_LT(*hi / *lo - 1.0, 0.01);
+}
+
+// In the bend-vector chart a segment passes through straight like through any other posture.
+// Started with segment 1 bent 0.12 rad and moving at -2 rad/s towards straight (the start
+// that made the (theta, phi) follower diverge at once without curvature limits), it crosses
+// and the run stays smooth.
+TEST(SpatialRtsbt, SegmentsPassThroughStraight) {
+  double min_bend = 1e9, min_x = 1e9;
+  const auto r = run("spatial_rtsbt", {"duration_s=12", "follower.q0=[0.12, 0.0, 0.26, 0.0]", "follower.qdot0=[-2.0, 0, 0, 0]"},
+                     [&](const sim::TickRecord& t) {
+                       if (!t.follower.present) return;
+                       min_bend = std::min(min_bend, std::hypot(t.follower.q[0], t.follower.q[1]));
+                       min_x = std::min(min_x, t.follower.q[0]);
+                     });
+  ASSERT_FALSE(r.diverged) << r.divergence_reason;
+  EXPECT_LT(min_x, 0.0);  // it crossed to the other side of straight
+  EXPECT_LT(min_bend, 0.05);
+  EXPECT_LE(r.summary["follower"]["max_abs_torque_after_settle"].get<double>(), 20.0);
+  std::printf("segment 1: min |bend| %.4f rad, min theta_x %.3f rad\n", min_bend, min_x);
 }
 
 // 4.5.3 / Fig. 4.7: with the sub-task no listed point comes within r of an obstacle;
@@ -153,16 +170,15 @@ TEST(SpatialWall, PenetrationBoundedAndOperatorFeelsBlockedFollower) {
   EXPECT_GT(with_wall, without_wall + 0.5);
 }
 
-// Zero delay, true parameters as the nominal ones, no disturbance, robust terms and torque
-// limits off: the law cancels the real spatial models exactly and the start-up sync error
-// (0.17 m) converges (exponentially, rate lambda). RK4 plant: the unlimited start-up torque
-// spike (~2 kNm, SEED_NOTES 7) is too violent for the first-order implicit_damping step.
+// Zero delay, true parameters as the nominal ones, no disturbance, robust terms off: the law
+// cancels the real spatial models exactly and the start-up sync error (0.17 m) converges
+// (exponentially, rate lambda).
 TEST(SpatialRtsbt, ExactNominalCancellationConvergesWithZeroDelay) {
   const auto r = run("spatial_rtsbt", {"duration_s=8", "integrator=rk4", "operator.schedule=[]", "delay.leader_to_follower_s=0",
                                        "delay.follower_to_leader_s=0", "follower.theta0=[1.0, 1.0, 0.4, 0.25]",
                                        "leader.theta0=[1.0, 1.0]", "follower.disturbance={}", "follower.robust.gamma=0",
                                        "leader.robust.gamma=0", "follower.disturbance_rejection=null",
-                                       "leader.disturbance_rejection=null", "follower.limits={}", "leader.limits={}"});
+                                       "leader.disturbance_rejection=null"});
   ASSERT_FALSE(r.diverged) << r.divergence_reason;
   EXPECT_GT(r.summary["sync_error_m"]["max"].get<double>(), 0.1);
   EXPECT_LT(r.summary["sync_error_m"]["final"].get<double>(), 1e-5);

@@ -108,6 +108,7 @@ TEST(SlidingSignal, LeaderHasNoNullSpaceTermAndSquareInverse) {
 TEST(Torque, MatchesEquationTermByTerm) {
   const auto arm = follower_arm();
   auto p = base_params(arm);
+  p.discretization = control::Discretization::kExplicit;  // the law at the sample, as written
   p.disturbance.enabled = true;
   p.disturbance.eta = 2.0;
   p.disturbance.varepsilon = 0.01;

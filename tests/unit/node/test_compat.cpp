@@ -20,7 +20,7 @@ TEST(Announce, CarriesGainsDelayBoundsAndTheRobotPairFromTheScenario) {
   EXPECT_DOUBLE_EQ(a.Tbar_r, 0.3);
   EXPECT_DOUBLE_EQ(a.Tbar_s, 0.4);
   EXPECT_DOUBLE_EQ(a.control_rate_hz, 1000.0);
-  EXPECT_STREQ(a.model_name.data(), "elbow3_sim/spatial2_sim");
+  EXPECT_STREQ(a.model_name.data(), "elbow3_sim/spatial2_sim_cv");
 }
 
 struct Pair {

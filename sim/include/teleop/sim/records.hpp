@@ -16,6 +16,8 @@ struct SideRecord {
   model::VecX force;         // leader: F_h (operator); follower: F_e (on the environment)
   bool robust_inside = false;
   bool disturbance_inside = false;
+  bool saturated = false;    // a torque limit clipped the command this tick
+  bool implicit_fallback = false;  // the implicit law's prediction model was invalid: explicit law held
 };
 
 // One row's worth of monitor values for log.csv.

@@ -77,6 +77,8 @@ struct Scenario {
   double plant_rate_hz = 5000.0;
   Integrator integrator = Integrator::kRk4;
   control::LawKind law = control::LawKind::kRobust;
+  // How both laws are evaluated over a control period (a side may override it); implicit by default.
+  control::Discretization discretization = control::Discretization::kImplicit;
   Gains gains;
   double delay_leader_to_follower_s = 0.0;  // T_r
   double delay_follower_to_leader_s = 0.0;  // T_s

@@ -23,6 +23,26 @@ struct PhaseStats {
   bool seen = false;
 };
 
+// What one side's torque and tip did: the figures that tell a sampled-data defect (a torque at
+// its limit, chatter, a whip) from a smooth run. Variation and speeds are taken on a fixed
+// 100 Hz grid, whatever the control rate, so a 1 kHz run and its continuous-time reference
+// (or a node's log) compare like for like.
+class SideStats {
+ public:
+  static constexpr double kGridHz = 100.0;
+  static constexpr double kSettleS = 0.5;  // the start-up transient left out of the torque peak
+  void add(double t_s, const SideRecord& s);
+  [[nodiscard]] nlohmann::json finish(double sim_time_s) const;
+
+ private:
+  std::size_t ticks_ = 0, saturated_ = 0, fallbacks_ = 0;
+  double max_tau_ = 0.0, max_tau_t_ = 0.0, max_tau_settled_ = 0.0;
+  double tv_ = 0.0;  // sum over joints of |tau(t_k+1) - tau(t_k)| on the grid
+  long last_cell_ = -1;
+  model::VecQ tau_grid_;
+  std::vector<double> speeds_;  // tip speed on the grid
+};
+
 class SummaryBuilder {
  public:
   SummaryBuilder(std::string scenario, std::vector<Phase> full_schedule, bool has_obstacles, bool has_walls);
@@ -44,6 +64,7 @@ class SummaryBuilder {
   std::size_t contact_ticks_ = 0, robust_in_r_ = 0, robust_in_s_ = 0, dist_in_s_ = 0;
   model::VecX leader_at_phase_start_;
   std::size_t current_ = 0;
+  SideStats leader_stats_, follower_stats_;
 };
 
 }  // namespace teleop::sim

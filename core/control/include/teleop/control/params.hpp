@@ -18,17 +18,23 @@ enum class LawKind {
   kAdaptive,  // ATSBT: dTheta_hat/dt = -Gamma Y^T s (2.15), explicit Euler with dt
 };
 
+// How the continuous law is evaluated over a held control period (docs/control.md, "Discrete time").
+enum class Discretization {
+  kExplicit,  // every term at the sampled state, as written: the dissertation's law, sampled
+  kImplicit,  // velocity feedback and robust terms at the predicted end of the period (implicit_step.hpp)
+};
+
 // (4.9)-(4.10): ||Theta^0 - Theta|| <= gamma, boundary layer epsilon on ||Y^T s||.
 struct RobustParams {
   double gamma = 0.0;     // uncertainty bound gamma_i; 0 turns u off (pure nominal)
-  double epsilon = 0.01;  // boundary layer epsilon_i > 0
+  double epsilon = 0.01;  // boundary layer epsilon_i > 0 (>= 0 with the implicit law: 0 = set-valued)
 };
 
 // (4.19)-(4.20): end-effector disturbance w with ||w^0 - w|| <= eta.
 struct DisturbanceRejectionParams {
   bool enabled = false;
   double eta = 0.0;          // bound eta_i on the disturbance uncertainty
-  double varepsilon = 0.01;  // boundary layer varepsilon_i on ||J s||
+  double varepsilon = 0.01;  // boundary layer varepsilon_i on ||J s|| (> 0; >= 0 when implicit)
   model::VecX w0;            // nominal disturbance w_i^0 (task space; empty = zero)
 };
 
@@ -45,6 +51,14 @@ struct TorqueLimits {
 
 struct LawParams {
   LawKind kind = LawKind::kRobust;
+  Discretization discretization = Discretization::kImplicit;
+  // Parameters of the model the implicit step predicts the period with (empty = theta0). The
+  // step is stable while this model's inertia and damping stay below twice the plant's.
+  model::VecP prediction_theta;
+  // Implicit: per-period gain of the residual-force observer that corrects the prediction
+  // (implicit_step.hpp); 0 = off. A low-pass of the prediction misses (0.02: ~50 ms at 1 kHz);
+  // 0.05-0.1 lagged the misses of planar_robust_tracking's violent re-targeting into instability.
+  double observer_gain = 0.02;
   double lambda = 1.0;  // lambda in (4.3): task-space error gain; proofs need lambda*T_bar < 1
   double k_r = 1.0;     // k_r in (4.7) (= the proof's k_p): damping on J s
   double k_J = 0.1;     // k_J in (4.7): gain on the delayed velocity error edot

@@ -22,7 +22,9 @@ struct LayerResult {
   LayerResult r;
   r.arg_norm = yts.norm();
   r.inside = r.arg_norm <= epsilon;
-  if (r.inside) {
+  if (r.inside && epsilon == 0.0) {
+    u.setZero(yts.size());  // set-valued law at Y^T s = 0: the centre of -gamma Sgn(0)
+  } else if (r.inside) {
     u = (-gamma / epsilon) * yts;
   } else {
     u = (-gamma / r.arg_norm) * yts;
@@ -37,7 +39,9 @@ struct LayerResult {
   LayerResult r;
   r.arg_norm = js.norm();
   r.inside = r.arg_norm <= varepsilon;
-  if (r.inside) {
+  if (r.inside && varepsilon == 0.0) {
+    delta.setZero(js.size());  // set-valued law at J s = 0: the centre of -eta Sgn(0)
+  } else if (r.inside) {
     delta = (-eta / varepsilon) * js;
   } else {
     delta = (-eta / r.arg_norm) * js;

@@ -12,6 +12,7 @@
 // pseudo_inverse.hpp uses determinant()/inverse() but includes only Eigen/Core.
 #include <Eigen/LU>
 
+#include "teleop/control/implicit_step.hpp"
 #include "teleop/control/params.hpp"
 #include "teleop/control/robust_terms.hpp"
 #include "teleop/control/subtasks.hpp"
@@ -31,7 +32,12 @@ struct RemoteState {
 // Everything one tick computed, for the torque and for logs/monitors.
 struct LawOutput {
   model::VecQ tau;        // torque after limits
-  model::VecQ tau_raw;    // (4.6)/(4.19) before limits
+  model::VecQ tau_raw;    // the continuous law (4.6)/(4.19) at the sampled state (what the proof reasons about)
+  model::VecQ tau_law;    // the discretized law before limits (= tau_raw when explicit)
+  model::VecQ s_next;     // implicit: predicted s at the end of the period (= s when explicit)
+  int implicit_sweeps = 0;  // implicit: Gauss-Seidel sweeps between u and delta
+  model::VecQ f_hat;        // implicit: the observer's residual force in the prediction
+  bool implicit_fallback = false;  // implicit: the prediction model was not positive definite; explicit law held
   model::VecX X, Xdot;    // own tip position and velocity
   model::VecX e, edot;    // e_i = X_remote(t - T) - X_i, edot_i = Xdot_remote(t - T) - Xdot_i
   model::VecQ s, v, a;    // sliding signal (4.3 corrected), v = qdot - s, a = dv/dt
@@ -48,7 +54,8 @@ struct LawOutput {
   LimitStatus limits;
   model::PinvResult pinv;
   // Power outside the proof's continuous-time closed loop (docs/monitor.md): the ZOH hold term
-  // 1/2 |s_k^T (tau_k - tau_{k-1})| plus the limiter term max(0, s_k^T (tau_k - tau_raw,k)), W.
+  // 1/2 |s_k^T (tau_k - tau_{k-1})| plus max(0, s_k^T (tau_k - tau_raw,k)), W; the second covers
+  // the limiter and the implicit discretization (both make tau differ from the continuous law).
   double unmodelled_power = 0.0;
 };
 
@@ -62,8 +69,15 @@ class TaskSpaceLaw {
   const LawOutput& step(const model::VecQ& q, const model::VecQ& qdot, const RemoteState& remote,
                         double dt) noexcept;
 
-  // Restart the adaptive estimate and the rate limiter (e.g. on re-activation).
+  // Restart the adaptive estimate, the rate limiter and the implicit step's observer (e.g. on
+  // re-activation).
   void reset() noexcept;
+
+  // The torque actually applied over the last period when a caller changed step()'s output
+  // (a supervisor's ramp or damping): the implicit step's observer must see what the plant got.
+  void note_applied_torque(const model::VecQ& tau) noexcept {
+    if (prediction_) implicit_.applied(tau, dt_last_);
+  }
 
   // New lambda (4.3) from a lambda scheduler, with its rate: a = d/dt(J^+ lambda e) gains
   // J^+ lambda_dot e, so the command has no step while lambda moves.
@@ -84,9 +98,14 @@ class TaskSpaceLaw {
   model::Data data_;
   std::unique_ptr<model::Model> nominal_;  // Theta^0 copy for K_sampled_cap (else null)
   model::Data nominal_data_;
+  std::unique_ptr<model::Model> prediction_;  // implicit: the model the period is predicted with
+  model::Data prediction_data_;
+  ImplicitStep implicit_;
+  ImplicitStepOutput implicit_out_;
   model::VecP theta_adaptive_;
   model::VecQ tau_prev_;
   double lambda_dot_ = 0.0;
+  double dt_last_ = 1e-3;
   bool has_prev_ = false;
   LawOutput out_;
 };
