@@ -22,13 +22,9 @@ bool ImplicitStep::solve(const ImplicitStepInput& in, ImplicitStepOutput& out) n
   const auto p = Y.cols();
   const auto m = J.rows();
 
-  // D = K + (k_r + k_J) J^T J; W = M0 + h (B0 + D) (symmetric positive definite).
+  // D = K + (k_r + k_J) J^T J; A = M0 + h B0; W = A + h D (symmetric positive definite when A is).
   D_.noalias() = in.k_coupling * (J.transpose() * J);
   D_.diagonal() += *in.K;
-  W_ = nom.M;
-  W_.noalias() += h * nom.B;
-  W_.noalias() += h * D_;
-  ldlt_.compute(W_);
 
   // n0: the nominal non-control forces; the observer adds the residual f_hat it has seen.
   VecQ n0;
@@ -37,97 +33,107 @@ bool ImplicitStep::solve(const ImplicitStepInput& in, ImplicitStepOutput& out) n
   n0 += nom.Kq;
   n0 += nom.G;
   if (f_hat_.size() != s.size()) f_hat_.setZero(s.size());
-  if (in.observer_gain > 0.0 && have_pred_) {
-    // The measured qdot against the prediction made with the held torque: the force that
-    // would have explained the miss, taken in at observer_gain per period.
-    VecQ miss = *in.qdot - qdot_pred_;
-    if (miss.allFinite()) f_hat_.noalias() += (in.observer_gain / h) * (A_ * miss);
+  if (in.observer_gain > 0.0 && have_pred_ && qdot_prev_.size() == s.size()) {
+    // The force that would have explained how far the measured qdot landed from the last
+    // period's prediction A (qdot+ - qdot) = h (tau_held + f_hat - n0), taken in at
+    // observer_gain per period.
+    VecQ miss;
+    miss.noalias() = A_ * (*in.qdot - qdot_prev_);
+    miss *= 1.0 / h;
+    miss -= tau_prev_;
+    miss -= fr_prev_;
+    if (miss.allFinite()) f_hat_.noalias() += in.observer_gain * miss;
   }
   have_pred_ = false;
+  pending_ = false;
   A_ = nom.M;
   A_.noalias() += h * nom.B;
-  ldlt_A_.compute(A_);
-  // A positive definite A (and so W = A + h D) is the premise of every solve below.
-  if (ldlt_A_.info() != Eigen::Success || !(ldlt_A_.vectorD().minCoeff() > 0.0) || !ldlt_A_.vectorD().allFinite() ||
-      ldlt_.info() != Eigen::Success || !(ldlt_.vectorD().minCoeff() > 0.0)) {
-    pending_ = false;
-    return false;
-  }
-  VecQ fr = f_hat_ - n0;
-  free_pred_ = *in.qdot;
-  free_pred_.noalias() += h * ldlt_A_.solve(fr);
-  pending_ = true;
+  W_ = A_;
+  W_.noalias() += h * D_;
+  const VecQ fr = f_hat_ - n0;
   out.f_hat = f_hat_;
 
-  // Without u and delta: (A + h D) z* = h (tau_base - n0 + f_hat) - h A a, z = s+ - s.
+  // Without u and delta: W z* = h (tau_base - n0 + f_hat) - h A a, z = s+ - s; W s* = W s + rhs.
   VecQ rhs = *in.tau_base;
   rhs += fr;
   VecQ Aa;
   Aa.noalias() = A_ * *in.a;
   rhs -= Aa;
   rhs *= h;
-  VecQ z = ldlt_.solve(rhs);
-  const VecQ s_star = s + z;
-
+  VecQ Ws_star = rhs;
+  Ws_star.noalias() += W_ * s;
+  qdot_prev_ = *in.qdot;
+  fr_prev_ = fr;
   // Warm start from the last period's terms: at 1 kHz they move little, so the sweeps below
   // start next to the solution.
   if (u_warm_.size() != p) u_warm_.setZero(p);
   if (d_warm_.size() != m) d_warm_.setZero(m);
   out.u = u_warm_;
   out.delta = d_warm_;
+  out.sweeps = 0;
   const bool use_u = in.robust && in.gamma > 0.0;
   const bool use_d = in.disturbance && in.eta > 0.0;
-  VecP sig_u_star(p), sig_u(p);
-  VecX sig_d_star(m), sig_d(m);
-  sig_u_star.noalias() = Y.transpose() * s_star;
-  sig_d_star.noalias() = J * s_star;
-  out.robust_layer = LayerResult{sig_u_star.norm() <= in.epsilon, sig_u_star.norm()};
-  out.disturbance_layer = LayerResult{sig_d_star.norm() <= in.varepsilon, sig_d_star.norm()};
-  out.sweeps = 0;
   const bool layers = (!use_u || in.epsilon > 0.0) && (!use_d || in.varepsilon > 0.0);
-  if ((use_u || use_d) && layers && solve_inside_layers(in, s_star, use_u, use_d, out)) {
+  VecQ z;
+  if ((use_u || use_d) && layers && solve_inside_layers(in, Ws_star, use_u, use_d, out)) {
     z = out.s_next - s;  // the usual case at 1 kHz: both terms linear, one n x n solve
-  } else if (use_u || use_d) {
-    // How each term moves the arguments within the step: G = h B^T W^-1 B.
-    WinvY_ = ldlt_.solve(Y);
-    WinvJt_ = ldlt_.solve(J.transpose());
-    Guu_.noalias() = h * (Y.transpose() * WinvY_);
-    Gud_.noalias() = h * (Y.transpose() * WinvJt_);
-    Gdd_.noalias() = h * (J * WinvJt_);
-    if (use_u) eig_u_.compute(Guu_);
-    if (use_d) eig_d_.compute(Gdd_);
-    // Block Gauss-Seidel between the two balls: each block is solved exactly, and the joint
-    // problem is the minimisation of a convex function, so the sweeps converge.
-    // Convergence is judged on the torque the two terms make together (Y u + J^T delta): with
-    // both surfaces reached, sigma+ is unique but the split between u and delta need not be.
-    VecQ f_prev = VecQ::Zero(Y.rows());
-    for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
-      out.sweeps = sweep + 1;
-      if (use_u) {
-        VecP arg = sig_u_star;
-        arg.noalias() += Gud_ * out.delta;
-        const auto r = solve_ball_inclusion<model::kMaxParams>(eig_u_, arg, in.gamma, in.epsilon, out.u, sig_u);
-        out.robust_layer = LayerResult{r.inside, sig_u.norm()};
+  } else {
+    ldlt_.compute(W_);
+    // A positive definite W is the premise of every solve below (a physically inconsistent
+    // prediction model gives none).
+    if (ldlt_.info() != Eigen::Success || !(ldlt_.vectorD().minCoeff() > 0.0) || !ldlt_.vectorD().allFinite())
+      return false;
+    z = ldlt_.solve(rhs);
+    const VecQ s_star = s + z;
+    VecP sig_u_star(p), sig_u(p);
+    VecX sig_d_star(m), sig_d(m);
+    sig_u_star.noalias() = Y.transpose() * s_star;
+    sig_d_star.noalias() = J * s_star;
+    out.robust_layer = LayerResult{sig_u_star.norm() <= in.epsilon, sig_u_star.norm()};
+    out.disturbance_layer = LayerResult{sig_d_star.norm() <= in.varepsilon, sig_d_star.norm()};
+    if (use_u || use_d) {
+      // How each term moves the arguments within the step: G = h B^T W^-1 B.
+      WinvY_ = ldlt_.solve(Y);
+      WinvJt_ = ldlt_.solve(J.transpose());
+      Guu_.noalias() = h * (Y.transpose() * WinvY_);
+      Gud_.noalias() = h * (Y.transpose() * WinvJt_);
+      Gdd_.noalias() = h * (J * WinvJt_);
+      if (use_u) eig_u_.compute(Guu_);
+      if (use_d) eig_d_.compute(Gdd_);
+      // Block Gauss-Seidel between the two balls: each block is solved exactly, and the joint
+      // problem is the minimisation of a convex function, so the sweeps converge. Convergence
+      // is judged on the torque the two terms make together (Y u + J^T delta): with both
+      // surfaces reached, sigma+ is unique but the split between u and delta need not be.
+      VecQ f_prev = VecQ::Zero(Y.rows());
+      for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+        out.sweeps = sweep + 1;
+        if (use_u) {
+          VecP arg = sig_u_star;
+          arg.noalias() += Gud_ * out.delta;
+          const auto r = solve_ball_inclusion<model::kMaxParams>(eig_u_, arg, in.gamma, in.epsilon, out.u, sig_u);
+          out.robust_layer = LayerResult{r.inside, sig_u.norm()};
+        }
+        if (use_d) {
+          VecX arg = sig_d_star;
+          arg.noalias() += Gud_.transpose() * out.u;
+          const auto r = solve_ball_inclusion<model::kMaxTask>(eig_d_, arg, in.eta, in.varepsilon, out.delta, sig_d);
+          out.disturbance_layer = LayerResult{r.inside, sig_d.norm()};
+        }
+        if (!(use_u && use_d)) break;  // one block: exact after one pass
+        VecQ f;
+        f.noalias() = Y * out.u;
+        f.noalias() += J.transpose() * out.delta;
+        const double change = (f - f_prev).norm();
+        f_prev = f;
+        if (change <= kSweepTol * (1.0 + f.norm())) break;
       }
-      if (use_d) {
-        VecX arg = sig_d_star;
-        arg.noalias() += Gud_.transpose() * out.u;
-        const auto r = solve_ball_inclusion<model::kMaxTask>(eig_d_, arg, in.eta, in.varepsilon, out.delta, sig_d);
-        out.disturbance_layer = LayerResult{r.inside, sig_d.norm()};
-      }
-      if (!(use_u && use_d)) break;  // one block: exact after one pass
-      VecQ f;
-      f.noalias() = Y * out.u;
-      f.noalias() += J.transpose() * out.delta;
-      const double change = (f - f_prev).norm();
-      f_prev = f;
-      if (change <= kSweepTol * (1.0 + f.norm())) break;
+      u_warm_ = out.u;
+      d_warm_ = out.delta;
+      z.noalias() += h * (WinvY_ * out.u);
+      z.noalias() += h * (WinvJt_ * out.delta);
     }
-    u_warm_ = out.u;
-    d_warm_ = out.delta;
-    z.noalias() += h * (WinvY_ * out.u);
-    z.noalias() += h * (WinvJt_ * out.delta);
   }
+  pending_ = true;
   out.s_next = s + z;
   out.tau = *in.tau_base;
   out.tau.noalias() -= D_ * z;
@@ -136,7 +142,7 @@ bool ImplicitStep::solve(const ImplicitStepInput& in, ImplicitStepOutput& out) n
   return true;
 }
 
-bool ImplicitStep::solve_inside_layers(const ImplicitStepInput& in, const VecQ& s_star, bool use_u, bool use_d,
+bool ImplicitStep::solve_inside_layers(const ImplicitStepInput& in, const VecQ& Ws_star, bool use_u, bool use_d,
                                        ImplicitStepOutput& out) noexcept {
   // Inside both layers the terms are linear, u = -gamma/eps Y^T s+, delta = -eta/veps J s+, and
   // (W + h gamma/eps Y Y^T + h eta/veps J^T J) s+ = W s*: the whole step is one solve. It is the
@@ -148,9 +154,8 @@ bool ImplicitStep::solve_inside_layers(const ImplicitStepInput& in, const VecQ& 
   if (use_u) Wl_.noalias() += (h * in.gamma / in.epsilon) * (Y * Y.transpose());
   if (use_d) Wl_.noalias() += (h * in.eta / in.varepsilon) * (J.transpose() * J);
   ldlt_l_.compute(Wl_);
-  VecQ b;
-  b.noalias() = W_ * s_star;
-  const VecQ x = ldlt_l_.solve(b);
+  if (ldlt_l_.info() != Eigen::Success || !(ldlt_l_.vectorD().minCoeff() > 0.0)) return false;
+  const VecQ x = ldlt_l_.solve(Ws_star);
   VecP su;
   VecX sd;
   su.noalias() = Y.transpose() * x;
@@ -173,9 +178,9 @@ bool ImplicitStep::solve_inside_layers(const ImplicitStepInput& in, const VecQ& 
 }
 
 void ImplicitStep::applied(const VecQ& tau, double h) noexcept {
-  if (!pending_ || tau.size() != free_pred_.size() || !tau.allFinite()) return;
-  qdot_pred_ = free_pred_;
-  qdot_pred_.noalias() += h * ldlt_A_.solve(tau);
+  (void)h;  // the prediction is compared in force units at the next solve (A (qdot+ - qdot) / h)
+  if (!pending_ || tau.size() != fr_prev_.size() || !tau.allFinite()) return;
+  tau_prev_ = tau;
   have_pred_ = true;
 }
 

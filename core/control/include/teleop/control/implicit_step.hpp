@@ -73,7 +73,7 @@ class ImplicitStep {
   }
 
  private:
-  bool solve_inside_layers(const ImplicitStepInput& in, const model::VecQ& s_star, bool use_u, bool use_d,
+  bool solve_inside_layers(const ImplicitStepInput& in, const model::VecQ& Ws_star, bool use_u, bool use_d,
                            ImplicitStepOutput& out) noexcept;
   model::MatQ W_, D_, Wl_;
   Eigen::LDLT<model::MatQ> ldlt_l_;
@@ -87,11 +87,10 @@ class ImplicitStep {
   Eigen::SelfAdjointEigenSolver<model::Mat<model::kMaxTask, model::kMaxTask>> eig_d_;
   model::VecP u_warm_;
   model::VecX d_warm_;
-  // Residual-force observer: A = M0 + h B0 of the last period, the free prediction
-  // qdot + h A^-1 (f_hat - n0), and the prediction with the applied torque.
+  // Residual-force observer: the last period's A = M0 + h B0, qdot, f_hat - n0 and held torque,
+  // with which the next solve compares the measured qdot in force units.
   model::MatQ A_;
-  Eigen::LDLT<model::MatQ> ldlt_A_;
-  model::VecQ f_hat_, free_pred_, qdot_pred_;
+  model::VecQ f_hat_, qdot_prev_, fr_prev_, tau_prev_;
   bool pending_ = false, have_pred_ = false;
 };
 
