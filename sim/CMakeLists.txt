@@ -6,6 +6,7 @@ add_library(teleop_sim STATIC
   src/environment.cpp
   src/log_writer.cpp
   src/model_factory.cpp
+  src/monitor_checks.cpp
   src/monitor_plots.cpp
   src/monitor_wiring.cpp
   src/operator.cpp

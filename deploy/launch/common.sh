@@ -32,6 +32,13 @@ teleop_print_table() {
   row "holds"                        '.node.holds'
   row "loop jitter p50/p99/max [us]" '"\(.node.loop.jitter_us.p50)/\(.node.loop.jitter_us.p99)/\(.node.loop.jitter_us.max|round)"'
   row "missed deadlines"             '.node.loop.missed_deadlines'
+  row "torque max [Nm]"              '(.follower // .leader).max_abs_torque | .*100|round/100'
+  row "torque variation [Nm/s]"      '(.follower // .leader).torque_variation_Nm_per_s | .*10|round/10'
+  row "tip speed max [m/s]"          '(.follower // .leader).tip_speed_m_s.max | .*100|round/100'
+  row "dissipation windows checked"  '"\(.monitor.checks.dissipation.windows_checked) of \(.monitor.checks.dissipation.assembled)"'
+  row "  violated (episodes)"        '"\(.monitor.checks.dissipation.windows_violated) (\(.monitor.checks.dissipation.episodes))"'
+  row "  skipped: lambda / uncoupled" '"\(.monitor.checks.dissipation.skipped.lambda_moving) / \(.monitor.checks.dissipation.skipped.uncoupled)"'
+  row "bound radius [m] (violations)" '"\(.monitor.checks.bound.radius_m|.*10|round/10) (\(.monitor.checks.bound.episodes))"'
   if [[ -f "$d" ]]; then
     echo
     jq -r '.channels[] | select(.sent > 0) | "relay \(.channel): sent \(.sent), lost \(.lost), delay p50 \(.delivered_delay_s.p50*1000|.*100|round/100) ms, p99 \(.delivered_delay_s.p99*1000|.*100|round/100) ms"' "$d"

@@ -26,6 +26,7 @@ struct NodeSupervision::Impl {
   monitor::RtsbtParams params;
   monitor::SupervisorConfig sup_cfg;
   double max_gap_s = 0.01;
+  bool bound_with_forces = false;
   std::optional<monitor::NodeMonitor> mon;
   std::optional<monitor::Supervisor> sup;
   std::optional<monitor::LambdaScheduler> sched;
@@ -78,11 +79,10 @@ NodeSupervision::NodeSupervision(const sim::Scenario& sc, bool leader, const mod
   mc.max_delay_s = std::max(m.params.tbar(), std::max(m.params.tbar_r, m.params.tbar_s) + 0.5) + 0.1;
   mc.dissipation = ms.dissipation;
   mc.dissipation.period_s = dt;
-  mc.bound = ms.bound;
-  // A node's leader is always pushed by someone: Thm 4.1's ball (no external forces) would
-  // degrade every session at the first push, so the bound is Cor. 4.1.2's whenever the
-  // operator's force is bounded (docs/nodes.md).
-  if (m.params.mu_h > 0.0 || m.params.mu_e > 0.0) mc.bound.with_forces = true;
+  // As teleop_sim: Cor. 4.1.2's bound whenever the operator's force is bounded, unless the
+  // scenario says otherwise (a node's leader is always pushed by someone, docs/nodes.md).
+  mc.bound = sim::bound_config(ms, m.params);
+  m.bound_with_forces = mc.bound.with_forces;
   mc.late_window = ms.late_window;
   mc.model_is_truth = false;
   m.mon.emplace(mc);
@@ -132,8 +132,13 @@ bool NodeSupervision::on_peer_state(double t_stamp_s, double delay_s, const VecX
   std::array<double, kTerms> packed{};
   std::copy_n(storage.begin(), kTerms, packed.begin());
   // The theorem covers the full law at constant lambda: not while lambda moves or the ramp blends.
-  const bool valid = (!m.sched || m.sched->state().settled) && t_stamp_s > m.last_uncoupled_t;
-  const auto a = m.mon->on_peer_sample(t_stamp_s, X, monitor::LocalTerms::unpack(packed), valid);
+  const bool coupled = t_stamp_s > m.last_uncoupled_t;
+  const bool settled = !m.sched || m.sched->state().settled;
+  const bool valid = settled && coupled;
+  const monitor::CheckGate gate = !coupled   ? monitor::CheckGate::kUncoupled
+                                  : !settled ? monitor::CheckGate::kLambdaMoving
+                                             : monitor::CheckGate::kChecked;
+  const auto a = m.mon->on_peer_sample(t_stamp_s, X, monitor::LocalTerms::unpack(packed), gate);
   if (a.status != monitor::AssembleStatus::kOk) return false;
   const auto& v = a.value;
   const double g = m.params.xi - v.zqz + v.unmodelled;
@@ -282,6 +287,7 @@ nlohmann::json NodeSupervision::summary(const char* side_name) const {
               {"bound_radius", finite_or_null(s.bound_radius)},
               {"bound_max_ratio", s.bound_max_ratio},
               {"history_truncated", s.history_truncated},
+              {"checks", sim::monitor_checks_json(s, m.bound_with_forces)},
               {"passivity", {{"control", m.pass_control},
                              {"min_observed_w", std::isfinite(m.pass.min_observed()) ? m.pass.min_observed() : 0.0},
                              {"dissipated_J", m.pass.dissipated()},

@@ -168,9 +168,13 @@ struct SimMonitoring::Impl {
       // in (after sync or a hold) the reference and the torque are not the law's, so the
       // checks skip those samples, as they skip a moving lambda.
       const bool coupled = !spec.supervise || (ramp_l >= 1.0 && ramp_f >= 1.0);
-      const bool valid = (!sched || sched->state().settled) && coupled;
+      const bool settled = !sched || sched->state().settled;
+      const bool valid = settled && coupled;
+      const monitor::CheckGate gate = !coupled   ? monitor::CheckGate::kUncoupled
+                                      : !settled ? monitor::CheckGate::kLambdaMoving
+                                                 : monitor::CheckGate::kChecked;
       const auto a = rx.on_peer_sample(r->sample.stamp_s, r->sample.X,
-                                       monitor::LocalTerms::unpack(r->sample.terms), valid);
+                                       monitor::LocalTerms::unpack(r->sample.terms), gate);
       if (rx_is_follower && a.status == monitor::AssembleStatus::kOk) {
         const auto& v = a.value;
         const double g = params.xi - v.zqz + v.unmodelled;
@@ -255,7 +259,7 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   mc.max_delay_s = std::max(md, P.tbar()) + 0.1;
   mc.dissipation = spec.settings.dissipation;
   mc.dissipation.period_s = dt;
-  mc.bound = spec.settings.bound;
+  mc.bound = bound_config(spec.settings, P);
   mc.late_window = spec.settings.late_window;
   mc.model_is_truth = m.truth;
   mc.side = monitor::Side::kLeader;
@@ -441,7 +445,8 @@ nlohmann::json SimMonitoring::summary() const {
   using nlohmann::json;
   const auto sl = m.mon_l->summary();
   const auto sf = m.mon_f->summary();
-  auto side = [](const monitor::MonitorSummary& s) {
+  const bool with_forces = bound_config(m.spec.settings, m.params).with_forces;
+  auto side = [with_forces](const monitor::MonitorSummary& s) {
     return json{{"v1_max", s.v1_max},
                 {"assembled", s.assembled},
                 {"dissipation_violations", s.dissipation_violations},
@@ -453,7 +458,8 @@ nlohmann::json SimMonitoring::summary() const {
                 {"bound_max_ratio", s.bound_max_ratio},
                 {"precondition_violations", s.precondition_violations},
                 {"late_samples", s.late_samples},
-                {"history_truncated", s.history_truncated}};
+                {"history_truncated", s.history_truncated},
+                {"checks", monitor_checks_json(s, with_forces)}};
   };
   json changes = json::array();
   auto add_log = [&](const monitor::Supervisor& s, const char* name) {

@@ -158,13 +158,16 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   DelayLine l2f(std::make_unique<ConstantDelay>(sc.delay_leader_to_follower_s), dt, init_l);
   DelayLine f2l(std::make_unique<ConstantDelay>(sc.delay_follower_to_leader_s), dt, init_f);
 
-  // Monitors (teleoperation): M from the truth plants, or Theta^0 when the truth is the FEM plant.
+  // Monitors (teleoperation): M from the truth plants (monitor.model: truth), or from Theta^0 as a
+  // node must (model: nominal, and always when the truth is the FEM plant).
   std::unique_ptr<SimMonitoring> mon;
   std::unique_ptr<model::Model> nominal_l, nominal_f;
   if (teleop) {
-    const bool truth = !lead->fem && !fol.fem;
-    if (lead->fem) nominal_l = lead->controller_model->with_params(sc.leader->law.theta0);
-    if (fol.fem) nominal_f = fol.controller_model->with_params(sc.follower.law.theta0);
+    const bool truth = !lead->fem && !fol.fem && sc.monitoring.settings.model_is_truth;
+    if (!truth) {
+      nominal_l = lead->controller_model->with_params(sc.leader->law.theta0);
+      nominal_f = fol.controller_model->with_params(sc.follower.law.theta0);
+    }
     mon = std::make_unique<SimMonitoring>(sc.monitoring, sc, *lead->controller_model, *fol.controller_model,
                                           nominal_l ? *nominal_l : lead->plant->model(),
                                           nominal_f ? *nominal_f : fol.plant->model(), truth, dt, init_l, init_f);

@@ -42,7 +42,12 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
     time_field(b, cb, "transient", m.bound.transient_s);
     time_field(b, cb, "dwell", m.bound.dwell_s);
     num_field(b, cb, "margin", m.bound.margin, true);
-    m.bound.with_forces = opt_bool(b, cb, "with_forces").value_or(m.bound.with_forces);
+    if (b["with_forces"] && b["with_forces"].IsScalar() && b["with_forces"].Scalar() == "auto") {
+      m.bound_with_forces.reset();
+    } else {
+      m.bound_with_forces = opt_bool(b, cb, "with_forces");
+      if (m.bound_with_forces) m.bound.with_forces = *m.bound_with_forces;
+    }
   }
   if (const auto n = node["late_window"]) {
     m.late_window = as_count(n, c.sub("late_window"));
@@ -50,10 +55,13 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
   }
   if (const auto l = node["lambda_scheduler"]) {
     const Ctx cl = c.sub("lambda_scheduler");
-    check_keys(l, cl, {"enabled", "margin", "lambda_min", "rate_down", "rate_up", "accel"});
+    check_keys(l, cl, {"enabled", "margin", "hysteresis", "lambda_min", "rate_down", "rate_up", "accel"});
     m.lambda_scheduler_enabled = opt_bool(l, cl, "enabled").value_or(true);
     num_field(l, cl, "margin", m.lambda_scheduler.margin);
     if (m.lambda_scheduler.margin >= 1.0) cl.sub("margin").error("must be < 1");
+    num_field(l, cl, "hysteresis", m.lambda_scheduler.hysteresis);
+    if (m.lambda_scheduler.hysteresis < 0.0 || m.lambda_scheduler.margin + m.lambda_scheduler.hysteresis >= 1.0)
+      cl.sub("hysteresis").error("must be >= 0 with margin + hysteresis < 1");
     num_field(l, cl, "lambda_min", m.lambda_scheduler.lambda_min, true);
     num_field(l, cl, "rate_down", m.lambda_scheduler.rate_down, true);
     num_field(l, cl, "rate_up", m.lambda_scheduler.rate_up, true);

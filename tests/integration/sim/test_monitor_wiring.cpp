@@ -28,9 +28,9 @@ sim::RunResult run(const std::string& name, const std::vector<std::string>& sets
 }
 
 // First transition of `side` to `to`, or -1.
-double first_change(const nlohmann::json& m, const std::string& side, const std::string& to) {
+double first_change(const nlohmann::json& m, const std::string& side, const std::string& to, double after_s = -1e300) {
   for (const auto& c : m["mode_changes"])
-    if (c["side"] == side && c["to"] == to) return c["t_s"].get<double>();
+    if (c["side"] == side && c["to"] == to && c["t_s"].get<double>() >= after_s) return c["t_s"].get<double>();
   return -1.0;
 }
 }  // namespace
@@ -54,9 +54,17 @@ TEST(MonitorWiring, SeedScenarioInsideItsBoundsHasNoDissipationOrBoundViolation)
 }
 
 // Without the operator's force bound the Thm 4.1 ball (r = 0.79) is left while the operator
-// drives the leader: the bound check must see that (it is not a check that cannot fail).
+// drives the leader: the bound check must see that (it is not a check that cannot fail). The
+// default (with_forces unset) is Cor. 4.1.2's bound, as in the nodes, because the scenario bounds
+// the operator's force; with_forces: false asks for Thm 4.1's ball.
 TEST(MonitorWiring, BoundCheckWithoutForceAllowanceFlagsOperatorPhase) {
-  const auto r = run("spatial_rtsbt", {"duration_s=12"});
+  const auto r = run("spatial_rtsbt", {"duration_s=12", "monitor.bound.with_forces=false"});
+  const auto& checks = r.summary["monitor"]["follower"]["checks"];
+  EXPECT_FALSE(checks["bound"]["with_forces"].get<bool>());
+  EXPECT_NEAR(checks["bound"]["radius_m"].get<double>(), 0.79, 0.01);
+  const auto dflt = run("spatial_rtsbt", {"duration_s=12"});
+  EXPECT_TRUE(dflt.summary["monitor"]["follower"]["checks"]["bound"]["with_forces"].get<bool>());
+  EXPECT_EQ(dflt.summary["monitor"]["bound_violations"].get<std::uint64_t>(), 0u);
   EXPECT_GT(r.summary["monitor"]["bound_violations"].get<std::uint64_t>(), 0u);
   EXPECT_EQ(r.summary["monitor"]["dissipation_violations"].get<std::uint64_t>(), 0u);
 }
@@ -102,30 +110,36 @@ TEST(MonitorWiring, DelayStepBeyondBoundsIsDetectedAndSupervised) {
   EXPECT_DOUBLE_EQ(un.summary["monitor"]["lambda_min_applied"].get<double>(), 1.4);
 }
 
-// A run the delay itself destabilises, kept bounded by the supervisor. lambda = 8 (lambda Tbar
-// = 5.6: the premise is broken from the start, but with the constant 0.3 / 0.4 s delays the
+// A run the delay itself destabilises, kept bounded by the supervisor. lambda = 12 (lambda Tbar
+// = 8.4: the premise is broken from the start, but with the constant 0.3 / 0.4 s delays the
 // 60 s run stays bounded). The step of both delays to 3 s at 8 s makes the unsupervised
-// follower diverge during the fourth push (41.7 s in this deterministic run). Supervised: the
-// precondition check degrades lambda from the start (scheduler: lambda Tbar < 0.95), and
-// the late samples put both sides in hold within Tbar_i + peer_timeout (0.25 s) of the
-// step; the follower then holds its position, bounded, for the rest of the run. (With the
-// explicit law a step to 1.5 s at lambda = 5 was enough; the implicit law rides that out.)
+// follower diverge during the fourth push (40.1 s; starts 1e-9 apart: 40.06-40.25 s, so two are
+// checked). lambda = 8-10 with the same step diverged from some starts and not from others:
+// past the premise the delayed loop is chaotic. Supervised: the precondition check degrades
+// lambda from the start (scheduler: lambda Tbar < 0.95), the persisting violation holds both
+// sides until lambda is down (3.8-7.4 s), and after the step the late samples put them in hold
+// within Tbar_i + peer_timeout (0.25 s); the follower then holds its position, bounded, for the
+// rest of the run. (With the explicit law a step to 1.5 s at lambda = 5 was enough; the implicit
+// law rides that out.)
 TEST(MonitorWiring, DelayStepThatDestabilisesTheUnsupervisedRunIsHeldBySupervisor) {
   const std::string step3 =
       "link={leader_to_follower: {trace: {file: traces/step_300_to_3000ms.txt, loop: false}},"
       " follower_to_leader: {trace: {file: traces/step_400_to_3000ms.txt, loop: false}}}";
-  const auto constant = run("spatial_rtsbt", {"gains.lambda=8", "duration_s=60"});
+  const auto constant = run("spatial_rtsbt", {"gains.lambda=12", "duration_s=60"});
   ASSERT_FALSE(constant.diverged) << constant.divergence_reason;
-  const auto un = run("spatial_rtsbt_delay_step", {"gains.lambda=8", "duration_s=60", step3});
+  const auto un = run("spatial_rtsbt_delay_step", {"gains.lambda=12", "duration_s=60", step3});
   EXPECT_TRUE(un.diverged) << "the unsupervised run no longer diverges: find another setting (docs/monitor.md)";
+  const auto un2 = run("spatial_rtsbt_delay_step",
+                       {"gains.lambda=12", "duration_s=60", step3, "follower.q0.0=0.45344984205855446"});
+  EXPECT_TRUE(un2.diverged) << "a start 1e-9 away no longer diverges";
   double max_tip_after = 0.0;
-  const auto sup = run("spatial_rtsbt_delay_step", {"gains.lambda=8", "duration_s=60", "monitor.supervise=true", step3},
+  const auto sup = run("spatial_rtsbt_delay_step", {"gains.lambda=12", "duration_s=60", "monitor.supervise=true", step3},
                        [&](const sim::TickRecord& rec) {
                          if (rec.t_s > 9.0) max_tip_after = std::max(max_tip_after, rec.follower.X.norm());
                        });
   ASSERT_FALSE(sup.diverged) << sup.divergence_reason;
   const auto& m = sup.summary["monitor"];
-  const double hold_f = first_change(m, "follower", "hold");
+  const double hold_f = first_change(m, "follower", "hold", 8.0);
   EXPECT_GE(hold_f, 8.0);
   EXPECT_LE(hold_f, 8.0 + 0.3 + 0.25 + 0.002);
   const double degraded_f = first_change(m, "follower", "degraded");  // precondition lambda Tbar >= 1, at once

@@ -45,6 +45,15 @@ struct MonitoringSpec {
 // robust/disturbance terms and operator force limit (the sim and the nodes use the same).
 [[nodiscard]] monitor::RtsbtParams monitor_params(const Scenario& sc, int task_dim);
 
+// The bound check's configuration, the same in teleop_sim and the nodes: the scenario's, with
+// with_forces resolved (unset: Cor. 4.1.2 whenever mu_h or mu_e bounds a force, else Thm 4.1).
+[[nodiscard]] monitor::BoundConfig bound_config(const monitor::MonitorSettings& ms, const monitor::RtsbtParams& p);
+
+// summary.json's "checks" object of one side: every count with its denominator (peer samples
+// offered -> assembled -> windows checked, each shortfall by reason), so "0 violations" of
+// nothing checked cannot read as a pass. teleop_sim and the nodes write the same object.
+[[nodiscard]] nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_with_forces);
+
 // Per-side signals for one tick, from the law output and the plant.
 struct SideTick {
   const control::LawOutput* law = nullptr;

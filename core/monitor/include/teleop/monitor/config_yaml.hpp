@@ -3,6 +3,7 @@
 // gains themselves (lambda, k_p, k_J, Tbar_i, xi) come from the controller's config.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <yaml-cpp/yaml.h>
@@ -19,6 +20,9 @@ struct MonitorSettings {
   bool model_is_truth = true;        // "model: truth | nominal"
   DissipationConfig dissipation;
   BoundConfig bound;
+  // bound.with_forces as written; unset, the bound is Cor. 4.1.2's whenever the scenario bounds
+  // the operator's or the environment's force (resolved by the caller, sim and nodes alike).
+  std::optional<bool> bound_with_forces;
   std::size_t late_window = 1000;
   bool lambda_scheduler_enabled = true;
   LambdaSchedulerConfig lambda_scheduler;  // lambda_nominal filled by the caller from the gains
@@ -31,9 +35,9 @@ struct MonitorSettings {
 //   monitor:
 //     model: truth
 //     dissipation: {window_ms: 50, max_gap_ms: 10, abs_tol: 1e-6, rel_tol: 1e-6}
-//     bound: {transient_s: 5, dwell_s: 0.5, margin: 1.0, with_forces: false}
+//     bound: {transient_s: 5, dwell_s: 0.5, margin: 1.0, with_forces: auto}   (auto: Cor. 4.1.2 when forces are bounded)
 //     late_window: 1000
-//     lambda_scheduler: {enabled: true, margin: 0.05, lambda_min: 0.05, rate_down: 2, rate_up: 0.2, accel: 10}
+//     lambda_scheduler: {enabled: true, margin: 0.05, hysteresis: 0, lambda_min: 0.05, rate_down: 2, rate_up: 0.2, accel: 10}
 //     passivity: {enabled: false, alpha_max: 200}
 //     supervisor: {sync_settle_s: 0.5, ramp_up_s: 2, ramp_down_s: 0.1, late_degrade: 0.05,
 //                  late_recover: 0.01, late_hold: 0.5, recover_clear_s: 2, degraded_min_s: 1,

@@ -39,6 +39,11 @@ struct DissipationResult {
 
 struct DissipationCounters {
   std::uint64_t samples = 0, windows = 0, violations = 0, events = 0, restarts = 0;
+  // Samples that checked no window, by reason (samples = windows + the four below):
+  std::uint64_t invalid = 0;     // the caller said the theorem does not cover it (lambda moving, uncoupled)
+  std::uint64_t non_finite = 0;  // V or the right-hand side not finite
+  std::uint64_t gap = 0;         // the first sample after a gap or a time step backwards (history restarts)
+  std::uint64_t warming_up = 0;  // history shorter than one window since the last restart
   std::uint64_t short_history = 0;  // ring full before covering W: samples come faster than 2x period_s
   double worst_excess = -INFINITY;  // max of dv - allowed over checked windows
   double worst_ratio = -INFINITY;   // max of (dv - int rhs) / tolerance (> 1: violation)
@@ -57,11 +62,25 @@ class DissipationCheck {
     DissipationResult r;
     ++c_.samples;
     const double g = -zqz + xi;
-    if (!valid || !std::isfinite(v) || !std::isfinite(g) || (size_ > 0 && (t - back().t > cfg_.max_gap_s || t <= back().t))) {
+    const bool finite = std::isfinite(v) && std::isfinite(g);
+    const bool gap = size_ > 0 && (t - back().t > cfg_.max_gap_s || t <= back().t);
+    if (!valid || !finite || gap) {
       if (size_ > 0) ++c_.restarts;
       size_ = head_ = 0;
       prev_violated_ = false;
-      if (!valid || !std::isfinite(v) || !std::isfinite(g)) return r;
+      if (!valid) {
+        ++c_.invalid;
+        return r;
+      }
+      if (!finite) {
+        ++c_.non_finite;
+        return r;
+      }
+    }
+    bool counted = false;  // a gap sample starts the new history: counted as gap, not warming up
+    if (gap) {
+      ++c_.gap;
+      counted = true;
     }
     Entry e;
     e.t = t;
@@ -94,6 +113,7 @@ class DissipationCheck {
     }
     if (size_ < 2 || at(0).t > start + 1e-12) {
       if (size_ == ring_.size()) ++c_.short_history;
+      if (!counted) ++c_.warming_up;
       return r;
     }
     const Entry& j = at(0);

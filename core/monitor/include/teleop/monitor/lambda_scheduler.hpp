@@ -3,6 +3,11 @@
 // when it shrinks. lambda moves with bounded rate and bounded acceleration, so
 // lambda_dot is continuous and a_i = d/dt(J^+ lambda e_i) has no jumps: the commanded
 // torque has no steps. Decreases may be faster than increases (safety first).
+// A hysteresis band (optional) keeps lambda still while the measured delays wander by a fraction of a
+// millisecond (as every real link's do): lowered, lambda goes to (1 - margin - hysteresis) /
+// Tbar and stays there until Tbar grows past (1 - margin) / lambda; raised only when the
+// allowed lambda exceeds the present one by the band. Without it, a node's lambda never
+// settles and its dissipation checks (valid only at constant lambda) are skipped most of the time.
 #pragma once
 
 #include <algorithm>
@@ -14,6 +19,11 @@ struct LambdaSchedulerConfig {
   double lambda_nominal = 1.0;
   double lambda_min = 0.05;
   double margin = 0.05;       // keep lambda Tbar <= 1 - margin
+  // Band in lambda Tbar (see the header); 0 = track the margin exactly. Off by default for now:
+  // with 0.02 a node checks 85 % of its windows instead of 14 %, and then the storage function
+  // built on the nominal inertia raises false dissipation episodes at the operator's pushes
+  // (docs/monitor.md, "Known limits"); that allowance comes first.
+  double hysteresis = 0.0;
   double rate_down = 2.0;     // max |lambda_dot| while decreasing, 1/s^2
   double rate_up = 0.2;       // max lambda_dot while increasing
   double accel = 10.0;        // max |lambda_ddot|, 1/s^3
@@ -38,9 +48,16 @@ class LambdaScheduler {
   // tbar_required: Tbar_s + Tbar_r the playout buffers need now (measured delays plus
   // their margin). factor in (0, 1]: a further reduction the supervisor asks for.
   const LambdaState& step(double dt, double tbar_required, double factor = 1.0) noexcept {
-    double target = cfg_.lambda_nominal * std::clamp(factor, 0.0, 1.0);
-    if (tbar_required > 0.0) target = std::min(target, (1.0 - cfg_.margin) / tbar_required);
-    target = std::max(target, cfg_.lambda_min);
+    const double cap = cfg_.lambda_nominal * std::clamp(factor, 0.0, 1.0);
+    const double low = 1.0 - cfg_.margin - cfg_.hysteresis;  // where a lowered lambda goes
+    double allowed = cap;                                      // the largest lambda to aim for now
+    if (tbar_required > 0.0) allowed = std::min(allowed, low / tbar_required);
+    allowed = std::max(allowed, cfg_.lambda_min);
+    double target = st_.target;
+    const bool too_high = target > cap || (tbar_required > 0.0 && target * tbar_required > 1.0 - cfg_.margin);
+    const bool room = allowed > target * (1.0 + cfg_.hysteresis) || (allowed >= cap && target < cap);
+    if (too_high || room) target = allowed;
+    target = std::max(std::min(target, cap), cfg_.lambda_min);
     st_.target = target;
     const double err = target - st_.lambda;
     const double vmax = err < 0.0 ? cfg_.rate_down : cfg_.rate_up;

@@ -32,10 +32,24 @@ struct NodeMonitorConfig {
   bool model_is_truth = true;        // M in s^T M s: truth (simulation) or nominal Theta^0 (hardware)
 };
 
+// Why an assembled sample checked no dissipation window (the caller knows the first two).
+enum class CheckGate : std::uint8_t {
+  kChecked,      // the theorem's closed loop: checked
+  kLambdaMoving, // the lambda scheduler is moving lambda (Thm 4.1 is for a constant lambda)
+  kUncoupled,    // a supervisor holds or ramps the coupling in: not the law's closed loop
+};
+
 struct MonitorSummary {
   bool model_is_truth = true;
   double v1_max = 0.0, v1_last = 0.0, v2_last = 0.0;
+  std::uint64_t peer_samples = 0;  // peer records offered for assembly
   std::uint64_t assembled = 0;
+  // Peer records that could not be assembled, by reason (peer_samples = assembled + these).
+  std::uint64_t not_assembled_too_old = 0, not_assembled_too_new = 0, not_assembled_empty = 0,
+                not_assembled_non_finite = 0;
+  // Assembled samples that checked no window, by reason (assembled = dissipation_windows + these).
+  std::uint64_t skipped_lambda_moving = 0, skipped_uncoupled = 0, skipped_non_finite = 0, skipped_gap = 0,
+                skipped_warming_up = 0;
   std::uint64_t dissipation_violations = 0;  // episodes (contiguous violating windows)
   std::uint64_t dissipation_windows_violated = 0;
   std::uint64_t dissipation_windows = 0;
@@ -97,10 +111,20 @@ class NodeMonitor {
 
   // The peer's record for instant t_peer_local (its stamp on this node's clock, seconds).
   AssembleResult on_peer_sample(double t_peer_local, const model::VecX& x_peer, const LocalTerms& peer,
-                                bool valid = true) noexcept {
+                                CheckGate gate = CheckGate::kChecked) noexcept {
     const AssembleResult a = assembler_.assemble(t_peer_local, x_peer, peer);
+    ++sum_.peer_samples;
     if (a.status == AssembleStatus::kNonFinite || !peer.finite()) peer_finite_ = false;
-    if (a.status != AssembleStatus::kOk) return a;
+    switch (a.status) {
+      case AssembleStatus::kOk: break;
+      case AssembleStatus::kTooOld: ++sum_.not_assembled_too_old; return a;
+      case AssembleStatus::kTooNew: ++sum_.not_assembled_too_new; return a;
+      case AssembleStatus::kEmpty: ++sum_.not_assembled_empty; return a;
+      case AssembleStatus::kNonFinite: ++sum_.not_assembled_non_finite; return a;
+    }
+    const bool valid = gate == CheckGate::kChecked;
+    if (gate == CheckGate::kLambdaMoving) ++sum_.skipped_lambda_moving;
+    if (gate == CheckGate::kUncoupled) ++sum_.skipped_uncoupled;
     const AssembledStorage& v = a.value;
     ++sum_.assembled;
     sum_.v1_max = std::max(sum_.v1_max, v.v1);
@@ -155,6 +179,9 @@ class NodeMonitor {
     s.precondition_violations = pre_.counters().delay_violations + pre_.counters().gain_violations;
     s.history_truncated = side_.history_truncated();
     s.dissipation_short_history = d.short_history;
+    s.skipped_non_finite = d.non_finite;
+    s.skipped_gap = d.gap;
+    s.skipped_warming_up = d.warming_up;
     return s;
   }
 

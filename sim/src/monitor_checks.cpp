@@ -1,0 +1,46 @@
+// The "checks" object of summary.json (monitoring.hpp): the same for teleop_sim and the nodes.
+#include <cmath>
+
+#include "teleop/sim/monitoring.hpp"
+
+namespace teleop::sim {
+
+monitor::BoundConfig bound_config(const monitor::MonitorSettings& ms, const monitor::RtsbtParams& p) {
+  monitor::BoundConfig b = ms.bound;
+  b.with_forces = ms.bound_with_forces.value_or(p.mu_h > 0.0 || p.mu_e > 0.0);
+  return b;
+}
+
+nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_with_forces) {
+  using nlohmann::json;
+  const auto frac = [](std::uint64_t a, std::uint64_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; };
+  return json{
+      {"dissipation",
+       {{"peer_samples", s.peer_samples},
+        {"assembled", s.assembled},
+        {"windows_checked", s.dissipation_windows},
+        {"checked_fraction", frac(s.dissipation_windows, s.assembled)},
+        {"windows_violated", s.dissipation_windows_violated},
+        {"episodes", s.dissipation_violations},
+        {"worst_ratio", s.dissipation_windows ? json(s.dissipation_worst_ratio) : json(nullptr)},
+        {"skipped",
+         {{"lambda_moving", s.skipped_lambda_moving},
+          {"uncoupled", s.skipped_uncoupled},
+          {"non_finite", s.skipped_non_finite},
+          {"gap", s.skipped_gap},
+          {"warming_up", s.skipped_warming_up}}},
+        {"not_assembled",
+         {{"too_old", s.not_assembled_too_old},
+          {"too_new", s.not_assembled_too_new},
+          {"empty", s.not_assembled_empty},
+          {"non_finite", s.not_assembled_non_finite}}}}},
+      {"bound",
+       {{"radius_m", std::isfinite(s.bound_radius) ? json(s.bound_radius) : json(nullptr)},
+        {"with_forces", bound_with_forces},
+        {"episodes", s.bound_violations},
+        {"max_ratio", s.bound_max_ratio}}},
+      {"preconditions", {{"violations", s.precondition_violations}}},
+      {"late_samples", s.late_samples}};
+}
+
+}  // namespace teleop::sim
