@@ -8,6 +8,7 @@
 #include <string>
 
 #include "teleop/monitor/supervisor_actions.hpp"
+#include "teleop/sim/model_factory.hpp"
 #include "teleop/sim/monitoring.hpp"
 
 namespace teleop::node {
@@ -85,6 +86,15 @@ NodeSupervision::NodeSupervision(const sim::Scenario& sc, bool leader, const mod
   m.bound_with_forces = mc.bound.with_forces;
   mc.late_window = ms.late_window;
   mc.model_is_truth = false;
+  // The storage's M is Theta^0's: allow for its error on both sides (as teleop_sim with model:
+  // nominal). The peer's inertial entries come from its own model (start-up only).
+  {
+    const auto peer_model = sim::make_model(leader ? sc.follower.model : sc.leader->model, "peer model");
+    const model::Model& lm = leader ? ctrl : *peer_model;
+    const model::Model& fm = leader ? *peer_model : ctrl;
+    mc.inertia_uncertainty_r = sim::inertia_uncertainty(sc.leader->law, lm, false, ms.inertia_uncertainty_r);
+    mc.inertia_uncertainty_s = sim::inertia_uncertainty(sc.follower.law, fm, false, ms.inertia_uncertainty_s);
+  }
   m.mon.emplace(mc);
   m.sup_cfg = ms.supervisor;
   m.sup_cfg.role = leader ? monitor::Role::kLeader : monitor::Role::kFollower;

@@ -1,5 +1,8 @@
 // The "checks" object of summary.json (monitoring.hpp): the same for teleop_sim and the nodes.
 #include <cmath>
+#include <limits>
+
+#include "teleop/model/basis_model.hpp"
 
 #include "teleop/sim/monitoring.hpp"
 
@@ -9,6 +12,20 @@ monitor::BoundConfig bound_config(const monitor::MonitorSettings& ms, const moni
   monitor::BoundConfig b = ms.bound;
   b.with_forces = ms.bound_with_forces.value_or(p.mu_h > 0.0 || p.mu_e > 0.0);
   return b;
+}
+
+double inertia_uncertainty(const control::LawParams& law, const model::Model& m, bool truth,
+                           const std::optional<double>& configured) {
+  if (truth) return 0.0;
+  if (configured) return *configured;
+  if (law.kind != control::LawKind::kRobust || !(law.robust.gamma > 0.0)) return 1.0;
+  const auto* basis = dynamic_cast<const model::BasisModel*>(&m);
+  double smallest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index j = 0; j < law.theta0.size(); ++j) {
+    if (basis && basis->param_kind(static_cast<int>(j)) != model::ParamKind::Inertial) continue;
+    smallest = std::min(smallest, law.theta0[j]);
+  }
+  return smallest > 0.0 && std::isfinite(smallest) ? law.robust.gamma / smallest : 1.0;
 }
 
 nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_with_forces) {
@@ -23,6 +40,8 @@ nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_
         {"windows_violated", s.dissipation_windows_violated},
         {"episodes", s.dissipation_violations},
         {"worst_ratio", s.dissipation_windows ? json(s.dissipation_worst_ratio) : json(nullptr)},
+        {"model", s.model_is_truth ? "truth" : "nominal"},
+        {"inertia_uncertainty", {{"leader", s.inertia_uncertainty_r}, {"follower", s.inertia_uncertainty_s}}},
         {"skipped",
          {{"lambda_moving", s.skipped_lambda_moving},
           {"uncoupled", s.skipped_uncoupled},

@@ -262,6 +262,8 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   mc.bound = bound_config(spec.settings, P);
   mc.late_window = spec.settings.late_window;
   mc.model_is_truth = m.truth;
+  mc.inertia_uncertainty_r = inertia_uncertainty(sc.leader->law, ctrl_leader, m.truth, spec.settings.inertia_uncertainty_r);
+  mc.inertia_uncertainty_s = inertia_uncertainty(sc.follower.law, ctrl_follower, m.truth, spec.settings.inertia_uncertainty_s);
   mc.side = monitor::Side::kLeader;
   m.mon_l = std::make_unique<monitor::NodeMonitor>(mc);
   mc.side = monitor::Side::kFollower;

@@ -20,7 +20,24 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
   MonitorSettings m;
   if (!node || node.IsNull()) return m;
   const Ctx c{file, field};
-  check_keys(node, c, {"model", "dissipation", "bound", "late_window", "lambda_scheduler", "passivity", "supervisor"});
+  check_keys(node, c, {"model", "dissipation", "bound", "late_window", "inertia_uncertainty", "lambda_scheduler", "passivity",
+                       "supervisor"});
+  if (const auto iu = node["inertia_uncertainty"]) {
+    const Ctx ci = c.sub("inertia_uncertainty");
+    if (!(iu.IsScalar() && iu.Scalar() == "auto")) {
+      if (!iu.IsMap()) ci.error("expected auto or {leader: number, follower: number}");
+      check_keys(iu, ci, {"leader", "follower"});
+      double r = 0.0, s = 0.0;
+      if (iu["leader"]) {
+        num_field(iu, ci, "leader", r);
+        m.inertia_uncertainty_r = r;
+      }
+      if (iu["follower"]) {
+        num_field(iu, ci, "follower", s);
+        m.inertia_uncertainty_s = s;
+      }
+    }
+  }
   if (const auto v = node["model"]) {
     const std::string s = as_string(v, c.sub("model"));
     if (s == "truth") m.model_is_truth = true;

@@ -50,3 +50,31 @@ TEST(NodeMonitorDenominators, EveryPeerSampleIsCheckedOrSkippedForOneNamedReason
   EXPECT_LT(sm.skipped_warming_up, 4u * 60u);
   EXPECT_GT(sm.dissipation_windows, 2000u);
 }
+
+// A storage built on M^0 != M is off by at most rho 1/2 s^T M^0 s at each end of a window: the
+// check allows exactly that, and not more.
+TEST(DissipationCheckAllowance, CoversAnInertiaErrorOfRhoTimesTheKineticTerm) {
+  DissipationConfig c;
+  c.window_s = 0.05;
+  auto run = [&](double rho, double jump_fraction) {
+    DissipationCheck d(c);
+    bool violated = false;
+    const double kinetic = 0.2;  // 1/2 s^T M^0 s at every sample
+    for (int k = 0; k < 200; ++k) {
+      const double t = k * 1e-3;
+      // A storage that jumps by jump_fraction * rho * 2 * kinetic at t = 0.1 s with nothing dissipated.
+      const double v = 1.0 + (k >= 100 ? jump_fraction * rho * 2.0 * kinetic : 0.0);
+      const auto r = d.push(t, v, 0.0, 0.0, 0.0, true, rho * kinetic);
+      violated = violated || r.violated;
+    }
+    return violated;
+  };
+  EXPECT_FALSE(run(1.0, 0.99));  // within rho (K(t) + K(t - W))
+  EXPECT_TRUE(run(1.0, 1.05));   // beyond it
+  EXPECT_FALSE(run(0.0, 0.0));
+  // Without the allowance the same 0.99 jump is a violation: the allowance is what spares it.
+  DissipationCheck d(c);
+  bool violated = false;
+  for (int k = 0; k < 200; ++k) violated = violated || d.push(k * 1e-3, k >= 100 ? 1.0 + 0.99 * 0.4 : 1.0, 0.0, 0.0).violated;
+  EXPECT_TRUE(violated);
+}

@@ -103,10 +103,11 @@ TEST(LambdaScheduler, SmallDelayWanderLeavesLambdaSettled) {
   EXPECT_TRUE(s.state().settled);
 }
 
-// Without the band (the default), the same wander keeps lambda moving: what the band is for.
+// Without the band, the same wander keeps lambda moving: what the band is for.
 TEST(LambdaScheduler, WithoutHysteresisSmallDelayWanderMovesLambda) {
   LambdaSchedulerConfig c;
   c.lambda_nominal = 1.4;
+  c.hysteresis = 0.0;
   LambdaScheduler s(c);
   for (int k = 0; k < 3000; ++k) s.step(1e-3, 0.7005);
   int unsettled = 0;

@@ -49,6 +49,12 @@ struct MonitoringSpec {
 // with_forces resolved (unset: Cor. 4.1.2 whenever mu_h or mu_e bounds a force, else Thm 4.1).
 [[nodiscard]] monitor::BoundConfig bound_config(const monitor::MonitorSettings& ms, const monitor::RtsbtParams& p);
 
+// The relative inertia uncertainty of one side's storage M (NodeMonitorConfig): 0 when the
+// storage uses the truth; else the scenario's, or gamma / the smallest inertial Theta^0 entry
+// (||Theta^0 - Theta|| <= gamma bounds every entry's error), 1 when gamma says nothing (ATSBT, gamma 0).
+[[nodiscard]] double inertia_uncertainty(const control::LawParams& law, const model::Model& m, bool truth,
+                                         const std::optional<double>& configured);
+
 // summary.json's "checks" object of one side: every count with its denominator (peer samples
 // offered -> assembled -> windows checked, each shortfall by reason), so "0 violations" of
 // nothing checked cannot read as a pass. teleop_sim and the nodes write the same object.

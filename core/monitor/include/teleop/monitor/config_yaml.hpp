@@ -23,6 +23,9 @@ struct MonitorSettings {
   // bound.with_forces as written; unset, the bound is Cor. 4.1.2's whenever the scenario bounds
   // the operator's or the environment's force (resolved by the caller, sim and nodes alike).
   std::optional<bool> bound_with_forces;
+  // Relative uncertainty of each side's inertia in the storage (NodeMonitorConfig); unset: the
+  // caller derives it (0 with the truth, gamma / min Theta^0 of the inertial entries otherwise).
+  std::optional<double> inertia_uncertainty_r, inertia_uncertainty_s;
   std::size_t late_window = 1000;
   bool lambda_scheduler_enabled = true;
   LambdaSchedulerConfig lambda_scheduler;  // lambda_nominal filled by the caller from the gains
@@ -37,7 +40,8 @@ struct MonitorSettings {
 //     dissipation: {window_ms: 50, max_gap_ms: 10, abs_tol: 1e-6, rel_tol: 1e-6}
 //     bound: {transient_s: 5, dwell_s: 0.5, margin: 1.0, with_forces: auto}   (auto: Cor. 4.1.2 when forces are bounded)
 //     late_window: 1000
-//     lambda_scheduler: {enabled: true, margin: 0.05, hysteresis: 0, lambda_min: 0.05, rate_down: 2, rate_up: 0.2, accel: 10}
+//     inertia_uncertainty: auto          (or {leader: 2.0, follower: 1.0})
+//     lambda_scheduler: {enabled: true, margin: 0.05, hysteresis: 0.02, lambda_min: 0.05, rate_down: 2, rate_up: 0.2, accel: 10}
 //     passivity: {enabled: false, alpha_max: 200}
 //     supervisor: {sync_settle_s: 0.5, ramp_up_s: 2, ramp_down_s: 0.1, late_degrade: 0.05,
 //                  late_recover: 0.01, late_hold: 0.5, recover_clear_s: 2, degraded_min_s: 1,

@@ -9,7 +9,10 @@
 //         stamp, |Delta^2 V| / 8 per end;
 //   unmodelled: int of the power the controllers report as outside the proof's closed loop
 //         (zero-order hold of the torque, torque limits; see storage_terms.hpp);
-//   abs_tol + rel_tol max|V| for rounding and the O(h^2) error of V's own window integrals.
+//   abs_tol + rel_tol max|V| for rounding and the O(h^2) error of V's own window integrals;
+//   inertia: when the storage's 1/2 s^T M s uses a model's M^0 instead of the plant's M, its
+//         error is at most rho 1/2 s^T M^0 s at each window end (rho: the relative inertia
+//         uncertainty, see allowance() below), passed per sample as `allowance`.
 // Fixed-capacity ring of cumulative sums: O(1) amortised per sample, no allocation.
 #pragma once
 
@@ -58,7 +61,8 @@ class DissipationCheck {
       : cfg_(cfg), ring_(2 * static_cast<std::size_t>(std::ceil(cfg.window_s / cfg.period_s)) + 16) {}
 
   // One assembled sample. valid = false (lambda changing, not in run mode, ...) restarts.
-  DissipationResult push(double t, double v, double zqz, double xi, double unmodelled = 0.0, bool valid = true) noexcept {
+  DissipationResult push(double t, double v, double zqz, double xi, double unmodelled = 0.0, bool valid = true,
+                         double allowance = 0.0) noexcept {
     DissipationResult r;
     ++c_.samples;
     const double g = -zqz + xi;
@@ -87,6 +91,7 @@ class DissipationCheck {
     e.v = v;
     e.g = g;
     e.unmodelled = unmodelled;
+    e.allowance = allowance;
     if (size_ > 0) {
       const Entry& p = back();
       const double h = t - p.t;
@@ -122,7 +127,7 @@ class DissipationCheck {
     r.dv = k.v - j.v;
     const double rhs = k.cum_g - j.cum_g;
     r.tolerance = (k.cum_quad - j.cum_quad) + (k.cum_unmodelled - j.cum_unmodelled) + (k.d2v + j.d2v) / 8.0 + cfg_.abs_tol +
-                  cfg_.rel_tol * std::max(std::abs(k.v), std::abs(j.v));
+                  cfg_.rel_tol * std::max(std::abs(k.v), std::abs(j.v)) + k.allowance + j.allowance;
     r.allowed = rhs + r.tolerance;
     r.violated = r.dv > r.allowed;
     ++c_.windows;
@@ -141,7 +146,7 @@ class DissipationCheck {
 
  private:
   struct Entry {
-    double t = 0, v = 0, g = 0, unmodelled = 0, d2v = 0;
+    double t = 0, v = 0, g = 0, unmodelled = 0, d2v = 0, allowance = 0;
     double cum_g = 0, cum_unmodelled = 0, cum_quad = 0;
   };
   [[nodiscard]] const Entry& at(std::size_t i) const noexcept { return ring_[(head_ + i) % ring_.size()]; }

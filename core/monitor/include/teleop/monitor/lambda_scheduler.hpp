@@ -3,11 +3,11 @@
 // when it shrinks. lambda moves with bounded rate and bounded acceleration, so
 // lambda_dot is continuous and a_i = d/dt(J^+ lambda e_i) has no jumps: the commanded
 // torque has no steps. Decreases may be faster than increases (safety first).
-// A hysteresis band (optional) keeps lambda still while the measured delays wander by a fraction of a
+// A hysteresis band keeps lambda still while the measured delays wander by a fraction of a
 // millisecond (as every real link's do): lowered, lambda goes to (1 - margin - hysteresis) /
 // Tbar and stays there until Tbar grows past (1 - margin) / lambda; raised only when the
 // allowed lambda exceeds the present one by the band. Without it, a node's lambda never
-// settles and its dissipation checks (valid only at constant lambda) are skipped most of the time.
+// settled and its dissipation checks (valid only at constant lambda) were skipped most of the time.
 #pragma once
 
 #include <algorithm>
@@ -19,11 +19,7 @@ struct LambdaSchedulerConfig {
   double lambda_nominal = 1.0;
   double lambda_min = 0.05;
   double margin = 0.05;       // keep lambda Tbar <= 1 - margin
-  // Band in lambda Tbar (see the header); 0 = track the margin exactly. Off by default for now:
-  // with 0.02 a node checks 85 % of its windows instead of 14 %, and then the storage function
-  // built on the nominal inertia raises false dissipation episodes at the operator's pushes
-  // (docs/monitor.md, "Known limits"); that allowance comes first.
-  double hysteresis = 0.0;
+  double hysteresis = 0.02;   // band in lambda Tbar (see the header); 0 = track the margin exactly
   double rate_down = 2.0;     // max |lambda_dot| while decreasing, 1/s^2
   double rate_up = 0.2;       // max lambda_dot while increasing
   double accel = 10.0;        // max |lambda_ddot|, 1/s^3

@@ -30,6 +30,9 @@ struct NodeMonitorConfig {
   BoundConfig bound;
   std::size_t late_window = 1000;    // samples over which the late rate is measured
   bool model_is_truth = true;        // M in s^T M s: truth (simulation) or nominal Theta^0 (hardware)
+  // Relative inertia uncertainty of each side's M in s^T M s: |1/2 s^T (M^0 - M) s| <= rho 1/2 s^T M^0 s
+  // (0 with the truth). The dissipation check allows that much at both ends of every window.
+  double inertia_uncertainty_r = 0.0, inertia_uncertainty_s = 0.0;
 };
 
 // Why an assembled sample checked no dissipation window (the caller knows the first two).
@@ -60,6 +63,7 @@ struct MonitorSummary {
   std::uint64_t precondition_violations = 0; // definite delay violations + ticks with lambda Tbar >= 1
   std::uint64_t late_samples = 0;
   bool history_truncated = false;            // a window outgrew its buffer (max_delay_s too small)
+  double inertia_uncertainty_r = 0.0, inertia_uncertainty_s = 0.0;  // as configured
   std::uint64_t dissipation_short_history = 0;
 };
 
@@ -132,7 +136,8 @@ class NodeMonitor {
     sum_.v2_last = v.v2;
     last_ = v;
     // V_2: valid with or without external forces (their power terms cancel exactly).
-    last_diss_ = diss_.push(v.t, v.v2, v.zqz, cfg_.params.xi, v.unmodelled, valid);
+    const double allowance = cfg_.inertia_uncertainty_r * v.kinetic_r + cfg_.inertia_uncertainty_s * v.kinetic_s;
+    last_diss_ = diss_.push(v.t, v.v2, v.zqz, cfg_.params.xi, v.unmodelled, valid, allowance);
     last_bound_ = bound_.push(v.t, v.z_norm);
     return a;
   }
@@ -167,6 +172,8 @@ class NodeMonitor {
   [[nodiscard]] MonitorSummary summary() const noexcept {
     MonitorSummary s = sum_;
     s.model_is_truth = cfg_.model_is_truth;
+    s.inertia_uncertainty_r = cfg_.inertia_uncertainty_r;
+    s.inertia_uncertainty_s = cfg_.inertia_uncertainty_s;
     const auto& d = diss_.counters();
     s.dissipation_violations = d.events;
     s.dissipation_windows_violated = d.violations;
