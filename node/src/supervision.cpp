@@ -85,6 +85,8 @@ NodeSupervision::NodeSupervision(const sim::Scenario& sc, bool leader, const mod
   mc.bound = sim::bound_config(ms, m.params);
   m.bound_with_forces = mc.bound.with_forces;
   mc.late_window = ms.late_window;
+  mc.chatter = ms.chatter;
+  mc.law_covered = sc.leader->law.kind == control::LawKind::kRobust && sc.follower.law.kind == control::LawKind::kRobust;
   mc.model_is_truth = false;
   // The storage's M is Theta^0's: allow for its error on both sides (as teleop_sim with model:
   // nominal). The peer's inertial entries come from its own model (start-up only).
@@ -239,7 +241,7 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   // overstate the dissipation the plant provides.
   const MatQ KB = m.K.asDiagonal();
   const monitor::LocalTerms& lt = m.mon->local_step(
-      t, law.X, monitor::SideSignals{law.s, m.d_nom.M, KB, law.e, law.edot, law.Xdot, law.Js, force_in, u});
+      t, law.X, monitor::SideSignals{law.s, m.d_nom.M, KB, law.e, law.edot, law.Xdot, law.Js, force_in, u, &tau});
   m.terms = lt.pack();
   m.tau_prev = tau;
   m.have_prev = true;

@@ -32,6 +32,7 @@ nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_
   using nlohmann::json;
   const auto frac = [](std::uint64_t a, std::uint64_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; };
   return json{
+      {"law_covered", s.law_covered},  // false: ATSBT, neither the dissipation nor the bound check applies
       {"dissipation",
        {{"peer_samples", s.peer_samples},
         {"assembled", s.assembled},
@@ -47,7 +48,8 @@ nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_
           {"uncoupled", s.skipped_uncoupled},
           {"non_finite", s.skipped_non_finite},
           {"gap", s.skipped_gap},
-          {"warming_up", s.skipped_warming_up}}},
+          {"warming_up", s.skipped_warming_up},
+          {"law_not_covered", s.skipped_law_not_covered}}},
         {"not_assembled",
          {{"too_old", s.not_assembled_too_old},
           {"too_new", s.not_assembled_too_new},
@@ -59,6 +61,11 @@ nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_
         {"episodes", s.bound_violations},
         {"max_ratio", s.bound_max_ratio}}},
       {"preconditions", {{"violations", s.precondition_violations}}},
+      {"chatter",
+       {{"windows_checked", s.chatter_windows},
+        {"windows_flagged", s.chatter_windows_flagged},
+        {"episodes", s.chatter_episodes},
+        {"worst_ratio", s.chatter_worst_ratio}}},
       {"late_samples", s.late_samples}};
 }
 

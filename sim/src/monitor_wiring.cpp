@@ -149,10 +149,9 @@ struct SimMonitoring::Impl {
   // Follower hold by reference (follower_reference): the supervisor's last ramp and the held point.
   double ramp_f = 0.0;
   double ramp_l = 0.0;  // the leader's coupling ramp (supervised): 1 = fully coupled
-  bool hold_f = true;
   bool holding = false;
   VecX held_X;
-  control::StateMsg ref_out;
+  control::StateMsg ref_out, ref_out_l;
 
   void on_terms(Direction& d, monitor::NodeMonitor& rx, monitor::NodeMonitor& tx, double now, bool rx_is_follower) {
     while (auto r = d.terms->pop(to_ns(now) + 1000)) {
@@ -261,6 +260,8 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   mc.dissipation.period_s = dt;
   mc.bound = bound_config(spec.settings, P);
   mc.late_window = spec.settings.late_window;
+  mc.chatter = spec.settings.chatter;
+  mc.law_covered = sc.leader->law.kind == control::LawKind::kRobust && sc.follower.law.kind == control::LawKind::kRobust;
   mc.model_is_truth = m.truth;
   mc.inertia_uncertainty_r = inertia_uncertainty(sc.leader->law, ctrl_leader, m.truth, spec.settings.inertia_uncertainty_r);
   mc.inertia_uncertainty_s = inertia_uncertainty(sc.follower.law, ctrl_follower, m.truth, spec.settings.inertia_uncertainty_s);
@@ -299,7 +300,11 @@ void SimMonitoring::send_state(bool from_leader, const control::StateMsg& msg) n
 const control::StateMsg& SimMonitoring::follower_reference(const control::StateMsg& remote,
                                                           const VecX& own_X) noexcept {
   Impl& m = *p_;
-  if (!m.spec.supervise || !m.hold_f || m.ramp_f >= 1.0) {
+  // The blend follows the ramp alone: on re-entering run the supervisor stops holding at once
+  // but its ramp starts from 0, so the reference must go on from the held point (returning the
+  // remote reference there stepped it by the whole leader-follower distance: 2.2 m and a 5 m/s
+  // whip on lambda 20 after a hold, measured by teleop_monitor_eval).
+  if (!m.spec.supervise || m.ramp_f >= 1.0) {
     m.holding = false;
     return remote;
   }
@@ -309,8 +314,21 @@ const control::StateMsg& SimMonitoring::follower_reference(const control::StateM
   }
   m.ref_out = remote;
   m.ref_out.X = m.ramp_f * remote.X + (1.0 - m.ramp_f) * m.held_X;
+  // Not d/dt of the blend: its ramp_dot (X_r - X_held) term is 10 m/s per metre apart while the
+  // coupling ramps out in 0.1 s, and made supervised runs whip (measured); the blend's velocity
+  // reference is the remote one, scaled.
   m.ref_out.Xdot = m.ramp_f * remote.Xdot;
   return m.ref_out;
+}
+
+const control::StateMsg& SimMonitoring::leader_reference(const control::StateMsg& remote, const VecX& own_X,
+                                                        const VecX& own_Xdot) noexcept {
+  Impl& m = *p_;
+  if (!m.spec.supervise || m.ramp_l >= 1.0) return remote;
+  m.ref_out_l = remote;
+  m.ref_out_l.X = m.ramp_l * remote.X + (1.0 - m.ramp_l) * own_X;
+  m.ref_out_l.Xdot = m.ramp_l * remote.Xdot + (1.0 - m.ramp_l) * own_Xdot;
+  return m.ref_out_l;
 }
 
 const control::StateMsg& SimMonitoring::receive_state(bool at_leader, double t) noexcept {
@@ -363,9 +381,12 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
     // stiffness compensation pushes q further (measured: theta wound up 1.3 -> 999 rad in 16 s).
     m.ramp_f = sf.ramp;
     m.ramp_l = sl.ramp;
-    m.hold_f = sf.follower_hold;
-    // Leader: the coupling ramps, extra damping -d Xdot in task space (core/monitor/supervisor_actions.hpp).
-    monitor::apply_leader_coupling(*m.ctrl_l, m.data_cl, sl.ramp, sl.leader_damping, L.q, L.qdot, ol.Xdot, tau_l);
+    // Leader: the coupling ramps through its reference (leader_reference, next tick), as in the
+    // nodes; here only the extra damping -d Xdot in task space (core/monitor/supervisor_actions.hpp).
+    // Ramping the whole torque instead ramped out the gravity compensation too: a held leader
+    // sagged 2.9 m from its follower, and the re-coupled follower whipped (teleop_monitor_eval,
+    // Gilbert-Elliott bursts).
+    monitor::apply_leader_coupling(*m.ctrl_l, m.data_cl, 1.0, sl.leader_damping, L.q, L.qdot, ol.Xdot, tau_l);
     {
       if (pr_l.active) {
         m.ctrl_l->compute_kinematics(m.data_cl, L.q, L.qdot);
@@ -408,9 +429,9 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   MatQ KB_f = m.K_f.asDiagonal();
   KB_f += m.data_mf.B;
   const auto& terms_l = m.mon_l->local_step(
-      t, ol.X, monitor::SideSignals{ol.s, m.data_ml.M, KB_l, ol.e, ol.edot, ol.Xdot, ol.Js, L.force_in, u_l});
+      t, ol.X, monitor::SideSignals{ol.s, m.data_ml.M, KB_l, ol.e, ol.edot, ol.Xdot, ol.Js, L.force_in, u_l, &tau_l});
   const auto& terms_f = m.mon_f->local_step(
-      t, of.X, monitor::SideSignals{of.s, m.data_mf.M, KB_f, of.e, of.edot, of.Xdot, of.Js, F.force_in, u_f});
+      t, of.X, monitor::SideSignals{of.s, m.data_mf.M, KB_f, of.e, of.edot, of.Xdot, of.Js, F.force_in, u_f, &tau_f});
   TermsPacket pk;
   pk.stamp_s = t;
   pk.X = ol.X;

@@ -13,6 +13,7 @@
 #include "teleop/sim/plant.hpp"
 #include "teleop/sim/plots.hpp"
 #include "teleop/sim/reference.hpp"
+#include "teleop/sim/sensor_fault.hpp"
 #include "teleop/model/basis_model.hpp"
 #include "teleop/model/fem_plant.hpp"
 
@@ -35,14 +36,30 @@ struct Robot {
   std::unique_ptr<Actuator> actuator;
   const model::FemPlant* fem = nullptr;  // truth is the FEM plant: map q and tau (2.5.1)
   VecQ q, qdot, tau_plant;               // measured in controller coordinates; torque in plant ones
+  std::optional<SensorFault> sensor;     // sensor_fault: the side sees (and sends) a faulty q
+  model::Data sensed;                    // the controller model's kinematics at the faulty q
 
-  void measure() noexcept {
+  void measure(double t = 0.0) noexcept {
     if (fem) {
       fem->to_curvatures(plant->q(), q);
       fem->to_curvatures(plant->qdot(), qdot);
     } else {
       q = plant->q();
       qdot = plant->qdot();
+    }
+    if (sensor) {
+      sensor->apply(t, q, qdot);
+      controller_model->compute_kinematics(sensed, q, qdot);
+    }
+  }
+  // The tip the side reports: the plant's, or where the faulty sensor puts it.
+  void tip(VecX& X, VecX& Xdot) const noexcept {
+    if (sensor) {
+      X = sensed.h;
+      Xdot.noalias() = sensed.J * qdot;
+    } else {
+      X = plant->X();
+      Xdot = plant->Xdot();
     }
   }
   const VecQ& plant_torque(const VecQ& tau) noexcept {
@@ -84,6 +101,11 @@ Robot build_robot(const SideSpec& s, const std::string& where, const Scenario& s
   }
   r.plant = std::make_unique<Plant>(std::move(truth), q0, qd0, sc.integrator);
   r.actuator = std::make_unique<Actuator>(s.actuator, n, dt);
+  if (s.sensor_fault.enabled()) {
+    if (r.fem) throw ScenarioError(sc.file + ": " + where + ".sensor_fault: not supported with an FEM plant");
+    r.sensor.emplace(s.sensor_fault, n);
+    r.sensed = r.controller_model->make_data();
+  }
   r.measure();
   return r;
 }
@@ -195,11 +217,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     const double t = static_cast<double>(k) * dt;
     Plant& pf = *fol.plant;
     pf.update_kinematics();
-    fol.measure();
+    fol.measure(t);
     msg_f.stamp_s = t;
     msg_f.seq = k;
-    msg_f.X = pf.X();
-    msg_f.Xdot = pf.Xdot();
+    fol.tip(msg_f.X, msg_f.Xdot);
     f2l.send(msg_f);
     if (mon) mon->send_state(false, msg_f);
     const auto c0 = std::chrono::steady_clock::now();
@@ -208,16 +229,17 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     if (teleop) {
       Plant& pl = *lead->plant;
       pl.update_kinematics();
-      lead->measure();
+      lead->measure(t);
       msg_l.stamp_s = t;
       msg_l.seq = k;
-      msg_l.X = pl.X();
-      msg_l.Xdot = pl.Xdot();
+      lead->tip(msg_l.X, msg_l.Xdot);
       l2f.send(msg_l);
       mon->send_state(true, msg_l);
       lside->law().set_lambda(mon->lambda(), mon->lambda_dot());
       fside->law().set_lambda(mon->lambda(), mon->lambda_dot());
-      ol = &lside->step(t, lead->q, lead->qdot, mon_links ? mon->receive_state(true, t) : f2l.receive(t), dt);
+      ol = &lside->step(t, lead->q, lead->qdot,
+                        mon->leader_reference(mon_links ? mon->receive_state(true, t) : f2l.receive(t), msg_l.X, msg_l.Xdot),
+                        dt);
       of = &fside->step(t, fol.q, fol.qdot,
                         mon->follower_reference(mon_links ? mon->receive_state(false, t) : l2f.receive(t), msg_f.X), dt);
       rec.reference = pl.X();
@@ -281,6 +303,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     summary.add(rec);
     if (opt.on_tick) opt.on_tick(rec);
     if (log && k % log_every == 0) log->write(rec);
+    if (opt.stop_when && opt.stop_when(rec)) {
+      ++k;
+      break;
+    }
 
     if (out_of_bounds(pf, sc.divergence_limit) || !tau_f.allFinite()) {
       res.diverged = true;

@@ -6,115 +6,14 @@
 #include <set>
 #include <sstream>
 
+#include "yaml_reader.hpp"
+
 namespace teleop::sim {
 
 namespace {
 
-// A YAML mapping with its dotted path; remembers which keys were read so finish() can
-// reject the rest by name.
-class Reader {
- public:
-  Reader(YAML::Node n, std::string path, const std::string& file) : n_(std::move(n)), path_(std::move(path)), file_(file) {
-    if (!n_.IsMap()) fail("", "expected a mapping");
-  }
+using detail::Reader;
 
-  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw ScenarioError(file_ + ": " + join(key) + ": " + why);
-  }
-  std::string join(const std::string& key) const {
-    if (key.empty()) return path_.empty() ? "<root>" : path_;
-    return path_.empty() ? key : path_ + "." + key;
-  }
-
-  bool has(const std::string& key) {
-    used_.insert(key);
-    return static_cast<bool>(n_[key]);
-  }
-
-  template <class T>
-  T as(const YAML::Node& node, const std::string& key, const char* what) const {
-    try {
-      return node.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(key, std::string("expected ") + what);
-    }
-  }
-
-  double num(const std::string& key, double def) { return has(key) ? as<double>(n_[key], key, "a number") : def; }
-  double num(const std::string& key) {
-    if (!has(key)) fail(key, "required key missing");
-    return as<double>(n_[key], key, "a number");
-  }
-  int integer(const std::string& key, int def) { return has(key) ? as<int>(n_[key], key, "an integer") : def; }
-  bool boolean(const std::string& key, bool def) { return has(key) ? as<bool>(n_[key], key, "true or false") : def; }
-  std::string str(const std::string& key, const std::string& def) {
-    return has(key) ? as<std::string>(n_[key], key, "a string") : def;
-  }
-  std::string str(const std::string& key) {
-    if (!has(key)) fail(key, "required key missing");
-    return as<std::string>(n_[key], key, "a string");
-  }
-  std::vector<double> list(const std::string& key) {
-    if (!has(key)) return {};
-    if (!n_[key].IsSequence()) fail(key, "expected a list of numbers");
-    return as<std::vector<double>>(n_[key], key, "a list of numbers");
-  }
-  // A number (applied to every entry) or a list of exactly n numbers.
-  std::vector<double> scalar_or_list(const std::string& key, int n) {
-    if (!has(key)) fail(key, "required key missing");
-    const YAML::Node v = n_[key];
-    if (v.IsScalar()) return std::vector<double>(static_cast<std::size_t>(n), as<double>(v, key, "a number or a list"));
-    auto l = as<std::vector<double>>(v, key, "a number or a list of numbers");
-    if (static_cast<int>(l.size()) != n)
-      fail(key, "expected " + std::to_string(n) + " entries, got " + std::to_string(l.size()));
-    return l;
-  }
-  Reader sub(const std::string& key) {
-    if (!has(key)) fail(key, "required section missing");
-    if (!n_[key].IsMap()) fail(key, "expected a mapping");
-    return Reader(n_[key], join(key), file_);
-  }
-  std::optional<Reader> opt_sub(const std::string& key) {
-    if (!has(key) || n_[key].IsNull()) return std::nullopt;
-    return sub(key);
-  }
-  std::vector<YAML::Node> seq(const std::string& key) {
-    if (!has(key)) return {};
-    if (!n_[key].IsSequence()) fail(key, "expected a list");
-    std::vector<YAML::Node> out;
-    for (const auto& e : n_[key]) out.push_back(e);
-    return out;
-  }
-  Reader item(const YAML::Node& node, const std::string& key, std::size_t i) const {
-    if (!node.IsMap()) fail(key + "." + std::to_string(i), "expected a mapping");
-    return Reader(node, join(key) + "." + std::to_string(i), file_);
-  }
-  const std::string& file() const { return file_; }
-  // An open mapping of name -> number (the consumer checks the names).
-  std::map<std::string, double> num_map(const std::string& key) {
-    std::map<std::string, double> out;
-    if (!has(key) || n_[key].IsNull()) return out;
-    if (!n_[key].IsMap()) fail(key, "expected a mapping of name: number");
-    for (const auto& kv : n_[key]) {
-      const auto k = kv.first.as<std::string>();
-      out[k] = as<double>(kv.second, key + "." + k, "a number");
-    }
-    return out;
-  }
-
-  void finish() const {
-    for (const auto& kv : n_) {
-      const auto k = kv.first.as<std::string>();
-      if (!used_.count(k)) fail(k, "unknown key");
-    }
-  }
-
- private:
-  YAML::Node n_;
-  std::string path_;
-  const std::string& file_;
-  std::set<std::string> used_;
-};
 
 model::VecQ to_vecq(const std::vector<double>& v) {
   model::VecQ q(static_cast<Eigen::Index>(v.size()));
@@ -235,6 +134,14 @@ void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind, co
     s.actuator.rate_limit_per_s = a->num("rate_limit_per_s", s.actuator.rate_limit_per_s);
     a->finish();
   }
+  if (auto f = r.opt_sub("sensor_fault")) {
+    if (f->has("bias")) s.sensor_fault.bias = f->scalar_or_list("bias", static_cast<int>(s.q0.size()));
+    s.sensor_fault.bias_at_s = f->num("bias_at_s", 0.0);
+    s.sensor_fault.freeze_at_s = f->num("freeze_at_s", s.sensor_fault.freeze_at_s);
+    s.sensor_fault.freeze_for_s = f->num("freeze_for_s", s.sensor_fault.freeze_for_s);
+    if (s.sensor_fault.freeze_for_s <= 0) f->fail("freeze_for_s", "must be > 0");
+    f->finish();
+  }
 }
 
 void apply_override(YAML::Node& root, const std::string& ov, const std::string& file) {
@@ -289,13 +196,7 @@ void apply_override(YAML::Node& root, const std::string& ov, const std::string& 
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(file + ": not valid YAML: " + e.what());
-  }
-  if (!root.IsMap()) throw ScenarioError(file + ": <root>: expected a mapping");
+  YAML::Node root = detail::load_root_mapping(text, file);
   for (const auto& ov : overrides) apply_override(root, ov, file);
 
   Scenario sc;
@@ -480,11 +381,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 }
 
 Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
-  std::ifstream in(file);
-  if (!in) throw ScenarioError(file + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), file, overrides);
+  return parse_scenario(detail::read_text_file(file), file, overrides);
 }
 
 }  // namespace teleop::sim

@@ -20,8 +20,8 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
   MonitorSettings m;
   if (!node || node.IsNull()) return m;
   const Ctx c{file, field};
-  check_keys(node, c, {"model", "dissipation", "bound", "late_window", "inertia_uncertainty", "lambda_scheduler", "passivity",
-                       "supervisor"});
+  check_keys(node, c, {"model", "dissipation", "bound", "late_window", "inertia_uncertainty", "chatter", "lambda_scheduler",
+                       "passivity", "supervisor"});
   if (const auto iu = node["inertia_uncertainty"]) {
     const Ctx ci = c.sub("inertia_uncertainty");
     if (!(iu.IsScalar() && iu.Scalar() == "auto")) {
@@ -69,6 +69,17 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
   if (const auto n = node["late_window"]) {
     m.late_window = as_count(n, c.sub("late_window"));
     if (m.late_window == 0) c.sub("late_window").error("must be >= 1");
+  }
+  if (const auto ch = node["chatter"]) {
+    const Ctx cc = c.sub("chatter");
+    check_keys(ch, cc, {"enabled", "window", "ratio", "floor", "persist"});
+    m.chatter.enabled = opt_bool(ch, cc, "enabled").value_or(true);
+    if (const auto w = ch["window"]) m.chatter.window = as_count(w, cc.sub("window"));
+    if (m.chatter.window < 4) cc.sub("window").error("must be >= 4 ticks");
+    num_field(ch, cc, "ratio", m.chatter.ratio, true);
+    num_field(ch, cc, "floor", m.chatter.floor);
+    if (const auto n = ch["persist"]) m.chatter.persist = as_count(n, cc.sub("persist"));
+    if (m.chatter.persist == 0) cc.sub("persist").error("must be >= 1");
   }
   if (const auto l = node["lambda_scheduler"]) {
     const Ctx cl = c.sub("lambda_scheduler");

@@ -24,6 +24,7 @@ std::string_view to_string(Cause c) noexcept {
     case Cause::kBound: return "bound";
     case Cause::kPrecondition: return "precondition";
     case Cause::kViolationPersists: return "violation_persists";
+    case Cause::kChatter: return "chatter";
     case Cause::kRecovered: return "recovered";
     case Cause::kNonFinite: return "non_finite";
     case Cause::kReset: return "reset";

@@ -15,6 +15,7 @@ double smoothstep(double p) noexcept {
 
 Cause Supervisor::violation(const SupervisorInputs& in) const noexcept {
   if (in.precondition_violation) return Cause::kPrecondition;
+  if (in.chatter) return Cause::kChatter;
   if (in.dissipation_violation) return Cause::kDissipation;
   if (in.bound_violation) return Cause::kBound;
   return Cause::kNone;

@@ -15,3 +15,11 @@ teleop_add_gtest(test_sim_monitor_wiring
   LABELS integration
   TIMEOUT 120)
 target_compile_definitions(test_sim_monitor_wiring PRIVATE TELEOP_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/sim/scenarios")
+
+# The monitors' labelled evaluation on a small suite (the full one: teleop_monitor_eval).
+teleop_add_gtest(test_sim_monitor_eval
+  SOURCES test_monitor_eval.cpp
+  LIBS teleop::sim
+  LABELS integration
+  TIMEOUT 300)
+target_compile_definitions(test_sim_monitor_eval PRIVATE TELEOP_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/sim/scenarios")

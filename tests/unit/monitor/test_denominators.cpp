@@ -41,7 +41,8 @@ TEST(NodeMonitorDenominators, EveryPeerSampleIsCheckedOrSkippedForOneNamedReason
                                  sm.not_assembled_non_finite);
   EXPECT_EQ(sm.not_assembled_too_old, 1u);
   EXPECT_EQ(sm.assembled, sm.dissipation_windows + sm.skipped_lambda_moving + sm.skipped_uncoupled + sm.skipped_non_finite +
-                              sm.skipped_gap + sm.skipped_warming_up);
+                              sm.skipped_gap + sm.skipped_warming_up + sm.skipped_law_not_covered);
+  EXPECT_EQ(sm.skipped_law_not_covered, 0u);
   EXPECT_EQ(sm.skipped_lambda_moving, 200u);
   EXPECT_EQ(sm.skipped_uncoupled, 100u);
   EXPECT_EQ(sm.skipped_gap, 1u);
@@ -77,4 +78,30 @@ TEST(DissipationCheckAllowance, CoversAnInertiaErrorOfRhoTimesTheKineticTerm) {
   bool violated = false;
   for (int k = 0; k < 200; ++k) violated = violated || d.push(k * 1e-3, k >= 100 ? 1.0 + 0.99 * 0.4 : 1.0, 0.0, 0.0).violated;
   EXPECT_TRUE(violated);
+}
+
+// ATSBT: the dissipation inequality of Thm 4.1 does not cover the adaptive law (its storage adds
+// the parameter error, unknown to a node): every assembled sample is skipped, by that reason.
+TEST(NodeMonitorDenominators, AdaptiveLawChecksNoWindowAndSaysWhy) {
+  NodeMonitorConfig c;
+  c.side = Side::kFollower;
+  c.params.lambda = 1.0;
+  c.params.tbar_s = 0.1;
+  c.params.tbar_r = 0.1;
+  c.law_covered = false;
+  NodeMonitor node(c);
+  VecQ s = VecQ::Constant(3, 0.1);
+  MatQ m = MatQ::Identity(3, 3);
+  VecX x = VecX::Constant(3, 0.2), z = VecX::Zero(3);
+  LocalTerms peer;
+  for (int k = 0; k < 1000; ++k) {
+    const double t = k * 1e-3;
+    (void)node.local_step(t, x, SideSignals{s, m, m, z, z, x, x, z, 0.0});
+    if (k >= 100) (void)node.on_peer_sample(t - 0.1, x, peer);
+  }
+  const MonitorSummary sm = node.summary();
+  EXPECT_EQ(sm.assembled, 900u);
+  EXPECT_EQ(sm.dissipation_windows, 0u);
+  EXPECT_EQ(sm.skipped_law_not_covered, 900u);
+  EXPECT_FALSE(node.supervisor_inputs(true, true).dissipation_violation);
 }

@@ -87,6 +87,11 @@ class SimMonitoring {
   // regulating in hold (robust to Theta^0 != Theta), unlike a nominal hold torque.
   [[nodiscard]] const control::StateMsg& follower_reference(const control::StateMsg& remote,
                                                             const model::VecX& own_X) noexcept;
+  // The reference the leader's law gets (supervising): the remote state blended by the leader's
+  // ramp towards the leader's own tip, so an uncoupled leader keeps its gravity compensation and
+  // feels no coupling force (as the nodes' gate does), instead of ramping out its whole torque.
+  [[nodiscard]] const control::StateMsg& leader_reference(const control::StateMsg& remote, const model::VecX& own_X,
+                                                          const model::VecX& own_Xdot) noexcept;
   // Lambda in force for the laws this tick (scheduler, when supervising); its rate.
   [[nodiscard]] double lambda() const noexcept;
   [[nodiscard]] double lambda_dot() const noexcept;

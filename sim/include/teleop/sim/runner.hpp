@@ -23,6 +23,8 @@ struct RunOptions {
   std::function<void(double)> progress;
   // Called after every control tick with its record (tests, custom metrics).
   std::function<void(const TickRecord&)> on_tick;
+  // Called after on_tick: true ends the run there (not a divergence; evaluation batches).
+  std::function<bool(const TickRecord&)> stop_when;
 };
 
 struct RunResult {

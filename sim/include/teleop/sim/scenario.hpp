@@ -15,6 +15,7 @@
 #include "teleop/sim/monitoring.hpp"
 #include "teleop/sim/operator.hpp"
 #include "teleop/sim/plant.hpp"
+#include "teleop/sim/sensor_fault.hpp"
 
 namespace teleop::sim {
 
@@ -36,6 +37,7 @@ struct SideSpec {
   std::vector<double> q0, qdot0;  // qdot0 empty = zero
   control::LawParams law;         // lambda/k_r/k_J copied from Scenario::gains
   ActuatorParams actuator;
+  SensorFaultParams sensor_fault;  // sensor_fault: a faulty measurement of q (evaluation of the monitors)
 };
 
 struct FollowerSpec : SideSpec {

@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "teleop/monitor/bound_check.hpp"
+#include "teleop/monitor/chatter_check.hpp"
 #include "teleop/monitor/dissipation_check.hpp"
 #include "teleop/monitor/lambda_scheduler.hpp"
 #include "teleop/monitor/passivity_observer.hpp"
@@ -27,6 +28,7 @@ struct MonitorSettings {
   // caller derives it (0 with the truth, gamma / min Theta^0 of the inertial entries otherwise).
   std::optional<double> inertia_uncertainty_r, inertia_uncertainty_s;
   std::size_t late_window = 1000;
+  ChatterConfig chatter;             // the local chatter check of the command (chatter_check.hpp)
   bool lambda_scheduler_enabled = true;
   LambdaSchedulerConfig lambda_scheduler;  // lambda_nominal filled by the caller from the gains
   bool passivity_enabled = false;
@@ -40,6 +42,7 @@ struct MonitorSettings {
 //     dissipation: {window_ms: 50, max_gap_ms: 10, abs_tol: 1e-6, rel_tol: 1e-6}
 //     bound: {transient_s: 5, dwell_s: 0.5, margin: 1.0, with_forces: auto}   (auto: Cor. 4.1.2 when forces are bounded)
 //     late_window: 1000
+//     chatter: {enabled: true, window: 50, ratio: 0.1, floor: 1e-6, persist: 2}
 //     inertia_uncertainty: auto          (or {leader: 2.0, follower: 1.0})
 //     lambda_scheduler: {enabled: true, margin: 0.05, hysteresis: 0.02, lambda_min: 0.05, rate_down: 2, rate_up: 0.2, accel: 10}
 //     passivity: {enabled: false, alpha_max: 200}

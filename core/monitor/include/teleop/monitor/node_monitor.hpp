@@ -11,6 +11,7 @@
 
 #include "teleop/model/types.hpp"
 #include "teleop/monitor/bound_check.hpp"
+#include "teleop/monitor/chatter_check.hpp"
 #include "teleop/monitor/dissipation_check.hpp"
 #include "teleop/monitor/precondition_check.hpp"
 #include "teleop/monitor/rtsbt_params.hpp"
@@ -28,8 +29,14 @@ struct NodeMonitorConfig {
   double max_delay_s = 1.0;          // sizes histories: >= any Tbar_i in use
   DissipationConfig dissipation;
   BoundConfig bound;
+  ChatterConfig chatter;             // the local sampled-data chatter check of the command
   std::size_t late_window = 1000;    // samples over which the late rate is measured
   bool model_is_truth = true;        // M in s^T M s: truth (simulation) or nominal Theta^0 (hardware)
+  // The dissipation inequality is Thm 4.1's, for RTSBT on both sides. ATSBT's storage adds
+  // 1/2 Theta~^T Gamma^-1 Theta~, which needs the true Theta: with it, no window is checked
+  // (skipped as law_not_covered), and the ultimate bound (Thm 4.1's ball) is not checked either;
+  // the preconditions, late samples, chatter and non-finite checks still run.
+  bool law_covered = true;
   // Relative inertia uncertainty of each side's M in s^T M s: |1/2 s^T (M^0 - M) s| <= rho 1/2 s^T M^0 s
   // (0 with the truth). The dissipation check allows that much at both ends of every window.
   double inertia_uncertainty_r = 0.0, inertia_uncertainty_s = 0.0;
@@ -44,6 +51,7 @@ enum class CheckGate : std::uint8_t {
 
 struct MonitorSummary {
   bool model_is_truth = true;
+  bool law_covered = true;  // NodeMonitorConfig::law_covered
   double v1_max = 0.0, v1_last = 0.0, v2_last = 0.0;
   std::uint64_t peer_samples = 0;  // peer records offered for assembly
   std::uint64_t assembled = 0;
@@ -52,7 +60,7 @@ struct MonitorSummary {
                 not_assembled_non_finite = 0;
   // Assembled samples that checked no window, by reason (assembled = dissipation_windows + these).
   std::uint64_t skipped_lambda_moving = 0, skipped_uncoupled = 0, skipped_non_finite = 0, skipped_gap = 0,
-                skipped_warming_up = 0;
+                skipped_warming_up = 0, skipped_law_not_covered = 0;
   std::uint64_t dissipation_violations = 0;  // episodes (contiguous violating windows)
   std::uint64_t dissipation_windows_violated = 0;
   std::uint64_t dissipation_windows = 0;
@@ -65,6 +73,9 @@ struct MonitorSummary {
   bool history_truncated = false;            // a window outgrew its buffer (max_delay_s too small)
   double inertia_uncertainty_r = 0.0, inertia_uncertainty_s = 0.0;  // as configured
   std::uint64_t dissipation_short_history = 0;
+  // The local chatter check (chatter_check.hpp): windows checked, flagged, episodes.
+  std::uint64_t chatter_windows = 0, chatter_windows_flagged = 0, chatter_episodes = 0;
+  double chatter_worst_ratio = 0.0;
 };
 
 // Bits of MonitorReport.violation_flags (the IDL leaves their meaning to the monitor).
@@ -75,6 +86,7 @@ enum ViolationBit : std::uint32_t {
   kBitDelayPremise = 1u << 3,  // last peer sample's delay definitely above Tbar_i
   kBitLate = 1u << 4,          // any late sample in the late window
   kBitNonFinite = 1u << 5,
+  kBitChatter = 1u << 6,       // the command chatters tick to tick (sampled-data instability)
 };
 
 // What MonitorReport carries from the monitor: storage[8] in this order, the flags, the count.
@@ -90,7 +102,8 @@ class NodeMonitor {
   explicit NodeMonitor(const NodeMonitorConfig& cfg)
       : cfg_(cfg), side_(cfg.side, cfg.params, cfg.period_s, cfg.max_delay_s),
         assembler_(cfg.side, static_cast<std::size_t>((cfg.max_delay_s + 0.5) / cfg.period_s) + 16),
-        diss_(cfg.dissipation), bound_(cfg.bound, cfg.params), pre_(cfg.params), late_(cfg.late_window) {
+        diss_(cfg.dissipation), bound_(cfg.bound, cfg.params), pre_(cfg.params), chatter_(cfg.chatter),
+        late_(cfg.late_window) {
     assembler_.set_lambda_kp(cfg.params.lambda, cfg.params.k_p);
   }
 
@@ -110,6 +123,7 @@ class NodeMonitor {
     assembler_.push_local(t, x, terms);
     gains_ok_ = pre_.gains_ok();
     local_finite_ = terms.finite();
+    if (sig.tau) (void)chatter_.push(*sig.tau);
     return terms;
   }
 
@@ -126,9 +140,10 @@ class NodeMonitor {
       case AssembleStatus::kEmpty: ++sum_.not_assembled_empty; return a;
       case AssembleStatus::kNonFinite: ++sum_.not_assembled_non_finite; return a;
     }
-    const bool valid = gate == CheckGate::kChecked;
+    const bool valid = gate == CheckGate::kChecked && cfg_.law_covered;
     if (gate == CheckGate::kLambdaMoving) ++sum_.skipped_lambda_moving;
     if (gate == CheckGate::kUncoupled) ++sum_.skipped_uncoupled;
+    if (gate == CheckGate::kChecked && !cfg_.law_covered) ++sum_.skipped_law_not_covered;
     const AssembledStorage& v = a.value;
     ++sum_.assembled;
     sum_.v1_max = std::max(sum_.v1_max, v.v1);
@@ -138,7 +153,7 @@ class NodeMonitor {
     // V_2: valid with or without external forces (their power terms cancel exactly).
     const double allowance = cfg_.inertia_uncertainty_r * v.kinetic_r + cfg_.inertia_uncertainty_s * v.kinetic_s;
     last_diss_ = diss_.push(v.t, v.v2, v.zqz, cfg_.params.xi, v.unmodelled, valid, allowance);
-    last_bound_ = bound_.push(v.t, v.z_norm);
+    if (cfg_.law_covered) last_bound_ = bound_.push(v.t, v.z_norm);
     return a;
   }
 
@@ -165,6 +180,7 @@ class NodeMonitor {
     in.dissipation_violation = last_diss_.violated;
     in.bound_violation = last_bound_.violated;
     in.precondition_violation = !gains_ok_;
+    in.chatter = chatter_.active();
     in.non_finite = other_non_finite || !local_finite_ || !peer_finite_;
     return in;
   }
@@ -172,6 +188,7 @@ class NodeMonitor {
   [[nodiscard]] MonitorSummary summary() const noexcept {
     MonitorSummary s = sum_;
     s.model_is_truth = cfg_.model_is_truth;
+    s.law_covered = cfg_.law_covered;
     s.inertia_uncertainty_r = cfg_.inertia_uncertainty_r;
     s.inertia_uncertainty_s = cfg_.inertia_uncertainty_s;
     const auto& d = diss_.counters();
@@ -189,6 +206,11 @@ class NodeMonitor {
     s.skipped_non_finite = d.non_finite;
     s.skipped_gap = d.gap;
     s.skipped_warming_up = d.warming_up;
+    const auto& ch = chatter_.counters();
+    s.chatter_windows = ch.windows;
+    s.chatter_windows_flagged = ch.flagged;
+    s.chatter_episodes = ch.episodes;
+    s.chatter_worst_ratio = ch.worst_ratio;
     return s;
   }
 
@@ -205,8 +227,10 @@ class NodeMonitor {
     if (last_delay_state_ == PremiseState::kViolated) r.violation_flags |= kBitDelayPremise;
     if (late_.count() > 0) r.violation_flags |= kBitLate;
     if (in.non_finite) r.violation_flags |= kBitNonFinite;
+    if (in.chatter) r.violation_flags |= kBitChatter;
     const MonitorSummary s = summary();
-    r.violation_count = static_cast<std::uint32_t>(s.dissipation_violations + s.bound_violations + s.precondition_violations);
+    r.violation_count = static_cast<std::uint32_t>(s.dissipation_violations + s.bound_violations +
+                                                   s.precondition_violations + s.chatter_episodes);
     return r;
   }
 
@@ -224,6 +248,7 @@ class NodeMonitor {
   DissipationCheck diss_;
   BoundCheck bound_;
   PreconditionCheck pre_;
+  ChatterCheck chatter_;
   WindowedRate late_;
   DissipationResult last_diss_;
   BoundResult last_bound_;

@@ -68,6 +68,7 @@ struct SideSignals {
   const model::VecX& r;        // r_i = J_i s_i
   const model::VecX& f_in;     // external force entering with + sign (see above); zero if none
   double unmodelled_power = 0.0;      // optional, W (see the header comment)
+  const model::VecQ* tau = nullptr;   // the command applied this tick (chatter check); null: not checked
 };
 
 class SideStorage {

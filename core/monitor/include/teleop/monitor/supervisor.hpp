@@ -30,6 +30,7 @@ enum class Cause : std::uint8_t {
   kRecovered,       // everything clear long enough
   kNonFinite,
   kReset,
+  kChatter,         // the command chatters tick to tick (sampled-data instability)
 };
 
 [[nodiscard]] std::string_view to_string(Mode m) noexcept;
@@ -60,6 +61,7 @@ struct SupervisorInputs {
   bool dissipation_violation = false;
   bool bound_violation = false;
   bool precondition_violation = false;
+  bool chatter = false;              // local: the command alternates tick to tick (chatter_check.hpp)
   bool non_finite = false;           // any NaN/Inf in state, command or monitor terms
 };
 
