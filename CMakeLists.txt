@@ -27,6 +27,11 @@ find_package(Threads REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)
 find_package(CycloneDDS REQUIRED)
+# Chunk compression for record/ (MCAP): Debian 12 ships a CMake config for zstd but
+# only a pkg-config file for lz4.
+find_package(zstd REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 if(TELEOP_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
@@ -42,6 +47,7 @@ set(TELEOP_COMPONENTS
   core/monitor
   runtime
   transport
+  record
   sim
   bridge
   node

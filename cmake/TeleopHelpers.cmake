@@ -26,3 +26,17 @@ function(teleop_add_gtest name)
     DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
+
+# teleop_libfuzzer_tests(<suite> <name> <fuzzer binary> <seed corpus dir> <seconds>)
+# The two tests of a libFuzzer binary: <suite>.<name>.ReplaysCorpus runs the committed
+# seeds once; <suite>.<name>.ShortRun fuzzes for <seconds>. New inputs go to the build
+# tree, so the committed seeds stay read only.
+function(teleop_libfuzzer_tests suite name exe corpus seconds)
+  set(_work ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
+  file(MAKE_DIRECTORY ${_work})
+  add_test(NAME ${suite}.${name}.ReplaysCorpus COMMAND ${exe} -runs=0 ${corpus})
+  add_test(NAME ${suite}.${name}.ShortRun
+    COMMAND ${exe} -max_total_time=${seconds} -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 ${_work} ${corpus})
+  set_tests_properties(${suite}.${name}.ReplaysCorpus PROPERTIES LABELS fuzz TIMEOUT 60)
+  set_tests_properties(${suite}.${name}.ShortRun PROPERTIES LABELS fuzz TIMEOUT 120)
+endfunction()

@@ -11,6 +11,7 @@ PACKAGES=(
   libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
+  libzstd-dev liblz4-dev
   gnuplot-nox
 )
 if [ "$PROFILE" = "full" ]; then

@@ -34,14 +34,7 @@ function(bridge_fuzz name)
               ${_src}/firmware/board.h ${_src}/protocol/tpu_protocol.h
       COMMENT "clang libFuzzer: ${name}" VERBATIM)
     add_custom_target(${name}_build ALL DEPENDS ${_exe})
-    set(_work ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
-    file(MAKE_DIRECTORY ${_work})
-    # New inputs go to the build tree; the committed seeds are read only.
-    add_test(NAME BridgeFuzz.${name}.ReplaysCorpus COMMAND ${_exe} -runs=0 ${F_CORPUS})
-    add_test(NAME BridgeFuzz.${name}.ShortRun
-      COMMAND ${_exe} -max_total_time=${TELEOP_FUZZ_SECONDS} -timeout=5 -rss_limit_mb=1024
-              -print_final_stats=1 ${_work} ${F_CORPUS})
-    set_tests_properties(BridgeFuzz.${name}.ShortRun PROPERTIES LABELS fuzz TIMEOUT 120)
+    teleop_libfuzzer_tests(BridgeFuzz ${name} ${_exe} ${F_CORPUS} ${TELEOP_FUZZ_SECONDS})
   else()
     add_executable(${name} ${F_CXX_SOURCES} ${F_C_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
     target_include_directories(${name} PRIVATE ${_src}/include ${_src}/protocol ${_src}/firmware)
