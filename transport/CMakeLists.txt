@@ -5,12 +5,15 @@ add_library(teleop_transport STATIC
   src/validation.cpp
   src/qos.cpp
   src/raw_ping.cpp
+  src/raw_capture.cpp
   src/fastdds/fastdds_common.cpp
   src/fastdds/fastdds_backend.cpp
   src/fastdds/fastdds_raw_ping.cpp
+  src/fastdds/fastdds_capture.cpp
   src/cyclonedds/cyclonedds_common.cpp
   src/cyclonedds/cyclonedds_backend.cpp
-  src/cyclonedds/cyclonedds_raw_ping.cpp)
+  src/cyclonedds/cyclonedds_raw_ping.cpp
+  src/cyclonedds/cyclonedds_capture.cpp)
 add_library(teleop::transport ALIAS teleop_transport)
 target_include_directories(teleop_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The vendors and generated types stay private: nothing above transport/ sees a DDS header.

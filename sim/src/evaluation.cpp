@@ -159,6 +159,7 @@ EvalRun run_eval_case(const EvalSuite& suite, const EvalCase& c, int start, bool
     }
     // Alarmed already when the fault started (e.g. degraded by a start-up alarm that persisted).
     if (std::isnan(out.first_alarm_t_s)) {
+      alarmed = {{"leader", false}, {"follower", false}};
       for (const auto& ch : mon["mode_changes"]) {
         const double t = ch["t_s"].get<double>();
         if (t >= c.fault_at_s) break;

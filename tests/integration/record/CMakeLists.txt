@@ -1,0 +1,16 @@
+# teleop_record end to end: the recorder as a process, in-process publishers of both vendors,
+# the MCAP file read back with McapReader; SIGINT, SIGKILL, rotation, CSV and MAT export.
+teleop_add_gtest(test_record_integration
+  SOURCES test_record.cpp
+  LIBS teleop::transport teleop::record nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 90)
+add_dependencies(test_record_integration teleop_record_app)
+target_compile_definitions(test_record_integration PRIVATE
+  TELEOP_RECORD_EXE="$<TARGET_FILE:teleop_record_app>"
+  TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+pkg_check_modules(MATIO QUIET IMPORTED_TARGET matio)
+if(MATIO_FOUND)
+  target_link_libraries(test_record_integration PRIVATE PkgConfig::MATIO)
+  target_compile_definitions(test_record_integration PRIVATE TELEOP_HAVE_MATIO=1)
+endif()
