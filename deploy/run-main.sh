@@ -10,5 +10,5 @@ bash deploy/install-deps.sh
 BUILD_DIR=${BUILD_DIR:-build}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$BUILD_DIR" --parallel "$(nproc)" \
-  --target teleop_leader teleop_follower teleop_delay_app teleop_sim_app
+  --target teleop_leader teleop_follower teleop_delay_app teleop_sim_app teleop_record_app
 BUILD_DIR="$BUILD_DIR" exec bash deploy/launch/run-local.sh "$@"

@@ -39,9 +39,13 @@ teleop_print_table() {
   row "  violated (episodes)"        '"\(.monitor.checks.dissipation.windows_violated) (\(.monitor.checks.dissipation.episodes))"'
   row "  skipped: lambda / uncoupled" '"\(.monitor.checks.dissipation.skipped.lambda_moving) / \(.monitor.checks.dissipation.skipped.uncoupled)"'
   row "bound radius [m] (violations)" '"\(.monitor.checks.bound.radius_m|.*10|round/10) (\(.monitor.checks.bound.episodes))"'
+  row "chatter episodes (windows)"   '"\(.monitor.checks.chatter.episodes) (\(.monitor.checks.chatter.windows_checked))"'
   if [[ -f "$d" ]]; then
     echo
     jq -r '.channels[] | select(.sent > 0) | "relay \(.channel): sent \(.sent), lost \(.lost), delay p50 \(.delivered_delay_s.p50*1000|.*100|round/100) ms, p99 \(.delivered_delay_s.p99*1000|.*100|round/100) ms"' "$d"
+  fi
+  if [[ -s "$out/record.json" ]]; then
+    jq -r '"recording: \(.files | join(", ")): \(.written) samples written of \(.received) received, \(.dropped) dropped (DDS reported \(.dds_lost) lost)"' "$out/record.json" 2>/dev/null || true
   fi
   echo
   echo "plots: $(ls "$out"/follower/*.png 2>/dev/null | tr '\n' ' ')"

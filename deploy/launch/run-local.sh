@@ -6,7 +6,9 @@
 #
 #   deploy/launch/run-local.sh [--scenario FILE] [--profile FILE] [--duration S] [--out DIR]
 #                              [--leader-dds V] [--follower-dds V] [--no-rt] [--spin-us N]
-#                              [-- extra node options]
+#                              [--no-record] [-- extra node options]
+# The session is recorded into OUT/session.mcap (teleop_record on both domains: every sample as
+# it crossed the network, docs/record.md); --no-record skips it.
 # The three control/relay loops run SCHED_FIFO (priority 80, nodes; 85, relay: its releases are
 # the link's timing) when this user may (root, or an rtprio limit >= 85); --no-rt runs them with
 # normal scheduling. --spin-us N: the loops wake N us early and spin onto each deadline (an idle
@@ -27,6 +29,7 @@ follower_dds=cyclonedds
 extra=()
 rt=1
 spin=0
+record=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
@@ -37,7 +40,8 @@ while [[ $# -gt 0 ]]; do
     --follower-dds) follower_dds="$2"; shift 2 ;;
     --no-rt) rt=0; shift ;;
     --spin-us) spin="$2"; shift 2 ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    --no-record) record=0; shift ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "run-local.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -66,6 +70,14 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; }
 trap cleanup INT TERM
 
+# The recorder first, so it sees the handshake; normal scheduling, it is off the loops' path.
+if [[ $record -eq 1 && -x "$build/tools/teleop_record/teleop_record" ]]; then
+  "$build/tools/teleop_record/teleop_record" --dds "$leader_dds" --domain 0 --dds2 "$follower_dds" --domain2 1 \
+    --out "$out/session.mcap" >"$out/record.json" 2>"$out/record.log" &
+  record_pid=$!; pids+=("$record_pid")
+else
+  record_pid=""
+fi
 "$build/delay_emulator/teleop_delay" --profile "$profile" --leader-domain 0 --leader-dds "$leader_dds" \
   --follower-domain 1 --follower-dds "$follower_dds" --json "$out/delay.json" -q "${relay_rt[@]}" >"$out/delay.log" 2>&1 &
 delay_pid=$!; pids+=("$delay_pid")
@@ -81,6 +93,10 @@ wait "$leader_pid" || rc_l=$?
 wait "$follower_pid" || rc_f=$?
 kill -TERM "$delay_pid" 2>/dev/null || true
 wait "$delay_pid" || true
+if [[ -n "$record_pid" ]]; then
+  kill -TERM "$record_pid" 2>/dev/null || true
+  wait "$record_pid" || echo "teleop: the recorder failed, see $out/record.log" >&2
+fi
 echo "leader exit $rc_l, follower exit $rc_f"
 if [[ $rc_f -ne 0 || $rc_l -ne 0 ]]; then
   tail -n 5 "$out/leader.log" "$out/follower.log" >&2
