@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   app.add_option("--label", label, "date, machine and load for the table's caption (default: today, cores)");
   app.footer(
       "Examples:\n  teleop_monitor_eval -j 2 --out runs/monitor-eval\n"
-      "  teleop_monitor_eval --case spatial_nominal --case delay_step_lambda12 --max-starts 1");
+      "  teleop_monitor_eval --case spatial --case delay_step_lambda12 --max-starts 1");
   CLI11_PARSE(app, argc, argv);
   if (label.empty()) label = default_label();
 
