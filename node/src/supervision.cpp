@@ -86,7 +86,7 @@ NodeSupervision::NodeSupervision(const sim::Scenario& sc, bool leader, const mod
   m.bound_with_forces = mc.bound.with_forces;
   mc.late_window = ms.late_window;
   mc.chatter = ms.chatter;
-  mc.law_covered = sc.leader->law.kind == control::LawKind::kRobust && sc.follower.law.kind == control::LawKind::kRobust;
+  mc.law_covered = sim::storage_checks_cover(sc);
   mc.model_is_truth = false;
   // The storage's M is Theta^0's: allow for its error on both sides (as teleop_sim with model:
   // nominal). The peer's inertial entries come from its own model (start-up only).

@@ -5,6 +5,7 @@
 #include "teleop/model/basis_model.hpp"
 
 #include "teleop/sim/monitoring.hpp"
+#include "teleop/sim/scenario.hpp"
 
 namespace teleop::sim {
 
@@ -26,6 +27,10 @@ double inertia_uncertainty(const control::LawParams& law, const model::Model& m,
     smallest = std::min(smallest, law.theta0[j]);
   }
   return smallest > 0.0 && std::isfinite(smallest) ? law.robust.gamma / smallest : 1.0;
+}
+
+bool storage_checks_cover(const Scenario& sc) {
+  return sc.leader && sc.leader->law.kind == control::LawKind::kRobust && sc.follower.law.kind == control::LawKind::kRobust;
 }
 
 nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_with_forces) {

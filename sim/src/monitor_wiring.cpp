@@ -261,7 +261,7 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   mc.bound = bound_config(spec.settings, P);
   mc.late_window = spec.settings.late_window;
   mc.chatter = spec.settings.chatter;
-  mc.law_covered = sc.leader->law.kind == control::LawKind::kRobust && sc.follower.law.kind == control::LawKind::kRobust;
+  mc.law_covered = storage_checks_cover(sc);
   mc.model_is_truth = m.truth;
   mc.inertia_uncertainty_r = inertia_uncertainty(sc.leader->law, ctrl_leader, m.truth, spec.settings.inertia_uncertainty_r);
   mc.inertia_uncertainty_s = inertia_uncertainty(sc.follower.law, ctrl_follower, m.truth, spec.settings.inertia_uncertainty_s);

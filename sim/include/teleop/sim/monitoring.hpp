@@ -49,6 +49,10 @@ struct MonitoringSpec {
 // with_forces resolved (unset: Cor. 4.1.2 whenever mu_h or mu_e bounds a force, else Thm 4.1).
 [[nodiscard]] monitor::BoundConfig bound_config(const monitor::MonitorSettings& ms, const monitor::RtsbtParams& p);
 
+// Whether Thm 4.1's storage checks (dissipation, ultimate bound) cover the scenario's laws:
+// RTSBT on both sides; ATSBT's storage needs the true Theta (NodeMonitorConfig::law_covered).
+[[nodiscard]] bool storage_checks_cover(const Scenario& sc);
+
 // The relative inertia uncertainty of one side's storage M (NodeMonitorConfig): 0 when the
 // storage uses the truth; else the scenario's, or gamma / the smallest inertial Theta^0 entry
 // (||Theta^0 - Theta|| <= gamma bounds every entry's error), 1 when gamma says nothing (ATSBT, gamma 0).
