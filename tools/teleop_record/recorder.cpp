@@ -55,6 +55,11 @@ struct ChannelState {
   std::uint64_t written{0};
   std::uint64_t undecodable{0};
   std::uint32_t arrivals{0};
+  // Sequenced topics (state, monitor): where the recording of the stream starts and what is
+  // missing inside it, so a recorder that matched late (DDS discovery) or lost samples says so.
+  std::uint64_t first_seq{0};
+  std::uint64_t last_seq{0};
+  std::uint64_t seq_missing{0};
   std::unique_ptr<tp::CaptureReader> reader;
   bool reported_match{false};
 };
@@ -81,6 +86,9 @@ std::uint32_t sequence_of(ChannelState& ch, std::span<const std::uint8_t> cdr, b
     using M = std::decay_t<decltype(m)>;
     if constexpr (std::is_same_v<M, tp::TaskSpaceState> || std::is_same_v<M, tp::MonitorReport>) {
       seq = static_cast<std::uint32_t>(m.seq);
+      if (ch.first_seq == 0) ch.first_seq = m.seq;
+      else if (m.seq > ch.last_seq + 1) ch.seq_missing += m.seq - ch.last_seq - 1;
+      ch.last_seq = std::max(ch.last_seq, m.seq);
     } else if constexpr (std::is_same_v<M, tp::ClockSync>) {
       seq = static_cast<std::uint32_t>(m.id);
     }
@@ -322,9 +330,14 @@ class Recorder {
       dropped += d;
       undecodable += ch->undecodable;
       if (r == 0) continue;
-      chans.push_back({{"topic", ch->mcap_topic}, {"vendor", tp::to_string(ch->source.vendor)},
-                       {"domain", ch->source.domain}, {"received", r}, {"written", ch->written},
-                       {"dropped", d}, {"undecodable", ch->undecodable}});
+      nlohmann::json c = {{"topic", ch->mcap_topic}, {"vendor", tp::to_string(ch->source.vendor)},
+                          {"domain", ch->source.domain}, {"received", r}, {"written", ch->written},
+                          {"dropped", d}, {"undecodable", ch->undecodable}};
+      if (ch->first_seq != 0) {
+        c["first_seq"] = ch->first_seq;      // > 1: the stream started before the recorder matched it
+        c["seq_missing"] = ch->seq_missing;  // gaps between the first and the last seq recorded
+      }
+      chans.push_back(std::move(c));
     }
     j["received"] = received;
     j["written"] = written;
