@@ -13,6 +13,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libzstd-dev liblz4-dev libmatio-dev
   gnuplot-nox
+  libboost-dev libjs-chart.js
 )
 if [ "$PROFILE" = "full" ]; then
   PACKAGES+=(

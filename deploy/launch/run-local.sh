@@ -6,9 +6,10 @@
 #
 #   deploy/launch/run-local.sh [--scenario FILE] [--profile FILE] [--duration S] [--out DIR]
 #                              [--leader-dds V] [--follower-dds V] [--no-rt] [--spin-us N]
-#                              [--no-record] [-- extra node options]
+#                              [--no-record] [--dashboard PORT] [-- extra node options]
 # The session is recorded into OUT/session.mcap (teleop_record on both domains: every sample as
-# it crossed the network, docs/record.md); --no-record skips it.
+# it crossed the network, docs/record.md); --no-record skips it. --dashboard PORT also serves a
+# live view of both domains on http://127.0.0.1:PORT/ (teleop_dashboard, docs/dashboard.md).
 # The three control/relay loops run SCHED_FIFO (priority 80, nodes; 85, relay: its releases are
 # the link's timing) when this user may (root, or an rtprio limit >= 85); --no-rt runs them with
 # normal scheduling. --spin-us N: the loops wake N us early and spin onto each deadline (an idle
@@ -30,6 +31,7 @@ extra=()
 rt=1
 spin=0
 record=1
+dashboard_port=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
@@ -41,7 +43,8 @@ while [[ $# -gt 0 ]]; do
     --no-rt) rt=0; shift ;;
     --spin-us) spin="$2"; shift 2 ;;
     --no-record) record=0; shift ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    --dashboard) dashboard_port="$2"; shift 2 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "run-local.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -78,6 +81,18 @@ if [[ $record -eq 1 && -x "$build/tools/teleop_record/teleop_record" ]]; then
 else
   record_pid=""
 fi
+# Opt-in live view (web page + Foxglove WebSocket); it only listens, like the recorder.
+dashboard_pid=""
+if [[ -n "$dashboard_port" ]]; then
+  if [[ -x "$build/tools/teleop_dashboard/teleop_dashboard" ]]; then
+    "$build/tools/teleop_dashboard/teleop_dashboard" --dds "$leader_dds" --domain 0 --dds2 "$follower_dds" --domain2 1 \
+      --port "$dashboard_port" >"$out/dashboard.log" 2>&1 &
+    dashboard_pid=$!; pids+=("$dashboard_pid")
+    echo "teleop: live view on http://127.0.0.1:$dashboard_port/ (Foxglove: ws://127.0.0.1:$dashboard_port/)"
+  else
+    echo "teleop: --dashboard: $build/tools/teleop_dashboard/teleop_dashboard is not built" >&2
+  fi
+fi
 "$build/delay_emulator/teleop_delay" --profile "$profile" --leader-domain 0 --leader-dds "$leader_dds" \
   --follower-domain 1 --follower-dds "$follower_dds" --json "$out/delay.json" -q "${relay_rt[@]}" >"$out/delay.log" 2>&1 &
 delay_pid=$!; pids+=("$delay_pid")
@@ -96,6 +111,10 @@ wait "$delay_pid" || true
 if [[ -n "$record_pid" ]]; then
   kill -TERM "$record_pid" 2>/dev/null || true
   wait "$record_pid" || echo "teleop: the recorder failed, see $out/record.log" >&2
+fi
+if [[ -n "$dashboard_pid" ]]; then
+  kill -TERM "$dashboard_pid" 2>/dev/null || true
+  wait "$dashboard_pid" || echo "teleop: the dashboard failed, see $out/dashboard.log" >&2
 fi
 echo "leader exit $rc_l, follower exit $rc_f"
 if [[ $rc_f -ne 0 || $rc_l -ne 0 ]]; then

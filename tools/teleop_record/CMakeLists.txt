@@ -9,11 +9,16 @@ add_custom_command(
   COMMENT "embedding teleop.idl"
   VERBATIM)
 
-add_executable(teleop_record_app main.cpp recorder.cpp export.cpp ${_idl_header})
+# The topic list (topics.hpp) and the embedded IDL text (teleop_idl_text.hpp), shared with
+# the other tools that subscribe to every teleop topic (teleop_dashboard).
+add_library(teleop_topics_catalog INTERFACE ${_idl_header})
+target_include_directories(teleop_topics_catalog INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/gen)
+target_link_libraries(teleop_topics_catalog INTERFACE teleop::transport)
+
+add_executable(teleop_record_app main.cpp recorder.cpp export.cpp)
 # The library of record/ is the target teleop_record; the program keeps that name on disk.
 set_target_properties(teleop_record_app PROPERTIES OUTPUT_NAME teleop_record)
-target_include_directories(teleop_record_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen)
-target_link_libraries(teleop_record_app PRIVATE teleop::transport teleop::record teleop::runtime
+target_link_libraries(teleop_record_app PRIVATE teleop_topics_catalog teleop::transport teleop::record teleop::runtime
                                                 CLI11::CLI11 nlohmann_json::nlohmann_json)
 # MATLAB export through Debian's libmatio (pkg-config only, no CMake config): optional, the
 # recorder and the CSV export work without it and `--export mat` then says why not.

@@ -1,0 +1,22 @@
+# teleop_dashboard end to end: the server as a process, in-process publishers of both vendors,
+# a Boost.Beast client for the page, Chart.js, the frames and the Foxglove WebSocket protocol.
+if(NOT TARGET teleop_dashboard)
+  return()
+endif()
+find_package(Boost 1.70 REQUIRED)
+teleop_add_gtest(test_dashboard_integration
+  SOURCES test_dashboard.cpp beast_client.cpp
+  LIBS teleop::transport Boost::boost nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 90)
+add_dependencies(test_dashboard_integration teleop_dashboard)
+target_compile_definitions(test_dashboard_integration PRIVATE
+  TELEOP_DASHBOARD_EXE="$<TARGET_FILE:teleop_dashboard>"
+  TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  BOOST_ASIO_NO_DEPRECATED)
+# The page's script under node with stub charts, when node is installed (Debian nodejs).
+find_program(TELEOP_NODE_EXE NAMES node nodejs)
+if(TELEOP_NODE_EXE)
+  target_compile_definitions(test_dashboard_integration PRIVATE
+    TELEOP_NODE_EXE="${TELEOP_NODE_EXE}" TELEOP_PAGE_CHECK_JS="${CMAKE_CURRENT_SOURCE_DIR}/page_check.js")
+endif()

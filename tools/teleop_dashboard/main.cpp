@@ -1,0 +1,110 @@
+// teleop_dashboard: a live view of a session. Subscribes to every teleop topic of one or two DDS
+// domains and serves, on one port, a web page (tips, references, sync error, storage functions,
+// modes, delays, loss, jitter) and the Foxglove WebSocket protocol. See docs/dashboard.md.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <set>
+
+#include "capture.hpp"
+#include "live_view.hpp"
+#include "server.hpp"
+#include "teleop/runtime/shutdown.hpp"
+#include "teleop/transport/qos.hpp"
+
+namespace db = teleop::dashboard;
+namespace tp = teleop::transport;
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "teleop_dashboard: a live view of a teleoperation session. Joins one or two DDS domains (the\n"
+      "first is the leader's, the second the follower's, as teleop_delay joins them) and serves on\n"
+      "http://BIND:PORT/ a page with both tips and their delayed references, sync error, V_1/V_2 and\n"
+      "the ultimate bound, supervisor modes, one-way delays and loss per direction, and the senders'\n"
+      "loop jitter, updated --rate times a second (Chart.js from Debian's libjs-chart.js). The same\n"
+      "port speaks the Foxglove WebSocket protocol (foxglove.websocket.v1): Foxglove or Lichtblick\n"
+      "open ws://BIND:PORT/ and get every teleop topic, CDR bytes as received, omgidl schemas.\n"};
+  app.footer(
+      "Examples:\n"
+      "  teleop_dashboard --dds fastdds --domain 0 --port 8765      (then open http://127.0.0.1:8765/)\n"
+      "  teleop_dashboard --dds fastdds --domain 0 --dds2 cyclonedds --domain2 1 --port 8765\n"
+      "  teleop_dashboard --dds cyclonedds --domain 0 --bind 0.0.0.0 --port 8765   (reachable from other hosts)\n"
+      "Endpoints: /  /dashboard.js  /js/chart.min.js  /api/frames?since=N  /api/channels  ws /live\n"
+      "Exit codes: 0 done (duration, SIGINT/SIGTERM), 1 cannot serve (address in use, ...), 2 bad\n"
+      "command line, 6 DDS failure.");
+  std::vector<std::string> dds;
+  std::vector<int> domains;
+  std::string dds2, qos_file;
+  int domain2 = -1;
+  int port = 8765;
+  double history_s = 60;
+  db::ServerOptions so;
+  app.add_option("--dds", dds, "DDS vendor of a source, fastdds|cyclonedds (repeatable, paired with --domain; default fastdds)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--domain", domains, "DDS domain of a source (repeatable, the n-th pairs with the n-th --dds; default 0)")
+      ->check(CLI::Range(0, 230));
+  app.add_option("--dds2", dds2, "vendor of a second source (the follower's side of teleop_delay)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  app.add_option("--domain2", domain2, "domain of the second source")->check(CLI::Range(0, 230));
+  app.add_option("--port", port, "TCP port (0: any free port, printed on stderr)")->check(CLI::Range(0, 65535))->capture_default_str();
+  app.add_option("--bind", so.bind, "address to listen on (0.0.0.0: every interface)")->capture_default_str();
+  app.add_option("--rate", so.frame_rate_hz, "page frames per second (the decimated streams)")
+      ->check(CLI::Range(1.0, 100.0))->capture_default_str();
+  app.add_option("--history-s", history_s, "seconds of frames kept for a page that connects later")
+      ->check(CLI::Range(1.0, 3600.0))->capture_default_str();
+  app.add_option("--js-dir", so.js_dir, "where Chart.js is (Debian libjs-chart.js)")->capture_default_str();
+  app.add_option("--duration", so.duration_s, "stop after S seconds (0: until SIGINT/SIGTERM)")->check(CLI::NonNegativeNumber);
+  app.add_option("--qos", qos_file, "QoS profile YAML (as the nodes'); default: the built-in profile")->check(CLI::ExistingFile);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  if (dds.empty()) dds.push_back("fastdds");
+  if (domains.empty()) domains.assign(dds.size(), 0);
+  if (domains.size() != dds.size()) {
+    std::cerr << "teleop_dashboard: give one --domain per --dds (" << dds.size() << " --dds, " << domains.size() << " --domain)\n";
+    return 2;
+  }
+  std::vector<db::Source> sources;
+  for (std::size_t i = 0; i < dds.size(); ++i) sources.push_back({*tp::parse_vendor(dds[i]), domains[i]});
+  if (!dds2.empty() || domain2 >= 0) {
+    if (dds2.empty() || domain2 < 0) {
+      std::cerr << "teleop_dashboard: --dds2 and --domain2 go together\n";
+      return 2;
+    }
+    sources.push_back({*tp::parse_vendor(dds2), domain2});
+  }
+  std::set<std::pair<int, int>> seen;
+  for (const auto& s : sources) {
+    if (!seen.insert({static_cast<int>(s.vendor), s.domain}).second) {
+      std::cerr << "teleop_dashboard: source " << tp::to_string(s.vendor) << " domain " << s.domain << " given twice\n";
+      return 2;
+    }
+  }
+  so.port = static_cast<std::uint16_t>(port);
+  tp::QosProfile qos;
+  try {
+    qos = qos_file.empty() ? tp::default_qos_profile() : tp::load_qos_profile(qos_file);
+  } catch (const std::exception& e) {
+    std::cerr << "teleop_dashboard: " << e.what() << "\n";
+    return 2;
+  }
+
+  teleop::runtime::install_shutdown_handlers();
+  try {
+    db::LiveCapture capture(sources, qos);
+    db::LiveView view(capture, static_cast<std::size_t>(history_s * so.frame_rate_hz));
+    db::run_server(so, capture, view);
+  } catch (const tp::TransportError& e) {
+    std::cerr << "teleop_dashboard: " << e.what() << "\n";
+    return 6;
+  } catch (const std::exception& e) {
+    std::cerr << "teleop_dashboard: " << e.what() << "\n";
+    return 1;
+  }
+  std::cerr << "teleop_dashboard: stopped\n";
+  return 0;
+}
