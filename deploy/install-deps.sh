@@ -11,7 +11,7 @@ PACKAGES=(
   libeigen3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
-  libzstd-dev liblz4-dev libmatio-dev
+  libzstd-dev liblz4-dev libmatio-dev libspnav-dev libevdev-dev
   gnuplot-nox
   libboost-dev libjs-chart.js
 )

@@ -1,6 +1,7 @@
 // teleop_leader: the leader node. A simulated rigid arm moved by the operator model (an
-// InputDevice; a haptic device can implement the same interface) runs the RTSBT leader law
-// at the scenario's control rate against the follower's delayed state over DDS.
+// InputDevice; a haptic device can implement the same interface), driven by the scenario's
+// schedule or by a person's 3-D mouse or gamepad (--input), runs the RTSBT leader law at the
+// scenario's control rate against the follower's delayed state over DDS.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -13,6 +14,8 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --dds fastdds --domain 0 --log out/leader\n"
       "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --duration 20 --fifo 80 --mlock --log out/l\n"
+      "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --input spacemouse --duration 120 --log out/l\n"
+      "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --input gamepad --input-device /dev/input/event5\n"
       "Exit codes: 0 done (or SIGINT/SIGTERM), 1 internal error, 2 bad command line or config,\n"
       "  3 incompatible peer (mismatch named), 4 no compatible peer within --peer-timeout,\n"
       "  5 device unavailable, 6 DDS failure, 7 diverged.");

@@ -14,7 +14,7 @@ add_library(teleop_node STATIC
 add_library(teleop::node ALIAS teleop_node)
 target_include_directories(teleop_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(teleop_node
-  PUBLIC teleop::sim teleop::transport teleop::runtime teleop::delay teleop::bridge
+  PUBLIC teleop::sim teleop::input teleop::transport teleop::runtime teleop::delay teleop::bridge
   PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 teleop_warnings(teleop_node)
 # --plant hardware without --hardware-config: the emulated rig's config in this source tree.

@@ -6,10 +6,13 @@
 #
 #   deploy/launch/run-local.sh [--scenario FILE] [--profile FILE] [--duration S] [--out DIR]
 #                              [--leader-dds V] [--follower-dds V] [--no-rt] [--spin-us N]
-#                              [--no-record] [--dashboard PORT] [-- extra node options]
+#                              [--no-record] [--dashboard PORT] [--input spacemouse|gamepad [--input-device PATH]]
+#                              [-- extra node options]
 # The session is recorded into OUT/session.mcap (teleop_record on both domains: every sample as
 # it crossed the network, docs/record.md); --no-record skips it. --dashboard PORT also serves a
 # live view of both domains on http://127.0.0.1:PORT/ (teleop_dashboard, docs/dashboard.md).
+# --input: a person moves the leader with a 3-D mouse (spacenavd) or a gamepad (evdev node)
+# instead of the scenario's operator schedule; hold the engage button to move (docs/input.md).
 # The three control/relay loops run SCHED_FIFO (priority 80, nodes; 85, relay: its releases are
 # the link's timing) when this user may (root, or an rtprio limit >= 85); --no-rt runs them with
 # normal scheduling. --spin-us N: the loops wake N us early and spin onto each deadline (an idle
@@ -32,6 +35,7 @@ rt=1
 spin=0
 record=1
 dashboard_port=""
+input_args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
@@ -44,7 +48,9 @@ while [[ $# -gt 0 ]]; do
     --spin-us) spin="$2"; shift 2 ;;
     --no-record) record=0; shift ;;
     --dashboard) dashboard_port="$2"; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    --input) input_args+=(--input "$2"); shift 2 ;;
+    --input-device) input_args+=(--input-device "$2"); shift 2 ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "run-local.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -100,7 +106,7 @@ delay_pid=$!; pids+=("$delay_pid")
   "${dur_args[@]}" "${node_rt[@]}" "${extra[@]}" >"$out/follower.log" 2>&1 &
 follower_pid=$!; pids+=("$follower_pid")
 "$build/leader/teleop_leader" --config "$scenario" --dds "$leader_dds" --domain 0 --log "$out/leader" --no-plots \
-  "${dur_args[@]}" "${node_rt[@]}" "${extra[@]}" >"$out/leader.log" 2>&1 &
+  "${dur_args[@]}" "${node_rt[@]}" "${input_args[@]}" "${extra[@]}" >"$out/leader.log" 2>&1 &
 leader_pid=$!; pids+=("$leader_pid")
 
 rc_l=0; rc_f=0

@@ -59,6 +59,16 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
                "(the law sees exactly Tbar; clocks synchronised, or the leader with --clock-sync)");
   app.add_flag("!--no-plots", o.plots, "skip the gnuplot PNGs");
   app.add_flag("-q,--quiet", o.quiet, "no start-up and end messages on stdout");
+  if (o.role == transport::Role::leader) {  // a person's device instead of the schedule (docs/input.md)
+    app.add_option("--input", o.input,
+                   "what moves the leader: scenario (the operator schedule), spacemouse (spacenavd through libspnav), "
+                   "gamepad (libevdev); browser is not available yet")
+        ->check(CLI::IsMember({"scenario", "spacemouse", "gamepad", "browser"}))
+        ->capture_default_str();
+    app.add_option("--input-device", o.input_device,
+                   "--input spacemouse: spacenavd's socket (default: libspnav's search: SPNAV_SOCKET, /etc/spnavrc, "
+                   "/var/run/spnav.sock); --input gamepad: the evdev node, e.g. /dev/input/event5");
+  }
   if (o.role == transport::Role::follower) {  // --plant hardware (docs/hil.md)
     app.add_option("--serial", o.serial, "--plant hardware: serial device of the pneumatic board (default: the config's)");
     app.add_option("--natnet", o.natnet, "--plant hardware: NatNet server (Motive) address (default: the config's)");

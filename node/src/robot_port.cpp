@@ -27,8 +27,8 @@ class SimulatedRobot final : public RobotPort {
  public:
   enum class Kind { leader, follower };
   SimulatedRobot(Kind kind, std::unique_ptr<sim::Plant> plant, std::unique_ptr<sim::Actuator> act,
-                 std::unique_ptr<sim::TipForce> tip, const sim::Scenario& sc)
-      : kind_(kind), plant_(std::move(plant)), act_(std::move(act)), tip_(std::move(tip)), walls_(sc.walls) {
+                 std::unique_ptr<sim::TipForce> tip, const sim::Scenario& sc, input::DeviceOperator* device = nullptr)
+      : kind_(kind), plant_(std::move(plant)), act_(std::move(act)), tip_(std::move(tip)), walls_(sc.walls), device_(device) {
     sub_ = std::max(1, static_cast<int>(std::lround(sc.plant_rate_hz / sc.control_rate_hz)));
     force_ = VecX::Zero(plant_->model().task_dim());
     plant_->update_kinematics();
@@ -53,6 +53,7 @@ class SimulatedRobot final : public RobotPort {
   double penetration_m() const noexcept override { return penetration_; }
   void command(const VecQ& tau) noexcept override { act_->command(tau); }
   void advance(double t_s, double dt) noexcept override {
+    if (device_ != nullptr) device_->tick(dt);  // the person's command for this tick
     const double h = dt / sub_;
     for (int i = 0; i < sub_; ++i) plant_->step(t_s + i * h, h, act_->advance(h), tip_.get());
   }
@@ -67,6 +68,7 @@ class SimulatedRobot final : public RobotPort {
   std::unique_ptr<sim::Actuator> act_;
   std::unique_ptr<sim::TipForce> tip_;
   std::vector<sim::Wall> walls_;
+  input::DeviceOperator* device_;  // = tip_ when a device drives the leader
   VecX force_;
   double penetration_ = 0.0;
   int sub_ = 1;
@@ -114,6 +116,25 @@ SideSetup make_simulated_leader(const sim::Scenario& sc) {
   s.robot = std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::leader, std::move(b.plant), std::move(b.actuator),
                                              std::make_unique<sim::Operator>(sc.op), sc);
   return s;
+}
+
+SideSetup make_device_leader(const sim::Scenario& sc, std::unique_ptr<input::DeviceOperator> op) {
+  if (!sc.leader) throw sim::ScenarioError(sc.file + ": leader: missing (a node session needs teleoperation mode)");
+  Built b = build(*sc.leader, "leader", sc);
+  SideSetup s;
+  s.side = wrap(sc, "leader", [&] { return std::make_unique<control::LeaderSide>(*b.controller_model, sc.leader->law); });
+  s.controller_model = std::move(b.controller_model);
+  input::DeviceOperator* device = op.get();
+  s.robot = std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::leader, std::move(b.plant), std::move(b.actuator),
+                                             std::move(op), sc, device);
+  return s;
+}
+
+VecX simulated_leader_start(const sim::Scenario& sc) {
+  if (!sc.leader) throw sim::ScenarioError(sc.file + ": leader: missing (a node session needs teleoperation mode)");
+  Built b = build(*sc.leader, "leader", sc);
+  b.plant->update_kinematics();
+  return b.plant->X();
 }
 
 SideSetup make_simulated_follower(const sim::Scenario& sc) {

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "teleop/delay/stats.hpp"
+#include "teleop/input/device_reader.hpp"
 #include "teleop/node/clock_sync.hpp"
 #include "teleop/node/compat.hpp"
 #include "teleop/node/exit_codes.hpp"
@@ -56,6 +57,16 @@ using transport::TaskSpaceState;
 // follower's CLOCK_REALTIME, and the leader's corrected by --clock-sync.
 SessionClock g_clock;
 std::int64_t realtime_ns() noexcept { return g_clock.now_ns(); }
+
+// A device's mapping errors (input::resolve_device) are configuration errors (exit 2).
+template <class Fn>
+auto wrap_input(Fn&& fn) {
+  try {
+    return fn();
+  } catch (const std::invalid_argument& e) {
+    throw sim::ScenarioError(e.what());
+  }
+}
 
 struct Arrival {
   TaskSpaceState msg;
@@ -167,10 +178,49 @@ int run_node(const NodeOptions& o) {
     err(e.what());
     return kExitUsage;
   }
+  if (leader && o.input == "browser") {
+    err("--input browser: not available yet (it needs the dashboard's live page); use scenario, spacemouse or gamepad");
+    return kExitUsage;
+  }
+  const bool device_input = leader && (o.input == "spacemouse" || o.input == "gamepad");
+  if (device_input && o.input == "gamepad" && o.input_device.empty()) {
+    err("--input gamepad: --input-device /dev/input/eventN is required (ls -l /dev/input/by-id/)");
+    return kExitUsage;
+  }
+  if (leader && !device_input && o.input != "scenario") {
+    err("--input: expected scenario, spacemouse or gamepad, got '" + o.input + "'");
+    return kExitUsage;
+  }
+  // Declared before the setup, so the device thread outlives the operator reading its slot.
+  std::unique_ptr<input::DeviceReader> device_reader;
+  const input::DeviceOperator* device_op = nullptr;
   SideSetup setup;
   int peer_dof = 0;
   try {
-    setup = leader ? make_simulated_leader(sc) : make_simulated_follower(sc);
+    if (device_input) {
+      const input::DeviceKind kind = o.input == "gamepad" ? input::DeviceKind::gamepad : input::DeviceKind::spacemouse;
+      const VecX X0 = simulated_leader_start(sc);
+      const input::DeviceSetup ds = wrap_input([&] { return input::resolve_device(sc.op.input, kind, X0, sc.file + ": operator.input"); });
+      if (ds.shaper.kind == input::CommandKind::target && !(sc.op.stiffness > 0.0))
+        throw sim::ScenarioError(sc.file + ": operator.stiffness: must be > 0 for a device's target command");
+      input::ReaderOptions ro;
+      ro.device = o.input_device;
+      try {
+        device_reader = input::open_device_reader(ds, ro);
+      } catch (const std::runtime_error& e) {
+        err(std::string("--input ") + o.input + ": " + e.what());
+        return kExitUnavailable;
+      }
+      auto op = std::make_unique<input::DeviceOperator>(
+          device_reader->slot(), input::CommandShaper(ds.shaper, X0),
+          input::OperatorGains{sc.op.stiffness, sc.op.damping, sc.op.force_max, sc.op.input.hold_damping});
+      device_op = op.get();
+      setup = make_device_leader(sc, std::move(op));
+      say("input: " + o.input + (o.input_device.empty() ? std::string() : " on " + o.input_device) +
+          ", hold the engage button to move the leader (docs/input.md)");
+    } else {
+      setup = leader ? make_simulated_leader(sc) : make_simulated_follower(sc);
+    }
     const sim::ModelSpec& ps = leader ? sc.follower.model : sc.leader->model;
     peer_dof = sim::make_model(ps, sc.file + ": " + peer_name + ".model")->dof();
   } catch (const sim::ScenarioError& e) {
@@ -695,6 +745,12 @@ int run_node(const NodeOptions& o) {
   nlohmann::json j = summary.finish(sim_time, wall_s, diverged, divergence_reason);
   j["lambda_T_bar"] = sc.gains.lambda * (sc.delay_leader_to_follower_s + sc.delay_follower_to_leader_s);
   j["monitor"] = supervision.summary(transport::role_name(o.role));
+  if (device_op != nullptr) {
+    const input::CommandShaper& cs = device_op->shaper();
+    j["input"] = {{"device", o.input}, {"samples", device_op->samples()}, {"connects", device_reader->connects()},
+                  {"engagements", cs.engagements()}, {"losses", cs.losses()}, {"engaged_s", cs.engaged_s()},
+                  {"silence_timeout_s", cs.config().silence_timeout_s}, {"final_state", input::to_string(cs.state())}};
+  }
   const runtime::LoopStats& ls = loop.stats();
   nlohmann::json rej;
   const transport::RejectCounters& rc = state_reader->rejects();

@@ -323,6 +323,35 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
       p.finish();
       sc.op.schedule.push_back(ph);
     }
+    if (auto in = o->opt_sub("input")) {
+      InputSpec& is = sc.op.input;
+      is.command = in->str("command", is.command);
+      if (is.command != "target" && is.command != "force") in->fail("command", "expected target or force, got '" + is.command + "'");
+      is.scale = in->num("scale", is.scale);
+      is.dead_band = in->num("dead_band", is.dead_band);
+      if (!(is.dead_band >= 0.0 && is.dead_band < 1.0)) in->fail("dead_band", "must be in [0, 1)");
+      is.rate_max = in->num("rate_max", is.rate_max);
+      if (!(is.rate_max > 0.0)) in->fail("rate_max", "must be > 0");
+      is.workspace_min = in->list("workspace_min");
+      is.workspace_max = in->list("workspace_max");
+      if (is.workspace_min.size() != is.workspace_max.size())
+        in->fail("workspace_max", "workspace_min and workspace_max need the same number of entries");
+      is.workspace_half_m = in->num("workspace_half_m", is.workspace_half_m);
+      is.silence_timeout_s = in->num("silence_timeout_s", is.silence_timeout_s);
+      if (!(is.silence_timeout_s > 0.0)) in->fail("silence_timeout_s", "must be > 0");
+      is.hold_damping = in->num("hold_damping", is.hold_damping);
+      is.blend_s = in->num("blend_s", is.blend_s);
+      if (!(is.blend_s > 0.0)) in->fail("blend_s", "must be > 0");
+      for (auto [key, map] : {std::pair<const char*, DeviceMapSpec*>{"spacemouse", &is.spacemouse}, {"gamepad", &is.gamepad}}) {
+        auto d = in->opt_sub(key);
+        if (!d) continue;
+        if (d->has("axes")) map->axes = d->strings("axes");
+        map->engage_button = d->str("engage_button", map->engage_button);
+        map->full_scale = d->num("full_scale", map->full_scale);
+        d->finish();
+      }
+      in->finish();
+    }
     o->finish();
   }
   if (auto e = r.opt_sub("environment")) {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "teleop/control/sides.hpp"
+#include "teleop/input/device_operator.hpp"
 #include "teleop/model/model.hpp"
 #include "teleop/sim/scenario.hpp"
 
@@ -50,6 +51,11 @@ struct SideSetup {
 // Simulated arm + operator model (sim::Operator) from the scenario's leader section.
 // Throws sim::ScenarioError naming the file and field.
 [[nodiscard]] SideSetup make_simulated_leader(const sim::Scenario& sc);
+// The same simulated arm moved by a person's device instead of the schedule: `op` (built by
+// make_device_operator) is ticked once per control tick, before the plant steps.
+[[nodiscard]] SideSetup make_device_leader(const sim::Scenario& sc, std::unique_ptr<input::DeviceOperator> op);
+// The tip where the simulated leader starts (q0), where a device's target starts.
+[[nodiscard]] model::VecX simulated_leader_start(const sim::Scenario& sc);
 // Simulated soft follower + walls + disturbance (4.18) from the scenario's follower section.
 [[nodiscard]] SideSetup make_simulated_follower(const sim::Scenario& sc);
 
