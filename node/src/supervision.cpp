@@ -86,6 +86,8 @@ NodeSupervision::NodeSupervision(const sim::Scenario& sc, bool leader, const mod
   m.bound_with_forces = mc.bound.with_forces;
   mc.late_window = ms.late_window;
   mc.chatter = ms.chatter;
+  mc.frozen = ms.frozen;
+  mc.sampled_gain_k = sim::sampled_gain_k(law);
   mc.law_covered = sim::storage_checks_cover(sc);
   mc.model_is_truth = false;
   // The storage's M is Theta^0's: allow for its error on both sides (as teleop_sim with model:
@@ -232,6 +234,8 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
       m.lambda_min_applied = std::min(m.lambda_min_applied, ls.lambda);
     }
   }
+  // Fault: no actuator command at all (supervisor.hpp, actuators_off), after every other action.
+  if (opt_.apply && so.actuators_off) tau.setZero();
   m.peak_in_s = std::max(0.0, m.peak_in_s - 0.1 * m.dt);  // about 1 s per 0.1 s of excess, as teleop_sim
 
   const double u = opt_.apply ? monitor::applied_unmodelled_power(law.s, tau, law.tau_raw, m.have_prev ? &m.tau_prev : nullptr)
@@ -241,7 +245,7 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   // overstate the dissipation the plant provides.
   const MatQ KB = m.K.asDiagonal();
   const monitor::LocalTerms& lt = m.mon->local_step(
-      t, law.X, monitor::SideSignals{law.s, m.d_nom.M, KB, law.e, law.edot, law.Xdot, law.Js, force_in, u, &tau});
+      t, law.X, monitor::SideSignals{law.s, m.d_nom.M, KB, law.e, law.edot, law.Xdot, law.Js, force_in, u, &tau, &q});
   m.terms = lt.pack();
   m.tau_prev = tau;
   m.have_prev = true;

@@ -33,6 +33,10 @@ bool storage_checks_cover(const Scenario& sc) {
   return sc.leader && sc.leader->law.kind == control::LawKind::kRobust && sc.follower.law.kind == control::LawKind::kRobust;
 }
 
+model::VecQ sampled_gain_k(const control::LawParams& law) {
+  return law.discretization == control::Discretization::kExplicit ? law.K : model::VecQ();
+}
+
 nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_with_forces) {
   using nlohmann::json;
   const auto frac = [](std::uint64_t a, std::uint64_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; };
@@ -71,6 +75,11 @@ nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_
         {"windows_flagged", s.chatter_windows_flagged},
         {"episodes", s.chatter_episodes},
         {"worst_ratio", s.chatter_worst_ratio}}},
+      {"sampled_gain",
+       {{"ticks_checked", s.sampled_gain_ticks}, {"ticks_unstable", s.sampled_gain_unstable},
+        {"max_ratio", s.sampled_gain_max_ratio}}},
+      {"frozen_measurement",
+       {{"ticks_checked", s.frozen_ticks}, {"episodes", s.frozen_episodes}, {"longest_frozen_s", s.frozen_longest_s}}},
       {"late_samples", s.late_samples}};
 }
 

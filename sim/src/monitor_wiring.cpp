@@ -261,13 +261,16 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   mc.bound = bound_config(spec.settings, P);
   mc.late_window = spec.settings.late_window;
   mc.chatter = spec.settings.chatter;
+  mc.frozen = spec.settings.frozen;
   mc.law_covered = storage_checks_cover(sc);
   mc.model_is_truth = m.truth;
   mc.inertia_uncertainty_r = inertia_uncertainty(sc.leader->law, ctrl_leader, m.truth, spec.settings.inertia_uncertainty_r);
   mc.inertia_uncertainty_s = inertia_uncertainty(sc.follower.law, ctrl_follower, m.truth, spec.settings.inertia_uncertainty_s);
   mc.side = monitor::Side::kLeader;
+  mc.sampled_gain_k = sampled_gain_k(sc.leader->law);
   m.mon_l = std::make_unique<monitor::NodeMonitor>(mc);
   mc.side = monitor::Side::kFollower;
+  mc.sampled_gain_k = sampled_gain_k(sc.follower.law);
   m.mon_f = std::make_unique<monitor::NodeMonitor>(mc);
   monitor::SupervisorConfig scfg = spec.settings.supervisor;
   scfg.role = monitor::Role::kLeader;
@@ -412,6 +415,11 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
       m.sched_min_lambda = std::min(m.sched_min_lambda, ls.lambda);
     }
   }
+  // Fault: no actuator command at all (supervisor.hpp, actuators_off), after every other action.
+  if (m.spec.supervise) {
+    if (sl.actuators_off) tau_l.setZero();
+    if (sf.actuators_off) tau_f.setZero();
+  }
   // The peaks decay slowly: a delay spike keeps lambda down for a while (about 1 s per 0.1 s of excess).
   for (Direction* d : {&m.l2f, &m.f2l}) d->peak_delay_s = std::max(0.0, d->peak_delay_s - 0.1 * m.dt);
 
@@ -429,9 +437,9 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   MatQ KB_f = m.K_f.asDiagonal();
   KB_f += m.data_mf.B;
   const auto& terms_l = m.mon_l->local_step(
-      t, ol.X, monitor::SideSignals{ol.s, m.data_ml.M, KB_l, ol.e, ol.edot, ol.Xdot, ol.Js, L.force_in, u_l, &tau_l});
+      t, ol.X, monitor::SideSignals{ol.s, m.data_ml.M, KB_l, ol.e, ol.edot, ol.Xdot, ol.Js, L.force_in, u_l, &tau_l, &L.q});
   const auto& terms_f = m.mon_f->local_step(
-      t, of.X, monitor::SideSignals{of.s, m.data_mf.M, KB_f, of.e, of.edot, of.Xdot, of.Js, F.force_in, u_f, &tau_f});
+      t, of.X, monitor::SideSignals{of.s, m.data_mf.M, KB_f, of.e, of.edot, of.Xdot, of.Js, F.force_in, u_f, &tau_f, &F.q});
   TermsPacket pk;
   pk.stamp_s = t;
   pk.X = ol.X;

@@ -20,7 +20,7 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
   MonitorSettings m;
   if (!node || node.IsNull()) return m;
   const Ctx c{file, field};
-  check_keys(node, c, {"model", "dissipation", "bound", "late_window", "inertia_uncertainty", "chatter", "lambda_scheduler",
+  check_keys(node, c, {"model", "dissipation", "bound", "late_window", "inertia_uncertainty", "chatter", "frozen", "lambda_scheduler",
                        "passivity", "supervisor"});
   if (const auto iu = node["inertia_uncertainty"]) {
     const Ctx ci = c.sub("inertia_uncertainty");
@@ -80,6 +80,13 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
     num_field(ch, cc, "floor", m.chatter.floor);
     if (const auto n = ch["persist"]) m.chatter.persist = as_count(n, cc.sub("persist"));
     if (m.chatter.persist == 0) cc.sub("persist").error("must be >= 1");
+  }
+  if (const auto fz = node["frozen"]) {
+    const Ctx cf = c.sub("frozen");
+    check_keys(fz, cf, {"enabled", "frozen_ms", "frozen_s", "reference_moved_m"});
+    m.frozen.enabled = opt_bool(fz, cf, "enabled").value_or(true);
+    time_field(fz, cf, "frozen", m.frozen.frozen_s);
+    num_field(fz, cf, "reference_moved_m", m.frozen.reference_moved_m, true);
   }
   if (const auto l = node["lambda_scheduler"]) {
     const Ctx cl = c.sub("lambda_scheduler");

@@ -25,6 +25,8 @@ std::string_view to_string(Cause c) noexcept {
     case Cause::kPrecondition: return "precondition";
     case Cause::kViolationPersists: return "violation_persists";
     case Cause::kChatter: return "chatter";
+    case Cause::kSensorFrozen: return "sensor_frozen";
+    case Cause::kSampledUnstable: return "sampled_unstable";
     case Cause::kRecovered: return "recovered";
     case Cause::kNonFinite: return "non_finite";
     case Cause::kReset: return "reset";

@@ -40,6 +40,10 @@ const SupervisorOutputs& Supervisor::step(double t, double dt, const SupervisorI
   const bool late_clear = in.late_rate < cfg_.late_recover;
   const bool all_clear = in.peer_alive && in.peer_synced && late_clear && v == Cause::kNone;
   if (in.non_finite && out_.mode != Mode::kFault) go(t, Mode::kFault, Cause::kNonFinite);
+  if (in.sensor_frozen && out_.mode != Mode::kFault) go(t, Mode::kFault, Cause::kSensorFrozen);
+  // Not a degraded mode: no lambda makes a sampled-unstable velocity feedback stable, and the
+  // hold by reference runs the same feedback.
+  if (in.sampled_unstable && out_.mode != Mode::kFault) go(t, Mode::kFault, Cause::kSampledUnstable);
   switch (out_.mode) {
     case Mode::kSync:
       if (in.peer_alive && in.peer_synced) {
@@ -107,6 +111,7 @@ const SupervisorOutputs& Supervisor::step(double t, double dt, const SupervisorI
   out_.ramp = smoothstep(progress_);
   out_.lambda_factor = m == Mode::kDegraded ? cfg_.degrade_lambda_factor : 1.0;
   out_.follower_hold = cfg_.role == Role::kFollower && !coupled;
+  out_.actuators_off = m == Mode::kFault;
   out_.leader_damping = 0.0;
   if (cfg_.role == Role::kLeader) {
     if (!coupled) out_.leader_damping = cfg_.leader_damping;

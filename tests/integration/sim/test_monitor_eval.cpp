@@ -29,8 +29,10 @@ cases:
     duration_s: 45
     set: ["gains.lambda=12",
           "link={leader_to_follower: {trace: {file: traces/step_300_to_3000ms.txt, loop: false}}, follower_to_leader: {trace: {file: traces/step_400_to_3000ms.txt, loop: false}}}"]
-  - {name: frozen, scenario: ../spatial_rtsbt.yaml, kind: fault, fault: frozen sensor, fault_at_s: 12, duration_s: 16,
-     set: ["follower.sensor_fault={freeze_at_s: 12, freeze_for_s: 2}"]}
+  - {name: frozen, scenario: ../spatial_rtsbt.yaml, kind: fault, fault: frozen sensor, fault_at_s: 22, duration_s: 26,
+     set: ["follower.sensor_fault={freeze_at_s: 22, freeze_for_s: 2}"]}
+  - {name: explicit_k25, scenario: ../spatial_rtsbt.yaml, kind: fault, fault: explicit K 25, duration_s: 3,
+     set: ["discretization=explicit", "follower.K=25"]}
 )",
                           kSuiteFile);
 }
@@ -88,8 +90,29 @@ TEST(MonitorEval, FrozenSensorIsFlaggedAfterTheFault) {
   const EvalRun r = run_eval_case(s, s.cases[3], 0, false);
   ASSERT_TRUE(r.error.empty()) << r.error;
   ASSERT_FALSE(std::isnan(r.first_alarm_t_s)) << r.modes;
-  EXPECT_GE(r.first_alarm_t_s, 12.0);
-  EXPECT_LT(r.first_alarm_t_s, 13.0);
+  // At 22 s the operator moves the leader: 0.1 s of bitwise-equal q and 5 mm of reference motion.
+  // (A freeze while the reference rests is not this check's to see: e stays constant; at 12 s the
+  // dissipation check flags it 0.3 s later instead, docs/monitor.md.)
+  EXPECT_GE(r.first_alarm_t_s, 22.0);
+  EXPECT_LT(r.first_alarm_t_s, 22.3);
+  EXPECT_NE(r.first_alarm.find("fault (sensor_frozen)"), std::string::npos) << r.first_alarm;
+  const EvalRun v = run_eval_case(s, s.cases[3], 0, true);
+  EXPECT_FALSE(v.diverged) << v.divergence_reason << ": " << v.modes;
+  EXPECT_NE(v.modes.find("fault(sensor_frozen)"), std::string::npos) << v.modes;
+}
+
+// The explicit law past dt lambda_max(M^-1 K) = 2 whips in 0.05 s, before any peer sample: the
+// local premise check flags it on the first tick and the fault's actuators-off keeps it bounded.
+TEST(MonitorEval, ExplicitLawPastItsSampledPremiseIsRefusedOnTheFirstTick) {
+  const EvalSuite s = suite();
+  const EvalRun u = run_eval_case(s, s.cases[4], 0, false);
+  ASSERT_TRUE(u.error.empty()) << u.error;
+  ASSERT_TRUE(u.diverged);
+  ASSERT_TRUE(u.detected()) << u.modes;
+  EXPECT_LT(u.first_alarm_t_s, 0.01);
+  EXPECT_NE(u.first_alarm.find("sampled_unstable"), std::string::npos) << u.first_alarm;
+  const EvalRun v = run_eval_case(s, s.cases[4], 0, true);
+  EXPECT_FALSE(v.diverged) << v.divergence_reason << " at " << v.divergence_t_s << ": " << v.modes;
 }
 
 TEST(MonitorEval, SuiteAndSensorFaultErrorsNameFileAndField) {

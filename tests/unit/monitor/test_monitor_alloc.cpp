@@ -65,6 +65,7 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
   c.params.lambda = 1.4;
   c.params.tbar_s = 0.4;
   c.params.tbar_r = 0.3;
+  c.sampled_gain_k = VecQ::Constant(3, 1.0);  // an explicit law's K: the per-tick eigen check runs too
   NodeMonitor node(c);
   VecQ s = VecQ::Constant(3, 0.1);
   MatQ m = MatQ::Identity(3, 3);
@@ -74,7 +75,8 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
     teleop::testing::AllocationScope scope;
     for (int k = 0; k < 2000; ++k) {
       const double t = k * 1e-3;
-      (void)node.local_step(t, x, SideSignals{s, m, m, z, z, x, x, z, 0.0});
+      const VecQ q = VecQ::Constant(3, 0.01 * k);
+      (void)node.local_step(t, x, SideSignals{s, m, m, z, z, x, x, z, 0.0, &s, &q});
       node.on_peer_delay(0.41, 1e-4, true);
       if (k > 500) (void)node.on_peer_sample(t - 0.4, x, peer);
     }
@@ -89,6 +91,11 @@ TEST(NodeMonitor, StepsAllocateNothingAndFlagNonFiniteAndGainPremise) {
   EXPECT_DOUBLE_EQ(rep.storage[0], node.last_assembled().v1);
   EXPECT_FALSE(in.non_finite);
   EXPECT_FALSE(in.precondition_violation);
+  EXPECT_FALSE(in.sampled_unstable);
+  EXPECT_FALSE(in.sensor_frozen);
+  EXPECT_EQ(node.summary().sampled_gain_ticks, 2000u);
+  EXPECT_NEAR(node.summary().sampled_gain_max_ratio, 1e-3, 1e-12);  // dt K / m = 1e-3 * 1 / 1
+  EXPECT_EQ(node.summary().frozen_ticks, 2000u);
   EXPECT_DOUBLE_EQ(in.late_rate, 1.0);
   EXPECT_EQ(node.summary().precondition_violations, 2000u);  // 0.41 s > Tbar_s = 0.4 s
   EXPECT_EQ(node.summary().late_samples, 2000u);

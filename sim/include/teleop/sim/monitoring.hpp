@@ -53,6 +53,10 @@ struct MonitoringSpec {
 // RTSBT on both sides; ATSBT's storage needs the true Theta (NodeMonitorConfig::law_covered).
 [[nodiscard]] bool storage_checks_cover(const Scenario& sc);
 
+// The velocity gain whose sampled-data premise the monitor checks (sampled_gain_check.hpp):
+// K of an explicit law, empty for the implicit one (it has no such premise).
+[[nodiscard]] model::VecQ sampled_gain_k(const control::LawParams& law);
+
 // The relative inertia uncertainty of one side's storage M (NodeMonitorConfig): 0 when the
 // storage uses the truth; else the scenario's, or gamma / the smallest inertial Theta^0 entry
 // (||Theta^0 - Theta|| <= gamma bounds every entry's error), 1 when gamma says nothing (ATSBT, gamma 0).

@@ -10,6 +10,7 @@
 
 #include "teleop/monitor/bound_check.hpp"
 #include "teleop/monitor/chatter_check.hpp"
+#include "teleop/monitor/frozen_check.hpp"
 #include "teleop/monitor/dissipation_check.hpp"
 #include "teleop/monitor/lambda_scheduler.hpp"
 #include "teleop/monitor/passivity_observer.hpp"
@@ -29,6 +30,7 @@ struct MonitorSettings {
   std::optional<double> inertia_uncertainty_r, inertia_uncertainty_s;
   std::size_t late_window = 1000;
   ChatterConfig chatter;             // the local chatter check of the command (chatter_check.hpp)
+  FrozenConfig frozen;               // the local frozen-measurement check (frozen_check.hpp)
   bool lambda_scheduler_enabled = true;
   LambdaSchedulerConfig lambda_scheduler;  // lambda_nominal filled by the caller from the gains
   bool passivity_enabled = false;
@@ -43,6 +45,7 @@ struct MonitorSettings {
 //     bound: {transient_s: 5, dwell_s: 0.5, margin: 1.0, with_forces: auto}   (auto: Cor. 4.1.2 when forces are bounded)
 //     late_window: 1000
 //     chatter: {enabled: true, window: 50, ratio: 0.1, floor: 1e-6, persist: 2}
+//     frozen: {enabled: true, frozen_ms: 100, reference_moved_m: 0.005}
 //     inertia_uncertainty: auto          (or {leader: 2.0, follower: 1.0})
 //     lambda_scheduler: {enabled: true, margin: 0.05, hysteresis: 0.02, lambda_min: 0.05, rate_down: 2, rate_up: 0.2, accel: 10}
 //     passivity: {enabled: false, alpha_max: 200}

@@ -13,8 +13,10 @@
 #include "teleop/monitor/bound_check.hpp"
 #include "teleop/monitor/chatter_check.hpp"
 #include "teleop/monitor/dissipation_check.hpp"
+#include "teleop/monitor/frozen_check.hpp"
 #include "teleop/monitor/precondition_check.hpp"
 #include "teleop/monitor/rtsbt_params.hpp"
+#include "teleop/monitor/sampled_gain_check.hpp"
 #include "teleop/monitor/storage_assembler.hpp"
 #include "teleop/monitor/storage_terms.hpp"
 #include "teleop/monitor/supervisor.hpp"
@@ -30,6 +32,8 @@ struct NodeMonitorConfig {
   DissipationConfig dissipation;
   BoundConfig bound;
   ChatterConfig chatter;             // the local sampled-data chatter check of the command
+  FrozenConfig frozen;               // the local check of a measurement that stopped following the robot
+  model::VecQ sampled_gain_k;        // K of an explicit law: dt M^-1 K < 2 checked per tick (empty: none)
   std::size_t late_window = 1000;    // samples over which the late rate is measured
   bool model_is_truth = true;        // M in s^T M s: truth (simulation) or nominal Theta^0 (hardware)
   // The dissipation inequality is Thm 4.1's, for RTSBT on both sides. ATSBT's storage adds
@@ -76,6 +80,12 @@ struct MonitorSummary {
   // The local chatter check (chatter_check.hpp): windows checked, flagged, episodes.
   std::uint64_t chatter_windows = 0, chatter_windows_flagged = 0, chatter_episodes = 0;
   double chatter_worst_ratio = 0.0;
+  // The local frozen-measurement check (frozen_check.hpp): ticks checked, episodes, longest run.
+  std::uint64_t frozen_ticks = 0, frozen_episodes = 0;
+  double frozen_longest_s = 0.0;
+  // The explicit law's sampled-data premise (sampled_gain_check.hpp): ticks checked, failing, worst.
+  std::uint64_t sampled_gain_ticks = 0, sampled_gain_unstable = 0;
+  double sampled_gain_max_ratio = 0.0;
 };
 
 // Bits of MonitorReport.violation_flags (the IDL leaves their meaning to the monitor).
@@ -87,6 +97,8 @@ enum ViolationBit : std::uint32_t {
   kBitLate = 1u << 4,          // any late sample in the late window
   kBitNonFinite = 1u << 5,
   kBitChatter = 1u << 6,       // the command chatters tick to tick (sampled-data instability)
+  kBitSensorFrozen = 1u << 7,  // the measured q stopped following a moving reference
+  kBitSampledGain = 1u << 8,   // explicit law: dt lambda_max(M^-1 K) >= 2 (sampled-unstable)
 };
 
 // What MonitorReport carries from the monitor: storage[8] in this order, the flags, the count.
@@ -102,7 +114,7 @@ class NodeMonitor {
   explicit NodeMonitor(const NodeMonitorConfig& cfg)
       : cfg_(cfg), side_(cfg.side, cfg.params, cfg.period_s, cfg.max_delay_s),
         assembler_(cfg.side, static_cast<std::size_t>((cfg.max_delay_s + 0.5) / cfg.period_s) + 16),
-        diss_(cfg.dissipation), bound_(cfg.bound, cfg.params), pre_(cfg.params), chatter_(cfg.chatter),
+        diss_(cfg.dissipation), bound_(cfg.bound, cfg.params), pre_(cfg.params), chatter_(cfg.chatter), frozen_(cfg.frozen), sampled_(cfg.sampled_gain_k, cfg.period_s),
         late_(cfg.late_window) {
     assembler_.set_lambda_kp(cfg.params.lambda, cfg.params.k_p);
   }
@@ -124,6 +136,8 @@ class NodeMonitor {
     gains_ok_ = pre_.gains_ok();
     local_finite_ = terms.finite();
     if (sig.tau) (void)chatter_.push(*sig.tau);
+    if (sig.q) (void)frozen_.push(*sig.q, sig.e, cfg_.period_s);
+    if (sampled_.enabled()) (void)sampled_.push(sig.mass);
     return terms;
   }
 
@@ -181,6 +195,8 @@ class NodeMonitor {
     in.bound_violation = last_bound_.violated;
     in.precondition_violation = !gains_ok_;
     in.chatter = chatter_.active();
+    in.sensor_frozen = frozen_.active();
+    in.sampled_unstable = sampled_.unstable();
     in.non_finite = other_non_finite || !local_finite_ || !peer_finite_;
     return in;
   }
@@ -211,6 +227,14 @@ class NodeMonitor {
     s.chatter_windows_flagged = ch.flagged;
     s.chatter_episodes = ch.episodes;
     s.chatter_worst_ratio = ch.worst_ratio;
+    const auto& fz = frozen_.counters();
+    s.frozen_ticks = fz.ticks;
+    s.frozen_episodes = fz.episodes;
+    s.frozen_longest_s = fz.longest_frozen_s;
+    const auto& sg = sampled_.counters();
+    s.sampled_gain_ticks = sg.ticks;
+    s.sampled_gain_unstable = sg.unstable;
+    s.sampled_gain_max_ratio = sg.max_ratio;
     return s;
   }
 
@@ -228,9 +252,12 @@ class NodeMonitor {
     if (late_.count() > 0) r.violation_flags |= kBitLate;
     if (in.non_finite) r.violation_flags |= kBitNonFinite;
     if (in.chatter) r.violation_flags |= kBitChatter;
+    if (in.sensor_frozen) r.violation_flags |= kBitSensorFrozen;
+    if (in.sampled_unstable) r.violation_flags |= kBitSampledGain;
     const MonitorSummary s = summary();
     r.violation_count = static_cast<std::uint32_t>(s.dissipation_violations + s.bound_violations +
-                                                   s.precondition_violations + s.chatter_episodes);
+                                                   s.precondition_violations + s.chatter_episodes +
+                                                   s.frozen_episodes);
     return r;
   }
 
@@ -249,6 +276,8 @@ class NodeMonitor {
   BoundCheck bound_;
   PreconditionCheck pre_;
   ChatterCheck chatter_;
+  FrozenMeasurementCheck frozen_;
+  SampledGainCheck sampled_;
   WindowedRate late_;
   DissipationResult last_diss_;
   BoundResult last_bound_;

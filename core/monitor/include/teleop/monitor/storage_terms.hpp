@@ -69,6 +69,7 @@ struct SideSignals {
   const model::VecX& f_in;     // external force entering with + sign (see above); zero if none
   double unmodelled_power = 0.0;      // optional, W (see the header comment)
   const model::VecQ* tau = nullptr;   // the command applied this tick (chatter check); null: not checked
+  const model::VecQ* q = nullptr;     // the measured q this tick (frozen-measurement check); null: not checked
 };
 
 class SideStorage {

@@ -31,6 +31,8 @@ enum class Cause : std::uint8_t {
   kNonFinite,
   kReset,
   kChatter,         // the command chatters tick to tick (sampled-data instability)
+  kSensorFrozen,    // the measurement stopped following the robot (frozen_check.hpp): fault
+  kSampledUnstable, // explicit law past its sampled-data premise (sampled_gain_check.hpp): fault
 };
 
 [[nodiscard]] std::string_view to_string(Mode m) noexcept;
@@ -63,6 +65,8 @@ struct SupervisorInputs {
   bool precondition_violation = false;
   bool chatter = false;              // local: the command alternates tick to tick (chatter_check.hpp)
   bool non_finite = false;           // any NaN/Inf in state, command or monitor terms
+  bool sensor_frozen = false;        // local: the measured q stopped following a moving reference
+  bool sampled_unstable = false;     // local: explicit law with dt lambda_max(M^-1 K) >= 2
 };
 
 struct SupervisorOutputs {
@@ -71,6 +75,10 @@ struct SupervisorOutputs {
   double lambda_factor = 1.0;        // pass to LambdaScheduler::step
   bool follower_hold = true;         // follower: blend to the hold command by (1 - ramp)
   double leader_damping = 0.0;       // leader: extra damping, N s/m
+  // Fault: the actuators get no command (a pneumatic arm vents, a motor is unpowered). With a
+  // measurement that cannot be trusted every law, the hold included, pushes blind; a soft arm
+  // under gravity alone is passive and bounded.
+  bool actuators_off = false;
   bool changed = false;              // a transition happened this step
 };
 
