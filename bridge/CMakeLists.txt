@@ -34,7 +34,7 @@ add_library(teleop_bridge
 add_library(teleop::bridge ALIAS teleop_bridge)
 target_include_directories(teleop_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(teleop_bridge PUBLIC teleop_bridge_protocol teleop::model Eigen3::Eigen yaml-cpp
-  PRIVATE Threads::Threads)
+  PRIVATE Threads::Threads teleop::delay)  # teleop::delay: yaml_fields.hpp (unknown-field errors)
 teleop_warnings(teleop_bridge)
 
 add_subdirectory(firmware)

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "teleop/delay/yaml_fields.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -30,6 +32,10 @@ struct Ctx {
     if (!parent[key]) fail(field, "missing");
     return get<T>(parent, key, field, T{});
   }
+  // A misspelt key would silently leave its default in force: refuse it, naming what is allowed.
+  void keys(const YAML::Node& n, const std::string& field, std::initializer_list<const char*> allowed) const {
+    delay::yaml::check_keys(n, delay::yaml::Ctx{file, field}, allowed);
+  }
 };
 
 }  // namespace
@@ -45,8 +51,12 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
     throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   HardwarePlantConfig h;
+  if (!root.IsMap()) c.fail("(top level)", "expected a map");
+  c.keys(root, "", {"serial", "natnet", "calibration", "estimator", "command_rate_hz"});
   const YAML::Node s = root["serial"];
   if (!s || !s.IsMap()) c.fail("serial", "missing or not a map");
+  c.keys(s, "serial", {"device", "baud", "pressure_limit_kpa", "duty_limit", "duty_slew_per_10ms", "pwm_hz", "watchdog_ms",
+                       "heartbeat_ms"});
   h.serial.device = c.need<std::string>(s, "device", "serial.device");
   h.serial.baud = c.get<int>(s, "baud", "serial.baud", 115200);
   const double pressure_kpa = c.get<double>(s, "pressure_limit_kpa", "serial.pressure_limit_kpa", 145.0);
@@ -68,6 +78,7 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
 
   const YAML::Node n = root["natnet"];
   if (!n || !n.IsMap()) c.fail("natnet", "missing or not a map");
+  c.keys(n, "natnet", {"server", "local", "multicast", "group", "command_port", "data_port"});
   h.natnet.server_address = c.get<std::string>(n, "server", "natnet.server", "127.0.0.1");
   h.natnet.local_address = c.get<std::string>(n, "local", "natnet.local", "0.0.0.0");
   h.natnet.multicast = c.get<bool>(n, "multicast", "natnet.multicast", false);
@@ -82,6 +93,7 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
 
   const YAML::Node e = root["estimator"];
   if (!e || !e.IsMap()) c.fail("estimator", "missing or not a map");
+  c.keys(e, "estimator", {"kind", "clusters", "lateral_side", "rigid_bodies", "alignment", "chart", "hold_s", "alpha", "beta"});
   const std::string kind = c.need<std::string>(e, "kind", "estimator.kind");
   if (kind == "planar") {
     PlanarEstimatorConfig p;

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "teleop/delay/yaml_fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -29,6 +31,7 @@ double number(const YAML::Node& n, const std::string& file, const std::string& f
 
 CompartmentCalibration compartment(const YAML::Node& n, const std::string& file, const std::string& field) {
   if (!n || !n.IsMap()) field_error(file, field, "missing or not a map");
+  delay::yaml::check_keys(n, delay::yaml::Ctx{file, field}, {"coefficients", "duty_min", "duty_max"});
   CompartmentCalibration c;
   const YAML::Node co = n["coefficients"];
   if (!co || !co.IsSequence() || co.size() != 4)
@@ -58,6 +61,8 @@ Calibration load_calibration(const std::string& path) {
     throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) field_error(path, "(root)", "expected a map");
+  // A misspelt key would silently leave its default in force: refuse it, naming what is allowed.
+  delay::yaml::check_keys(root, delay::yaml::Ctx{path, ""}, {"stiffness", "torque_deadband", "segments"});
   Calibration c;
   c.stiffness = number(root["stiffness"], path, "stiffness");
   if (!(c.stiffness > 0)) field_error(path, "stiffness", "must be > 0");
@@ -69,6 +74,8 @@ Calibration load_calibration(const std::string& path) {
   if (!segs || !segs.IsSequence() || segs.size() == 0) field_error(path, "segments", "expected a non-empty list");
   for (std::size_t i = 0; i < segs.size(); ++i) {
     const std::string f = "segments[" + std::to_string(i) + "]";
+    if (!segs[i].IsMap()) field_error(path, f, "expected a map with a and b");
+    delay::yaml::check_keys(segs[i], delay::yaml::Ctx{path, f}, {"a", "b"});
     SegmentCalibration s;
     s.a = compartment(segs[i]["a"], path, f + ".a");
     s.b = compartment(segs[i]["b"], path, f + ".b");

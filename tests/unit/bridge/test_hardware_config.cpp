@@ -75,6 +75,23 @@ TEST(HardwareConfig, ErrorsNameFileAndField) {
   EXPECT_NE(e.find("serial.watchdog_ms: wrong type ('soon')"), std::string::npos) << e;
 }
 
+// A misspelt key would leave its default in force without a word: every level refuses it.
+TEST(HardwareConfig, UnknownKeysAreRefusedNamingTheAllowedOnes) {
+  auto p = config_with("watchdog_ms: 200", "watchdog_msec: 200");
+  auto e = error_of(p);
+  EXPECT_NE(e.find(p + ": serial.watchdog_msec: unknown field (allowed: device, baud"), std::string::npos) << e;
+  p = config_with("data_port: 1511", "data_prot: 1511");
+  e = error_of(p);
+  EXPECT_NE(e.find("natnet.data_prot: unknown field"), std::string::npos) << e;
+  p = config_with("hold_s: 0.2", "hold: 0.2");
+  e = error_of(p);
+  EXPECT_NE(e.find("estimator.hold: unknown field"), std::string::npos) << e;
+  p = config_with("command_rate_hz: 100", "command_rate: 100");
+  e = error_of(p);
+  EXPECT_NE(e.find(": command_rate: unknown field (allowed: serial, natnet, calibration, estimator, command_rate_hz)"),
+            std::string::npos) << e;
+}
+
 TEST(HardwareConfig, SpatialEstimatorWithAlignment) {
   const auto p = (std::filesystem::temp_directory_path() / ("hw_spatial_" + std::to_string(::getpid()) + ".yaml")).string();
   std::ofstream(p) << "serial: {device: /dev/ttyACM0}\n"

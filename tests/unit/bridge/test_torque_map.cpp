@@ -121,3 +121,13 @@ TEST(CalibrationFile, ErrorsNameFileAndField) {
 
   EXPECT_NE(load_error("/nonexistent/c.yaml").find("/nonexistent/c.yaml: cannot open file"), std::string::npos);
 }
+
+TEST(CalibrationFile, UnknownKeysAreRefusedAtEveryLevel) {
+  const auto p1 = write_temp("c5", "stiffness: 1\ntorque_dead_band: 0.1\nsegments: []\n");
+  EXPECT_NE(load_error(p1).find(p1 + ": torque_dead_band: unknown field (allowed: stiffness, torque_deadband, segments)"),
+            std::string::npos) << load_error(p1);
+  const auto p2 = write_temp("c6", "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0, 0]}\n    c: {coefficients: [0, 1, 0, 0]}\n");
+  EXPECT_NE(load_error(p2).find("segments[0].c: unknown field (allowed: a, b)"), std::string::npos) << load_error(p2);
+  const auto p3 = write_temp("c7", "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0, 0], dutymax: 1}\n    b: {coefficients: [0, 1, 0, 0]}\n");
+  EXPECT_NE(load_error(p3).find("segments[0].a.dutymax: unknown field"), std::string::npos) << load_error(p3);
+}
