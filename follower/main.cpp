@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
       "  teleop_follower --config sim/scenarios/spatial_rtsbt.yaml --plant sim --hold-timeout 0.05 --log out/f\n"
       "Exit codes: 0 done (or SIGINT/SIGTERM, after holding), 1 internal error, 2 bad command line or config,\n"
       "  3 incompatible peer (mismatch named), 4 no compatible peer within --peer-timeout,\n"
-      "  5 plant unavailable (--plant hardware), 6 DDS failure, 7 diverged.");
+      "  5 plant unavailable (--plant hardware), 6 DDS failure, 7 diverged,\n"
+      "  8 the log folder could not be written (disk full).");
   teleop::node::NodeOptions o;
   o.role = teleop::transport::Role::follower;
   teleop::node::add_node_options(app, o);

@@ -12,8 +12,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -423,7 +425,13 @@ int run_node(const NodeOptions& o) {
   std::uint64_t rows_written = 0;
   std::thread writer([&] {
     sim::TickRecord r;
+    // log.csv goes to the kernel about once a second: a node killed mid-session keeps its rows.
+    auto flush_at = std::chrono::steady_clock::now() + std::chrono::seconds(1);
     for (;;) {
+      if (csv && std::chrono::steady_clock::now() >= flush_at) {
+        (void)csv->flush();
+        flush_at += std::chrono::seconds(1);
+      }
       bool any = false;
       while (rows.try_pop(r)) {
         any = true;
@@ -848,12 +856,22 @@ int run_node(const NodeOptions& o) {
                              {"duty_frames_sent", hs.duty_frames_sent}, {"mocap_latency_s", hs.mocap_latency_s},
                              {"estimate_rejected_frames", hw->estimate().rejected}, {"failure", to_string(hw->failure())}};
   }
+  std::string output_error;  // a log folder that could not be written (disk full) is an error, never silent
   if (!o.log_dir.empty()) {
-    std::ofstream(o.log_dir + "/summary.json") << j.dump(2) << "\n";
+    {
+      std::ofstream f(o.log_dir + "/summary.json");
+      f << j.dump(2) << "\n";
+      f.close();
+      if (!f) output_error = o.log_dir + "/summary.json: write failed (" + std::strerror(errno) + ")";
+    }
     // Flight recorder: log.csv rows need the peer's sample of the same instant, so the last
     // Tbar before a divergence is missing there; the node's own history has it at full rate.
     if (diverged) write_own_history(o.log_dir + "/divergence.csv", history, dt);
-    csv.reset();  // flush before gnuplot reads it
+    if (csv) {
+      const std::string e = csv->close();  // flushed before gnuplot reads it
+      if (!e.empty() && output_error.empty()) output_error = "log: " + e;
+    }
+    csv.reset();
     if (o.plots && sc.output.plots && !header.empty()) (void)sim::write_plots(o.log_dir, header, sc);
   }
   say("session " + std::string(session ? "ended" : "never started") + ": sync error rms " +
@@ -863,6 +881,10 @@ int run_node(const NodeOptions& o) {
   if (diverged) {
     err(divergence_reason);
     return kExitDiverged;
+  }
+  if (!output_error.empty()) {
+    err(output_error);
+    return kExitOutput;
   }
   return kExitOk;
 }

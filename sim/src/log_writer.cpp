@@ -1,5 +1,7 @@
 #include "teleop/sim/log_writer.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 namespace teleop::sim {
@@ -10,6 +12,7 @@ const char* kAxis[] = {"x", "y", "z"};
 
 CsvLog::CsvLog(const std::string& path, int leader_dof, int follower_dof, int task_dim, bool monitor_columns)
     : nl_(leader_dof), nf_(follower_dof), nx_(task_dim), mon_(monitor_columns) {
+  path_ = path;
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error(path + ": cannot open for writing");
   buf_.resize(1 << 20);
@@ -36,8 +39,21 @@ CsvLog::CsvLog(const std::string& path, int leader_dof, int follower_dof, int ta
   std::fputc('\n', f_);
 }
 
-CsvLog::~CsvLog() {
-  if (f_) std::fclose(f_);
+CsvLog::~CsvLog() { (void)close(); }
+
+bool CsvLog::flush() {
+  if (!f_) return error_ == 0;
+  if ((std::fflush(f_) != 0 || std::ferror(f_)) && error_ == 0) error_ = errno ? errno : EIO;
+  return error_ == 0;
+}
+
+std::string CsvLog::close() {
+  if (f_) {
+    (void)flush();
+    if (std::fclose(f_) != 0 && error_ == 0) error_ = errno ? errno : EIO;
+    f_ = nullptr;
+  }
+  return error_ == 0 ? std::string() : path_ + ": " + std::strerror(error_);
 }
 
 int CsvLog::column(const std::string& name) const {

@@ -21,20 +21,15 @@ void SideStats::add(double t_s, const SideRecord& s) {
   last_cell_ = cell;
   if (tau_grid_.size() == s.tau.size()) tv_ += (s.tau - tau_grid_).cwiseAbs().sum();
   tau_grid_ = s.tau;
-  if (s.Xdot.size()) speeds_.push_back(s.Xdot.norm());
+  if (s.Xdot.size()) speeds_.add(s.Xdot.norm());
 }
 
 nlohmann::json SideStats::finish(double sim_time_s) const {
   using nlohmann::json;
   if (ticks_ == 0) return nullptr;
-  std::vector<double> v = speeds_;
-  double p99 = 0.0, vmax = 0.0;
-  if (!v.empty()) {
-    const auto k = static_cast<std::size_t>(std::floor(0.99 * static_cast<double>(v.size() - 1)));
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-    p99 = v[k];
-    vmax = *std::max_element(v.begin(), v.end());
-  }
+  const bool any = speeds_.count() > 0;
+  const double p99 = any ? speeds_.percentile(0.99) : 0.0;  // to the 1 mm/s bin
+  const double vmax = any ? speeds_.max() : 0.0;             // exact
   return {{"max_abs_torque", max_tau_},
           {"max_abs_torque_t_s", max_tau_t_},
           {"max_abs_torque_after_settle", max_tau_settled_},
@@ -44,7 +39,7 @@ nlohmann::json SideStats::finish(double sim_time_s) const {
           {"saturated_fraction", static_cast<double>(saturated_) / static_cast<double>(ticks_)},
           {"implicit_fallback_ticks", fallbacks_},
           {"torque_variation_Nm_per_s", sim_time_s > 0 ? tv_ / sim_time_s : 0.0},
-          {"tip_speed_m_s", {{"max", vmax}, {"p99", p99}, {"grid_hz", kGridHz}, {"samples", v.size()}}}};
+          {"tip_speed_m_s", {{"max", vmax}, {"p99", p99}, {"grid_hz", kGridHz}, {"samples", speeds_.count()}}}};
 }
 
 SummaryBuilder::SummaryBuilder(std::string scenario, std::vector<Phase> full, bool has_obstacles, bool has_walls)

@@ -13,6 +13,7 @@ enum ExitCode : int {
   kExitUnavailable = 5,     // requested plant / device not available (e.g. --plant hardware)
   kExitTransport = 6,       // the DDS participant or an endpoint could not be created
   kExitDiverged = 7,        // own state or torque left the scenario's divergence bounds
+  kExitOutput = 8,          // the session ran, but its log folder could not be written (disk full): named on stderr
 };
 
 }  // namespace teleop::node

@@ -19,12 +19,19 @@ class CsvLog {
   CsvLog& operator=(const CsvLog&) = delete;
 
   void write(const TickRecord& r);
+  // Hands the buffered rows to the kernel, so a killed process keeps them (the nodes call it
+  // about once a second). False once any write failed (disk full, I/O error).
+  bool flush();
+  // Flushes and closes; "" on success, else why (e.g. "No space left on device"). Idempotent.
+  [[nodiscard]] std::string close();
   // 1-based column index of a header name (for plot scripts); 0 if absent.
   [[nodiscard]] int column(const std::string& name) const;
   [[nodiscard]] const std::vector<std::string>& header() const { return header_; }
 
  private:
   std::FILE* f_ = nullptr;
+  std::string path_;
+  int error_ = 0;  // first errno of a failed write or flush
   int nl_, nf_, nx_;
   bool mon_ = false;
   std::vector<std::string> header_;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "teleop/delay/stats.hpp"
 #include "teleop/sim/operator.hpp"
 #include "teleop/sim/records.hpp"
 
@@ -40,7 +41,9 @@ class SideStats {
   double tv_ = 0.0;  // sum over joints of |tau(t_k+1) - tau(t_k)| on the grid
   long last_cell_ = -1;
   model::VecQ tau_grid_;
-  std::vector<double> speeds_;  // tip speed on the grid
+  // Tip speed on the grid, 1 mm/s bins to 100 m/s: constant memory however long the session
+  // (a vector of every sample grew 47 KiB/min in a node, measured by deploy/launch/soak.sh).
+  delay::Histogram speeds_{1e-3, 100000};
 };
 
 class SummaryBuilder {
