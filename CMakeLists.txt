@@ -72,7 +72,7 @@ endif()
 include(GNUInstallDirs)
 set(TELEOP_EXECUTABLES
   teleop_leader teleop_follower teleop_delay_app teleop_sim_app teleop_ping teleop_model_tool
-  teleop_calibrate teleop_pneumatic_emulator teleop_natnet_emulator teleop_clock teleop_record_app)
+  teleop_calibrate teleop_pneumatic_emulator teleop_natnet_emulator teleop_clock teleop_record_app teleop_replay)
 foreach(exe IN LISTS TELEOP_EXECUTABLES)
   if(TARGET ${exe})
     install(TARGETS ${exe} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

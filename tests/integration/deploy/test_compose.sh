@@ -100,6 +100,20 @@ print("PASS: compose cycle")
 PY
 log "down"
 "${COMPOSE[@]}" down -t 2 >/dev/null 2>&1
+# The record service closed its file on SIGTERM: an indexed MCAP holding both domains' states.
+log "check the recording"
+[ -s "$OUT/session.mcap" ] || { log "FAIL: no session.mcap from the record service"; exit 1; }
+"$BUILD/tools/teleop_record/teleop_record" --export csv "$OUT/session.mcap" --out "$OUT/csv" > "$OUT/export.json"
+python3 - "$OUT/export.json" <<'PY'
+import json, sys
+e = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
+rows = e.get("rows", {})
+need = [t for t in rows if t.endswith("rt/teleop/leader/state")]
+print(json.dumps({"recovered": e.get("recovered"), "tables": len(rows), "leader_state_rows": [rows[t] for t in need]}))
+if e.get("recovered") or len(need) != 2 or min(rows[t] for t in need) < 1000:
+    print("FAIL: the recording is not a clean file with the leader's states on both domains"); sys.exit(1)
+print("PASS: recording")
+PY
 left=$(podman network ls --format '{{.Name}}' | grep -c "^${PROJECT}_" || true)
 for n in $(podman network ls --format '{{.Name}}' | grep "^${PROJECT}_" || true); do podman network rm -f "$n" >/dev/null; done
 log "networks left by compose down: $left (removed)"
