@@ -1,5 +1,8 @@
 #include "teleop/node/gate.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace teleop::node {
 
 const char* to_string(GateMode m) noexcept {
@@ -23,6 +26,7 @@ const char* to_string(GateCause c) noexcept {
     case GateCause::resync_done: return "resync_done";
     case GateCause::shutdown: return "shutdown";
     case GateCause::supervisor: return "supervisor";
+    case GateCause::late_join: return "late_join";
   }
   return "unknown";
 }
@@ -32,6 +36,7 @@ HoldGate::HoldGate(const GateConfig& c, int task_dim) : c_(c) {
   out_.Xdot_ref = model::VecX::Zero(task_dim);
   held_ = model::VecX::Zero(task_dim);
   offset_ = model::VecX::Zero(task_dim);
+  remote0_ = model::VecX::Zero(task_dim);
 }
 
 void HoldGate::enter(GateMode m, GateCause c) noexcept {
@@ -40,9 +45,12 @@ void HoldGate::enter(GateMode m, GateCause c) noexcept {
   out_.changed = true;
 }
 
-void HoldGate::start(const model::VecX& own_X) noexcept {
+void HoldGate::start(const model::VecX& own_X, bool joined_late) noexcept {
   held_ = own_X;
-  enter(GateMode::run, GateCause::session_start);
+  out_.X_ref = own_X;
+  out_.Xdot_ref.setZero();
+  if (joined_late) enter(GateMode::hold, GateCause::late_join);
+  else enter(GateMode::run, GateCause::session_start);
 }
 
 const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
@@ -68,6 +76,9 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
     enter(GateMode::hold, why);
   } else if (out_.mode == GateMode::hold && couple && !in.shutdown) {
     offset_ = held_ - *in.remote_X;  // the reference starts where the hold left it: no jump
+    remote0_ = *in.remote_X;
+    closing_speed_ = 0.0;
+    blend_s_ = 0.0;
     enter(GateMode::resync, GateCause::peer_back);
   }
   switch (out_.mode) {
@@ -81,22 +92,35 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
       out_.Xdot_ref.setZero();
       break;
     case GateMode::resync: {
-      // The offset to the peer's (moving) state closes at the resync speed.
+      // Relative to the peer, the offset closes on a trapezoidal speed profile: accelerate to the
+      // resync speed in resync_ramp_s, brake on sqrt(2 a d) so the last step lands at about
+      // 2 a dt (1 mm/s at the defaults) instead of switching the closing speed off at once.
+      const double ramp = std::max(c_.resync_ramp_s, dt);
+      const double v = c_.resync_speed_m_s, a = v / ramp;
       const double n = offset_.norm();
-      const double max_step = c_.resync_speed_m_s * dt;
-      if (n <= max_step) {  // the last step is bounded too: no snap onto the peer
-        offset_.setZero();
+      closing_speed_ = std::min({v, closing_speed_ + a * dt, std::sqrt(2.0 * a * n)});
+      const double step = std::min(closing_speed_ * dt, n);
+      out_.Xdot_ref = *in.remote_Xdot;
+      if (n > 0.0) {
+        out_.Xdot_ref.noalias() -= offset_ * (step / (n * dt));
+        offset_ *= (n - step) / n;
+      }
+      // The peer's motion since the resync began enters with a smoothstep weight w over the same
+      // ramp: at the start the reference is at rest where the hold left it (Xdot_ref = 0).
+      blend_s_ = std::min(blend_s_ + dt, ramp);
+      const double tau = blend_s_ / ramp;
+      const double w = tau * tau * (3.0 - 2.0 * tau), w_dot = 6.0 * tau * (1.0 - tau) / ramp;
+      if (offset_.isZero(0.0) && tau >= 1.0) {
         held_ = *in.remote_X;
         out_.X_ref = *in.remote_X;
         out_.Xdot_ref = *in.remote_Xdot;
         enter(GateMode::run, GateCause::resync_done);
         break;
       }
-      const model::VecX closing = offset_ * (max_step / n);
-      offset_ -= closing;
-      held_ = *in.remote_X + offset_;
+      out_.Xdot_ref.noalias() -= (1.0 - w) * *in.remote_Xdot;
+      out_.Xdot_ref.noalias() += w_dot * (*in.remote_X - remote0_);
+      held_ = remote0_ + w * (*in.remote_X - remote0_) + offset_;
       out_.X_ref = held_;
-      out_.Xdot_ref = *in.remote_Xdot - closing / dt;
       break;
     }
     case GateMode::sync: break;

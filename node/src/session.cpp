@@ -635,8 +635,14 @@ int run_node(const NodeOptions& o) {
     if (!session && have_E && now_rt >= E - period_ns / 2) {
       session = true;
       late_start_s = t;
-      gate.start(robot.X());
-      record_event(GateMode::run, GateCause::session_start, 0.0);
+      // Started after the session did (a restart mid-session): hold here and resync, never a
+      // jump onto a peer that is elsewhere by now (measured by the fault campaign: 2.4 Nm at once).
+      // 0.5 s: a host stall at start-up (100-200 ms on a loaded VM) is still a session start.
+      constexpr double kLateJoinS = 0.5;
+      const bool joined_late = late_start_s > kLateJoinS;
+      gate.start(robot.X(), joined_late);
+      record_event(joined_late ? GateMode::hold : GateMode::run,
+                   joined_late ? GateCause::late_join : GateCause::session_start, 0.0);
       loop.stats().reset();
     }
     if (!session && !have_E && runtime::monotonic_ns() > stream_wait_deadline) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "../node/proc.hpp"
+#include "../record/record_support.hpp"
 #include "beast_client.hpp"
 #include "teleop/transport/participant.hpp"
 #include "teleop/transport/raw_capture.hpp"
@@ -55,23 +56,6 @@ std::int64_t realtime_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-// Reliable states, so every sample reaches the dashboard and equality checks can pick any.
-std::string write_test_qos(const std::string& dir) {
-  const std::string path = dir + "/qos.yaml";
-  std::ofstream f(path);
-  f << "qos:\n";
-  auto cls = [&](const char* name, const char* rel, const char* dur, int depth) {
-    f << "  " << name << ":\n    reliability: " << rel << "\n    durability: " << dur
-      << "\n    history: keep_last\n    depth: " << depth
-      << "\n    deadline_ms: infinite\n    liveliness: automatic\n    lease_ms: infinite\n";
-  };
-  cls("state", "reliable", "volatile", 256);
-  cls("announce", "reliable", "transient_local", 1);
-  cls("monitor", "reliable", "volatile", 16);
-  cls("clock_sync", "best_effort", "volatile", 8);
-  cls("ping", "best_effort", "volatile", 16);
-  return path;
-}
 
 tp::TaskSpaceState make_state(tp::Role role, std::uint64_t seq) {
   tp::TaskSpaceState s;
@@ -197,7 +181,8 @@ class TeleopDashboard : public ::testing::Test {
  protected:
   void SetUp() override {
     dir = teleop::test::fresh_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    qos_file = write_test_qos(dir);
+    // Reliable states, so every sample reaches the dashboard and equality checks can pick any.
+    qos_file = teleop::test::write_test_qos(dir, 256);
     qos = tp::load_qos_profile(qos_file);
     t_start = realtime_ns();
   }

@@ -1,4 +1,4 @@
-// What the recorder and replay integration tests share: a reliable deep QoS profile (so every
+// What the recorder, replay and dashboard integration tests share: a reliable deep QoS profile (so every
 // sample can be counted), deterministic leader samples, a publisher of them, the recorder as a
 // child process and its log.
 #pragma once
@@ -24,8 +24,6 @@ namespace teleop::test {
 namespace tp = teleop::transport;
 using namespace std::chrono_literals;
 
-inline const std::string kRecord = TELEOP_RECORD_EXE;
-
 inline std::int64_t realtime_ns() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
@@ -34,7 +32,7 @@ inline std::int64_t realtime_ns() {
 
 // The built-in profile with a reliable, deep state class: once both sides have matched, every
 // sample arrives, so the test can count them exactly.
-inline std::string write_test_qos(const std::string& dir) {
+inline std::string write_test_qos(const std::string& dir, int state_depth = 2000) {
   const std::string path = dir + "/qos.yaml";
   std::ofstream f(path);
   f << "qos:\n";
@@ -43,7 +41,7 @@ inline std::string write_test_qos(const std::string& dir) {
       << "\n    history: keep_last\n    depth: " << depth
       << "\n    deadline_ms: infinite\n    liveliness: automatic\n    lease_ms: infinite\n";
   };
-  cls("state", "reliable", "volatile", 2000);
+  cls("state", "reliable", "volatile", state_depth);
   cls("announce", "reliable", "transient_local", 1);
   cls("monitor", "reliable", "volatile", 16);
   cls("clock_sync", "best_effort", "volatile", 8);
@@ -123,6 +121,9 @@ struct Publisher {
   tp::Writer<tp::SessionAnnounce> announce;
 };
 
+#ifdef TELEOP_RECORD_EXE  // the tests that run teleop_record (the dashboard's test does not)
+inline const std::string kRecord = TELEOP_RECORD_EXE;
+
 // The recorder as a child process, ready once its readers of `sources` matched the publishers.
 struct Recorder {
   Recorder(const std::string& dir, const std::vector<std::string>& args) : log(dir + "/record.log") {
@@ -137,6 +138,7 @@ struct Recorder {
   std::string log;
   std::unique_ptr<Proc> proc;
 };
+#endif
 
 inline void publish(Publisher& pub, std::uint32_t session, std::uint64_t n, std::chrono::microseconds gap) {
   ASSERT_TRUE(pub.announce.write(make_announce(session)));

@@ -84,12 +84,14 @@ TEST(HoldGate, PeerBackRampsAtTheResyncSpeedThenRuns) {
   }
   EXPECT_EQ(r.gate->mode(), node::GateMode::run);
   EXPECT_LE(max_step, 0.1 * 1e-3 + 1e-12);              // never faster than 0.1 m/s
-  EXPECT_NEAR(ticks * 1e-3, 0.5 / 0.1, 0.01);  // and not slower either
+  EXPECT_NEAR(ticks * 1e-3, 0.5 / 0.1 + 0.2, 0.01);  // and not slower: |gap| / speed + the ramp
   EXPECT_TRUE(r.tick(0.0).X_ref.isApprox(r.rX));
 }
 
 // An operator moving away faster than the resync speed: the offset still closes at that speed
-// relative to the peer, so resync ends after |gap| / speed (a position ramp would never end).
+// relative to the peer, so resync ends after |gap| / speed + ramp (a position ramp would never
+// end). The peer's own motion is blended in over the first ramp (0.2 s), so the relative bound
+// holds from then on.
 TEST(HoldGate, ResyncEndsAfterGapOverSpeedEvenWhenThePeerMovesFasterThanTheRamp) {
   Rig r;
   (void)r.tick(1.0);  // hold at (0, 0, -1); the peer at (0.5, 0, -1), gap 0.5 m
@@ -102,14 +104,40 @@ TEST(HoldGate, ResyncEndsAfterGapOverSpeedEvenWhenThePeerMovesFasterThanTheRamp)
   while (r.gate->mode() == node::GateMode::resync && ticks < 100000) {
     r.rX += r.rXd * 1e-3;  // the peer walks away at 0.3 m/s
     const auto& o = r.tick(0.0);
-    max_rel_step = std::max(max_rel_step, ((o.X_ref - prev_ref) - (r.rX - prev_peer)).norm());
+    if (ticks > 200) max_rel_step = std::max(max_rel_step, ((o.X_ref - prev_ref) - (r.rX - prev_peer)).norm());
     prev_ref = o.X_ref;
     prev_peer = r.rX;
     ++ticks;
   }
   EXPECT_EQ(r.gate->mode(), node::GateMode::run);
-  EXPECT_NEAR(ticks * 1e-3, 0.5 / 0.1, 0.01);
+  EXPECT_NEAR(ticks * 1e-3, 0.5 / 0.1 + 0.2, 0.01);
   EXPECT_LE(max_rel_step, 0.1 * 1e-3 + 1e-12);  // relative to the peer, never faster than 0.1 m/s
+}
+
+// The reference's velocity has no step when resync starts or ends (a step times the law's damping
+// is a torque step: fault campaign finding 3, 0.05-0.09 Nm in one 10 ms row), whether the peer
+// stands still (change per tick a dt = 0.5 mm/s while accelerating, at most 2.5 a dt in the last
+// braking ticks, where sqrt(2 a d) is sampled coarsely; 1.13 mm/s seen) or walks away at 0.3 m/s (the blend's own
+// acceleration, 0.3 m/s x 9 / ramp, at most 13.5 mm/s per tick; it stepped 0.4 m/s at once before).
+TEST(HoldGate, ResyncReferenceVelocityHasNoStepAtEitherEnd) {
+  for (const double peer_speed : {0.0, 0.3}) {
+    Rig r;
+    (void)r.tick(1.0);  // hold: Xdot_ref = 0
+    r.rXd = v3(peer_speed, 0, 0);
+    VecX prev = VecX::Zero(3);
+    double max_dv = 0.0;
+    int ticks = 0;
+    for (; ticks < 100000; ++ticks) {
+      r.rX += r.rXd * 1e-3;
+      const auto& o = r.tick(0.0);
+      max_dv = std::max(max_dv, (o.Xdot_ref - prev).norm());
+      prev = o.Xdot_ref;
+      if (o.mode == node::GateMode::run) break;
+    }
+    ASSERT_EQ(r.gate->mode(), node::GateMode::run) << peer_speed;
+    max_dv = std::max(max_dv, (r.tick(0.0).Xdot_ref - prev).norm());  // first run tick
+    EXPECT_LE(max_dv, peer_speed == 0.0 ? 1.25e-3 : 13.5e-3 + 1e-9) << peer_speed;
+  }
 }
 
 TEST(HoldGate, ShutdownHolds) {
@@ -138,6 +166,27 @@ TEST(HoldGate, SupervisorWithholdingCouplingHoldsAndOnlyItsConsentResyncs) {
 TEST(HoldGate, SilenceIsNamedEvenWhenTheSupervisorAlsoWithholds) {
   Rig r;
   EXPECT_EQ(r.tick(0.2, true, false, false).cause, node::GateCause::peer_silent);
+}
+
+// A node restarted mid-session finds its peer wherever the operator took it: it holds at its own
+// position and closes the gap at the resync speed (fault campaign, kill_follower: before, it
+// coupled at once to a leader 0.08 m away).
+TEST(HoldGate, ALateJoinerHoldsWhereItIsAndResyncsWithoutAJump) {
+  Rig r;
+  r.gate->start(r.own, /*joined_late=*/true);
+  EXPECT_EQ(r.gate->mode(), node::GateMode::hold);
+  const node::GateOutput& o = r.tick(0.0);
+  EXPECT_EQ(o.mode, node::GateMode::resync);
+  EXPECT_EQ(o.cause, node::GateCause::peer_back);
+  EXPECT_LT((o.X_ref - r.own).norm(), 0.1 * 1e-3 + 1e-12) << "the first reference is its own position, one ramp step on";
+  int ticks = 1;
+  while (r.gate->mode() == node::GateMode::resync && ticks < 10000) {
+    (void)r.tick(0.0);
+    ++ticks;
+  }
+  EXPECT_EQ(r.gate->mode(), node::GateMode::run);
+  EXPECT_NEAR(ticks, 5200, 5) << "0.5 m at 0.1 m/s, plus the 0.2 s ramp";
+  EXPECT_STREQ(node::to_string(node::GateCause::late_join), "late_join");
 }
 
 }  // namespace

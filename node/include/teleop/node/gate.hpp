@@ -14,7 +14,7 @@
 namespace teleop::node {
 
 enum class GateMode : std::uint8_t { sync = 0, run = 1, hold = 3, resync = 5 };
-enum class GateCause : std::uint8_t { none, session_start, peer_silent, peer_unmatched, peer_not_alive, peer_back, resync_done, shutdown, supervisor };
+enum class GateCause : std::uint8_t { none, session_start, peer_silent, peer_unmatched, peer_not_alive, peer_back, resync_done, shutdown, supervisor, late_join };
 [[nodiscard]] const char* to_string(GateMode m) noexcept;
 [[nodiscard]] const char* to_string(GateCause c) noexcept;
 
@@ -25,6 +25,12 @@ struct GateConfig {
   // this speed, and resync ends after |gap| / speed however the peer moves (a ramp chasing the
   // peer's position would never end while the operator moves faster than it).
   double resync_speed_m_s = 0.1;
+  // Time to reach that speed, and to brake from it (a trapezoidal speed profile), and over which
+  // the peer's own motion is blended in: the reference's velocity is continuous when resync
+  // starts and ends (a velocity step times the law's damping is a torque step: 0.05-0.09 Nm per
+  // 10 ms at a resync start or end in the fault campaign, with the velocity switched at once).
+  // Resync then lasts |gap| / speed + this.
+  double resync_ramp_s = 0.2;
   bool hold_tracks_self = false;   // leader: hold reference follows its own tip (no coupling force)
 };
 
@@ -49,8 +55,10 @@ struct GateOutput {
 class SafetyGate {
  public:
   virtual ~SafetyGate() = default;
-  // Enter run at the session start (the peer's stream is present).
-  virtual void start(const model::VecX& own_X) noexcept = 0;
+  // Enter run at the session start (the peer's stream is present). A node that joins a session
+  // already running (restarted mid-session: its peer is wherever the operator took it) enters
+  // hold at its own position instead, and resyncs at the resync speed like a returning peer.
+  virtual void start(const model::VecX& own_X, bool joined_late = false) noexcept = 0;
   [[nodiscard]] virtual const GateOutput& update(const GateInput& in, double dt) noexcept = 0;
   [[nodiscard]] virtual GateMode mode() const noexcept = 0;
 };
@@ -58,7 +66,7 @@ class SafetyGate {
 class HoldGate final : public SafetyGate {
  public:
   explicit HoldGate(const GateConfig& c, int task_dim);
-  void start(const model::VecX& own_X) noexcept override;
+  void start(const model::VecX& own_X, bool joined_late = false) noexcept override;
   [[nodiscard]] const GateOutput& update(const GateInput& in, double dt) noexcept override;
   [[nodiscard]] GateMode mode() const noexcept override { return out_.mode; }
 
@@ -67,7 +75,10 @@ class HoldGate final : public SafetyGate {
   GateConfig c_;
   GateOutput out_;
   model::VecX held_;
-  model::VecX offset_;  // resync: reference minus the peer's state, closing at resync_speed_m_s
+  model::VecX offset_;   // resync: reference minus the peer's state, closing at closing_speed_
+  model::VecX remote0_;  // resync: the peer's state when it began (its motion since is blended in)
+  double closing_speed_ = 0.0;  // resync: the offset's closing speed now (trapezoidal profile)
+  double blend_s_ = 0.0;        // resync: time since it began, up to resync_ramp_s
 };
 
 }  // namespace teleop::node
