@@ -26,7 +26,9 @@ add_library(teleop_bridge
   src/pneumatic_link.cpp
   src/torque_map.cpp
   src/calibration_fit.cpp
+  src/natnet_version.cpp
   src/natnet_parser.cpp
+  src/natnet_modeldef.cpp
   src/natnet_client.cpp
   src/configuration_estimator.cpp
   src/hardware_plant.cpp

@@ -78,13 +78,23 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
 
   const YAML::Node n = root["natnet"];
   if (!n || !n.IsMap()) c.fail("natnet", "missing or not a map");
-  c.keys(n, "natnet", {"server", "local", "multicast", "group", "command_port", "data_port"});
+  c.keys(n, "natnet", {"server", "local", "multicast", "group", "command_port", "data_port", "bitstream"});
   h.natnet.server_address = c.get<std::string>(n, "server", "natnet.server", "127.0.0.1");
   h.natnet.local_address = c.get<std::string>(n, "local", "natnet.local", "0.0.0.0");
   h.natnet.multicast = c.get<bool>(n, "multicast", "natnet.multicast", false);
   h.natnet.multicast_group = c.get<std::string>(n, "group", "natnet.group", natnet::kDefaultMulticastGroup);
   h.natnet.command_port = c.get<std::uint16_t>(n, "command_port", "natnet.command_port", natnet::kCommandPort);
   h.natnet.data_port = c.get<std::uint16_t>(n, "data_port", "natnet.data_port", natnet::kDataPort);
+  // Optional: the stream version to switch Motive to ("Bitstream,M.m"; unicast, 4.x servers).
+  if (n["bitstream"]) {
+    const auto text = c.get<std::string>(n, "bitstream", "natnet.bitstream", "");
+    try {
+      h.natnet.requested_version = natnet::parse_supported_version(text, "natnet.bitstream");
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(path + ": " + e.what());
+    }
+    if (h.natnet.multicast) c.fail("natnet.bitstream", "Motive switches the stream version for unicast clients only");
+  }
 
   const std::string cal = c.need<std::string>(root, "calibration", "calibration");
   std::filesystem::path cal_path(cal);
@@ -93,7 +103,8 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
 
   const YAML::Node e = root["estimator"];
   if (!e || !e.IsMap()) c.fail("estimator", "missing or not a map");
-  c.keys(e, "estimator", {"kind", "clusters", "lateral_side", "rigid_bodies", "alignment", "chart", "hold_s", "alpha", "beta"});
+  c.keys(e, "estimator", {"kind", "clusters", "lateral_side", "rigid_bodies", "rigid_body_names", "alignment",
+                       "chart", "hold_s", "alpha", "beta"});
   const std::string kind = c.need<std::string>(e, "kind", "estimator.kind");
   if (kind == "planar") {
     PlanarEstimatorConfig p;
@@ -119,16 +130,30 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
   } else if (kind == "spatial") {
     SpatialEstimatorConfig p;
     const YAML::Node rb = e["rigid_bodies"];
-    if (!rb || !rb.IsSequence()) c.fail("estimator.rigid_bodies", "expected a list of rigid-body ids");
-    for (std::size_t i = 0; i < rb.size(); ++i) {
-      try {
-        p.rigid_bodies.push_back(rb[i].as<std::int32_t>());
-      } catch (const YAML::Exception&) {
-        c.fail("estimator.rigid_bodies[" + std::to_string(i) + "]", "must be an integer");
+    const YAML::Node names = e["rigid_body_names"];
+    if (rb && names) c.fail("estimator.rigid_body_names", "give rigid_bodies (ids) or rigid_body_names, not both");
+    if (names) {
+      // Names as Motive lists them; resolved to ids from its model definitions at start-up.
+      if (!names.IsSequence()) c.fail("estimator.rigid_body_names", "expected a list of Motive rigid-body names");
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        const std::string f = "estimator.rigid_body_names[" + std::to_string(i) + "]";
+        if (!names[i].IsScalar() || names[i].Scalar().empty()) c.fail(f, "must be a non-empty name");
+        h.rigid_body_names.push_back(names[i].Scalar());
+        p.rigid_bodies.push_back(0);  // placeholder until start() resolves the name
+      }
+    } else {
+      if (!rb || !rb.IsSequence())
+        c.fail("estimator.rigid_bodies", "expected a list of rigid-body ids (or rigid_body_names: a list of names)");
+      for (std::size_t i = 0; i < rb.size(); ++i) {
+        try {
+          p.rigid_bodies.push_back(rb[i].as<std::int32_t>());
+        } catch (const YAML::Exception&) {
+          c.fail("estimator.rigid_bodies[" + std::to_string(i) + "]", "must be an integer");
+        }
       }
     }
-    if (p.rigid_bodies.size() != h.calibration.segments.size() + 1)
-      c.fail("estimator.rigid_bodies", "need segments + 1 rigid bodies");
+    const char* list = names ? "estimator.rigid_body_names" : "estimator.rigid_bodies";
+    if (p.rigid_bodies.size() != h.calibration.segments.size() + 1) c.fail(list, "need segments + 1 rigid bodies");
     // Optional: per body, the rotation [qx, qy, qz, qw] from its frame to the backbone frame.
     if (const YAML::Node al = e["alignment"]) {
       if (!al.IsSequence() || al.size() != p.rigid_bodies.size())
@@ -186,6 +211,25 @@ HardwarePlant::HardwarePlant(HardwarePlantConfig cfg)
 
 bool HardwarePlant::start(Clock::time_point deadline) {
   mocap_->open();
+  const bool by_name = !cfg_.rigid_body_names.empty();
+  if (by_name || cfg_.natnet.requested_version.major != 0) mocap_->connect(deadline, by_name);
+  if (by_name) {
+    auto& spatial = std::get<SpatialEstimatorConfig>(cfg_.estimator);
+    const auto& defs = mocap_->model_definitions();
+    for (std::size_t i = 0; i < cfg_.rigid_body_names.size(); ++i) {
+      const auto* rb = defs.find_rigid_body(cfg_.rigid_body_names[i]);
+      if (!rb) {
+        std::string known;
+        for (const auto& d : defs.rigid_bodies) known += (known.empty() ? "" : ", ") + d.name;
+        throw std::runtime_error("estimator.rigid_body_names[" + std::to_string(i) + "]: '" + cfg_.rigid_body_names[i] +
+                                 "' is not a rigid body in Motive's model definitions (it has: " +
+                                 (known.empty() ? "none" : known) + ")");
+      }
+      spatial.rigid_bodies[i] = rb->id;
+    }
+    estimator_ = make_estimator(cfg_);
+    estimate_ = estimator_.estimate(0.0);
+  }
   return link_.connect(deadline);
 }
 

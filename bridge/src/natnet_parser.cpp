@@ -3,6 +3,8 @@
 #include <bit>
 #include <cstring>
 
+#include "natnet_reader.hpp"
+
 namespace teleop::bridge::natnet {
 
 static_assert(std::endian::native == std::endian::little, "NatNet is little-endian; add byte swaps");
@@ -17,55 +19,12 @@ const char* to_string(ParseError e) noexcept {
     case ParseError::kSectionSizeMismatch: return "section size mismatch";
     case ParseError::kUnsupportedVersion: return "unsupported version";
     case ParseError::kUnterminatedString: return "unterminated string";
+    case ParseError::kUnknownDataset: return "unknown dataset type";
   }
   return "?";
 }
 
 namespace {
-
-// Cursor over the payload; the first failure sticks, so call sites check once per item.
-class Reader {
- public:
-  explicit Reader(std::span<const std::uint8_t> d) noexcept : d_(d) {}
-  template <class T>
-  [[nodiscard]] bool get(T& v) noexcept {
-    if (d_.size() - off_ < sizeof(T)) return fail(ParseError::kTruncated);
-    std::memcpy(&v, d_.data() + off_, sizeof(T));
-    off_ += sizeof(T);
-    return true;
-  }
-  [[nodiscard]] bool skip(std::size_t n) noexcept {
-    if (d_.size() - off_ < n) return fail(ParseError::kTruncated);
-    off_ += n;
-    return true;
-  }
-  [[nodiscard]] bool skip_string() noexcept {
-    const void* nul = std::memchr(d_.data() + off_, 0, d_.size() - off_);
-    if (!nul) return fail(ParseError::kUnterminatedString);
-    off_ = static_cast<std::size_t>(static_cast<const std::uint8_t*>(nul) - d_.data()) + 1;
-    return true;
-  }
-  // A count must be >= 0 and its items (min_item bytes each) must fit in what is left.
-  [[nodiscard]] bool count(std::int32_t& n, std::size_t min_item) noexcept {
-    if (!get(n)) return false;
-    if (n < 0) return fail(ParseError::kBadCount);
-    if (min_item > 0 && static_cast<std::size_t>(n) > (d_.size() - off_) / min_item)
-      return fail(ParseError::kBadCount);
-    return true;
-  }
-  [[nodiscard]] bool fail(ParseError e) noexcept {
-    if (error_ == ParseError::kOk) error_ = e;
-    return false;
-  }
-  [[nodiscard]] std::size_t offset() const noexcept { return off_; }
-  [[nodiscard]] std::size_t left() const noexcept { return d_.size() - off_; }
-  [[nodiscard]] ParseError error() const noexcept { return error_; }
-
- private:
-  std::span<const std::uint8_t> d_;
-  std::size_t off_{0};
-  ParseError error_{ParseError::kOk};
-};
 
 // 4.1+: reads the section's byte size after its count; the section must fit.
 bool section_size(Reader& r, bool sized, std::int32_t& bytes) noexcept {
@@ -183,7 +142,7 @@ ParseError parse_server_info(std::span<const std::uint8_t> payload, ServerInfo& 
 }
 
 ParseError parse_frame(std::span<const std::uint8_t> payload, Version v, FrameOfData& out) noexcept {
-  if (v.major < 3) return ParseError::kUnsupportedVersion;
+  if (!is_supported(v)) return ParseError::kUnsupportedVersion;
   const bool sized = v.has_section_sizes();
   Reader r(payload);
   out.rigid_body_count = out.rigid_bodies_dropped = 0;
@@ -231,6 +190,17 @@ ParseError parse_frame(std::span<const std::uint8_t> payload, Version v, FrameOf
   if (sized && !(r.get(out.precision_timestamp_s) && r.get(out.precision_timestamp_fraction))) return r.error();
   if (!(r.get(out.params) && r.get(end_of_data))) return r.error();
   return ParseError::kOk;
+}
+
+ParseError parse_response(std::span<const std::uint8_t> payload, Response& out) noexcept {
+  out = Response{};
+  Reader r(payload);
+  if (payload.size() == 4) {
+    out.has_code = true;
+    (void)r.get(out.code);
+    return ParseError::kOk;
+  }
+  return r.string(out.text) ? ParseError::kOk : r.error();
 }
 
 }  // namespace teleop::bridge::natnet

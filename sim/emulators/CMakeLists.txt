@@ -8,6 +8,7 @@ add_library(teleop_sim_emulators
   src/pcc_rig.cpp
   src/rig_geometry.cpp
   src/natnet_writer.cpp
+  src/natnet_commands.cpp
   src/natnet_server.cpp
 )
 add_library(teleop::sim_emulators ALIAS teleop_sim_emulators)

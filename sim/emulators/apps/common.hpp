@@ -4,10 +4,11 @@
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
-#include "teleop/bridge/natnet_types.hpp"
+#include "teleop/bridge/natnet_version.hpp"
 
 namespace teleop::sim::emulators::app {
 
@@ -18,11 +19,16 @@ inline void install_signals() {
   std::signal(SIGTERM, on_signal);
 }
 
-inline bridge::natnet::Version parse_version(const std::string& s) {
-  unsigned a = 0, b = 0;
-  if (std::sscanf(s.c_str(), "%u.%u", &a, &b) < 1 || a > 255 || b > 255)
-    throw std::runtime_error("--natnet-version: expected MAJOR.MINOR, got '" + s + "'");
-  return {static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b), 0, 0};
+// --natnet-version: one of the supported versions, else the reason on stderr and exit code 2
+// (a usage error; the emulator must not stream a layout Motive never sends).
+inline constexpr int kUsageExit = 2;
+inline std::optional<bridge::natnet::Version> natnet_version_arg(const char* program, const std::string& s) {
+  try {
+    return bridge::natnet::parse_supported_version(s, "--natnet-version");
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+    return std::nullopt;
+  }
 }
 
 // Sleeps to an absolute deadline so one late tick does not shift every later one.

@@ -14,8 +14,11 @@
 namespace em = teleop::sim::emulators;
 
 int main(int argc, char** argv) {
-  CLI::App app{"NatNet server emulator: answers NAT_CONNECT/keep-alive, streams FRAMEOFDATA (NatNet 3.0/3.1/4.1)\n"
-               "unicast or multicast, with configurable rate, noise, latency, dropouts and occlusions. Motion:\n"
+  CLI::App app{"NatNet server emulator: answers NAT_CONNECT/keep-alive, NAT_REQUEST_MODELDEF (marker set \"rig\",\n"
+               "rigid bodies \"base\", \"segment_1\", ...) and NAT_REQUEST (\"Bitstream,M.m\" switches the stream version\n"
+               "as Motive 3.x does; refused with a response in multicast or for an unsupported version), streams\n"
+               "FRAMEOFDATA (NatNet 3.0, 3.1, 4.0, 4.1: docs/bridge.md) unicast or multicast, with configurable rate,\n"
+               "noise, latency, dropouts and occlusions. Motion:\n"
                "q_i(t) = amplitude sin(2 pi t / period + i) (planar); theta_i = |that| + 0.05, phi_i = 0.5 t + i (spatial)."};
   em::NatNetServerConfig nc;
   std::string version = "4.1", mode = "planar";
@@ -27,7 +30,9 @@ int main(int argc, char** argv) {
   app.add_option("--segments", segments, "segments")->check(CLI::Range(1, 12));
   app.add_option("--bind", nc.bind_address, "server address");
   app.add_option("--port", nc.command_port, "command port (0 = ephemeral)");
-  app.add_option("--natnet-version", version, "NatNet version streamed (3.0, 3.1, 4.1)");
+  app.add_option("--natnet-version", version,
+                 "NatNet version streamed: 3.0, 3.1, 4.0 (frames as 3.x) or 4.1 (section sizes, assets,\n"
+                 "precision timestamp); anything else exits with code 2");
   app.add_flag("--multicast", nc.multicast, "stream to the multicast group");
   app.add_option("--group", nc.multicast_group, "multicast group");
   app.add_option("--data-port", nc.data_port, "multicast data port");
@@ -42,9 +47,12 @@ int main(int argc, char** argv) {
   app.add_option("--segment-length", geo.segment_length_m, "segment length [m]");
   app.add_option("--duration-s", duration_s, "stop after this long (0 = until SIGINT/SIGTERM)");
   CLI11_PARSE(app, argc, argv);
+  const auto v = em::app::natnet_version_arg("teleop_natnet_emulator", version);
+  if (!v) return em::app::kUsageExit;
 
   try {
-    nc.version = em::app::parse_version(version);
+    nc.version = *v;
+    nc.model_definitions = em::rig_model_definitions(geo, segments + 1);
     nc.latency_s = latency_ms * 1e-3;
     em::NatNetServer server(nc);
     std::printf("natnet emulator: %s:%u, NatNet %s, %s, %.0f Hz\n", nc.bind_address.c_str(), server.command_port(),

@@ -128,7 +128,8 @@ int main(int argc, char** argv) {
   app.add_flag("--natnet", natnet, "also run a NatNet server streaming the plant");
   app.add_option("--natnet-bind", nc.bind_address, "NatNet server address");
   app.add_option("--natnet-port", nc.command_port, "NatNet command port (0 = ephemeral)");
-  app.add_option("--natnet-version", version, "NatNet version streamed (3.0, 3.1, 4.1)");
+  app.add_option("--natnet-version", version,
+                 "NatNet version streamed: 3.0, 3.1, 4.0 or 4.1 (docs/bridge.md); anything else exits with code 2");
   app.add_flag("--multicast", multicast, "stream to the multicast group instead of unicast clients");
   app.add_option("--rate", rate_hz, "frame rate [Hz]")->check(CLI::Range(1.0, 1000.0));
   app.add_option("--noise", nc.noise_m, "marker position noise, std per axis [m]");
@@ -144,6 +145,8 @@ int main(int argc, char** argv) {
   app.add_option("--csv-noise", csv_noise, "curvature noise added to the step-response CSV [rad]");
   app.add_option("--hold-s", hold_s, "how long each step is held before sampling [s]");
   CLI11_PARSE(app, argc, argv);
+  const auto natnet_version = em::app::natnet_version_arg("teleop_pneumatic_emulator", version);
+  if (!natnet_version) return em::app::kUsageExit;
 
   try {
     std::optional<teleop::sim::Scenario> sc;
@@ -191,7 +194,8 @@ int main(int argc, char** argv) {
     em::PtyBoard board(em::PtyBoardConfig{link, boot_delay_ms});
     std::optional<em::NatNetServer> server;
     if (natnet) {
-      nc.version = em::app::parse_version(version);
+      nc.version = *natnet_version;
+      nc.model_definitions = em::rig_model_definitions(geo, pc.segments + 1);
       nc.multicast = multicast;
       nc.latency_s = latency_ms * 1e-3;
       server.emplace(nc);

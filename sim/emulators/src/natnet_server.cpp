@@ -4,17 +4,22 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
+#include "teleop/bridge/natnet_parser.hpp"
+#include "teleop/sim/emulators/natnet_commands.hpp"
 #include "teleop/sim/emulators/natnet_writer.hpp"
 
 namespace teleop::sim::emulators {
 
 namespace bn = teleop::bridge::natnet;
 
-NatNetServer::NatNetServer(NatNetServerConfig cfg) : cfg_(std::move(cfg)), rng_(cfg_.seed) {
+NatNetServer::NatNetServer(NatNetServerConfig cfg) : cfg_(std::move(cfg)), rng_(cfg_.seed), stream_(cfg_.version) {
+  bn::require_supported(cfg_.version, "natnet server: version", false);
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd_ < 0) throw std::runtime_error(std::string("natnet server: socket: ") + std::strerror(errno));
   const int one = 1;
@@ -74,39 +79,65 @@ void NatNetServer::publish(const bn::FrameOfData& truth, std::chrono::steady_clo
   pending_.push_back(p);
 }
 
+void NatNetServer::reply(const std::vector<std::uint8_t>& pkt, const sockaddr_in& to) const noexcept {
+  (void)::sendto(fd_, pkt.data(), pkt.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof(to));
+}
+
+void NatNetServer::answer(const std::uint8_t* data, std::size_t n, const sockaddr_in& from) {
+  bn::PacketView pv;
+  if (bn::parse_packet({data, n}, pv) != bn::ParseError::kOk) return;
+  auto same = [&](const sockaddr_in& c) {
+    return c.sin_addr.s_addr == from.sin_addr.s_addr && c.sin_port == from.sin_port;
+  };
+  switch (pv.message_id) {
+    case bn::kConnect: {
+      if (!cfg_.multicast && std::none_of(clients_.begin(), clients_.end(), same)) clients_.push_back(from);
+      std::uint8_t group[4] = {};
+      ::inet_pton(AF_INET, cfg_.multicast_group.c_str(), group);
+      // SERVERINFO names the version streamed now, so a client that (re)connects after a
+      // "Bitstream" switch parses what it receives.
+      reply(write_server_info_packet("teleop NatNet emulator", stream_, cfg_.clock_hz, cfg_.data_port, cfg_.multicast,
+                                     group),
+            from);
+      break;
+    }
+    case bn::kDisconnect: std::erase_if(clients_, same); break;
+    case bn::kKeepAlive: break;  // keeps NAT/firewall state (and Motive's client list) alive; no answer
+    case bn::kRequestModelDef:
+      reply(write_model_def_packet(cfg_.model_definitions, stream_), from);
+      ++modeldefs_sent_;
+      break;
+    case bn::kRequest: {
+      bn::Response text;  // the request string has the response's shape: NUL-terminated
+      if (bn::parse_response(pv.payload, text) != bn::ParseError::kOk || text.has_code) {
+        reply(write_empty_packet(bn::kUnrecognizedRequest), from);
+        break;
+      }
+      const CommandAnswer a = answer_command(text.text, cfg_.version, stream_, cfg_.multicast);
+      if (!a.log.empty()) std::fprintf(stderr, "natnet server: %s\n", a.log.c_str());
+      // Answer first: frames after the reply are in the new layout, frames before it in the old.
+      reply(a.packet, from);
+      stream_ = a.stream;
+      break;
+    }
+    default: reply(write_empty_packet(bn::kUnrecognizedRequest), from); break;
+  }
+}
+
 void NatNetServer::service(std::chrono::steady_clock::time_point now) {
   std::uint8_t buf[2048];
   for (;;) {
     sockaddr_in from{};
     socklen_t len = sizeof(from);
     const ssize_t n = ::recvfrom(fd_, buf, sizeof(buf), 0, reinterpret_cast<sockaddr*>(&from), &len);
-    if (n < 4) break;
-    std::uint16_t id = 0;
-    std::memcpy(&id, buf, 2);
-    auto known = [&] {
-      for (auto& c : clients_)
-        if (c.sin_addr.s_addr == from.sin_addr.s_addr && c.sin_port == from.sin_port) return true;
-      return false;
-    };
-    if (id == bn::kConnect) {
-      if (!cfg_.multicast && !known()) clients_.push_back(from);
-      std::uint8_t group[4] = {};
-      ::inet_pton(AF_INET, cfg_.multicast_group.c_str(), group);
-      const auto info = write_server_info_packet("teleop NatNet emulator", cfg_.version, cfg_.clock_hz,
-                                                 cfg_.data_port, cfg_.multicast, group);
-      (void)::sendto(fd_, info.data(), info.size(), 0, reinterpret_cast<sockaddr*>(&from), len);
-    } else if (id == bn::kDisconnect) {
-      std::erase_if(clients_, [&](const sockaddr_in& c) {
-        return c.sin_addr.s_addr == from.sin_addr.s_addr && c.sin_port == from.sin_port;
-      });
-    }
-    // NAT_KEEPALIVE needs no answer; it keeps NAT/firewall state (and Motive's client list) alive.
+    if (n < static_cast<ssize_t>(bn::kHeaderBytes)) break;
+    answer(buf, static_cast<std::size_t>(n), from);
   }
   while (!pending_.empty() && pending_.front().due <= now) {
     auto& p = pending_.front();
     p.frame.camera_data_received_ticks = p.frame.camera_mid_exposure_ticks;
     p.frame.transmit_ticks = ticks(now);
-    const auto pkt = write_frame_packet(p.frame, cfg_.version);
+    const auto pkt = write_frame_packet(p.frame, stream_);
     if (cfg_.multicast) {
       sockaddr_in g{};
       g.sin_family = AF_INET;

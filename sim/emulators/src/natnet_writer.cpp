@@ -17,9 +17,17 @@ struct Out {
   }
   std::size_t here() const { return b.size(); }
   void patch_i32(std::size_t at, std::int32_t v) { std::memcpy(b.data() + at, &v, 4); }
+  void str(const std::string& s) { b.insert(b.end(), s.c_str(), s.c_str() + s.size() + 1); }
+  // Header with a placeholder payload size; finish() patches it.
+  explicit Out(std::uint16_t id) : b(bn::kHeaderBytes, 0) { std::memcpy(b.data(), &id, 2); }
+  std::vector<std::uint8_t> finish() {
+    const auto payload = static_cast<std::uint16_t>(b.size() - bn::kHeaderBytes);
+    std::memcpy(b.data() + 2, &payload, 2);
+    return std::move(b);
+  }
 };
 
-// Count, then (4.1+) a placeholder for the section size that close() fills in.
+// Count (or MODELDEF dataset type), then (4.1) a placeholder for the byte size that close() fills in.
 struct Section {
   Out& o;
   bool sized;
@@ -40,9 +48,7 @@ struct Section {
 
 std::vector<std::uint8_t> write_frame_packet(const bn::FrameOfData& f, bn::Version v) {
   const bool sized = v.has_section_sizes();
-  Out o;
-  o.put(std::uint16_t{bn::kFrameOfData});
-  o.put(std::uint16_t{0});  // payload size, patched below
+  Out o(bn::kFrameOfData);
   o.put(f.frame_number);
   Section(o, sized, 0).close();  // marker sets
   Section(o, sized, 0).close();  // legacy unlabeled markers
@@ -86,16 +92,12 @@ std::vector<std::uint8_t> write_frame_packet(const bn::FrameOfData& f, bn::Versi
   }
   o.put(f.params);
   o.put(std::int32_t{0});  // end of data
-  const auto payload = static_cast<std::uint16_t>(o.b.size() - bn::kHeaderBytes);
-  std::memcpy(o.b.data() + 2, &payload, 2);
-  return o.b;
+  return o.finish();
 }
 
 std::vector<std::uint8_t> write_server_info_packet(const std::string& app_name, bn::Version v, std::uint64_t clock_hz,
                                                    std::uint16_t data_port, bool multicast, const std::uint8_t group[4]) {
-  Out o;
-  o.put(std::uint16_t{bn::kServerInfo});
-  o.put(static_cast<std::uint16_t>(bn::kServerInfoBytes));
+  Out o(bn::kServerInfo);
   char name[256] = {};
   std::strncpy(name, app_name.c_str(), sizeof(name) - 1);
   o.b.insert(o.b.end(), name, name + 256);
@@ -107,7 +109,48 @@ std::vector<std::uint8_t> write_server_info_packet(const std::string& app_name, 
   o.put(data_port);
   o.put(static_cast<std::uint8_t>(multicast ? 1 : 0));
   o.b.insert(o.b.end(), group, group + 4);
-  return o.b;
+  return o.finish();
 }
+
+std::vector<std::uint8_t> write_model_def_packet(const bn::ModelDefinitions& defs, bn::Version v) {
+  const bool sized = v.has_dataset_sizes();
+  Out o(bn::kModelDef);
+  o.put(static_cast<std::int32_t>(defs.marker_sets.size() + defs.rigid_bodies.size()));
+  for (const auto& ms : defs.marker_sets) {
+    Section s(o, sized, bn::kMarkerSetDataset);
+    o.str(ms.name);
+    o.put(static_cast<std::int32_t>(ms.marker_names.size()));
+    for (const auto& n : ms.marker_names) o.str(n);
+    s.close();
+  }
+  for (const auto& rb : defs.rigid_bodies) {
+    Section s(o, sized, bn::kRigidBodyDataset);
+    o.str(rb.name);
+    o.put(rb.id);
+    o.put(rb.parent_id);
+    o.put(rb.offset);
+    o.put(static_cast<std::int32_t>(rb.markers.size()));
+    for (const auto& m : rb.markers) o.put(m.offset);
+    for (const auto& m : rb.markers) o.put(m.active_label);
+    if (v.has_rigid_body_marker_names())
+      for (const auto& m : rb.markers) o.str(m.name);
+    s.close();
+  }
+  return o.finish();
+}
+
+std::vector<std::uint8_t> write_response_packet(std::int32_t code) {
+  Out o(bn::kResponse);
+  o.put(code);
+  return o.finish();
+}
+
+std::vector<std::uint8_t> write_response_packet(const std::string& text) {
+  Out o(bn::kResponse);
+  o.str(text);
+  return o.finish();
+}
+
+std::vector<std::uint8_t> write_empty_packet(std::uint16_t id) { return Out(id).finish(); }
 
 }  // namespace teleop::sim::emulators

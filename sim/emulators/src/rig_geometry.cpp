@@ -37,6 +37,25 @@ void add_body(bn::FrameOfData& f, std::int32_t id, const Eigen::Isometry3d& t) {
 
 }  // namespace
 
+std::string rigid_body_name(int cluster) { return cluster == 0 ? "base" : "segment_" + std::to_string(cluster); }
+
+bn::ModelDefinitions rig_model_definitions(const RigGeometry& g, int clusters) {
+  bn::ModelDefinitions d;
+  auto& set = d.marker_sets.emplace_back();
+  set.name = "rig";
+  for (int k = 0; k < clusters; ++k) {
+    const std::string body = rigid_body_name(k);
+    set.marker_names.push_back(body + "_backbone");
+    set.marker_names.push_back(body + "_lateral");
+    auto& rb = d.rigid_bodies.emplace_back();
+    rb.name = body;
+    rb.id = rigid_body_id(k);
+    rb.markers.push_back({{0, 0, 0}, 0, "backbone"});  // active label 0: passive markers
+    rb.markers.push_back({{0, static_cast<float>(g.lateral_offset_m), 0}, 0, "lateral"});
+  }
+  return d;
+}
+
 std::int32_t backbone_marker_id(const RigGeometry& g, int cluster) noexcept {
   return static_cast<std::int32_t>((static_cast<std::uint32_t>(g.model_id) << 16) | static_cast<std::uint32_t>(2 * cluster + 1));
 }

@@ -35,3 +35,10 @@ teleop_add_gtest(test_bridge_natnet_emulator_process SOURCES test_natnet_emulato
 target_compile_definitions(test_bridge_natnet_emulator_process PRIVATE
   TELEOP_NATNET_EMULATOR="$<TARGET_FILE:teleop_natnet_emulator>")
 add_dependencies(test_bridge_natnet_emulator_process teleop_natnet_emulator)
+
+teleop_add_gtest(test_bridge_natnet_commands_process SOURCES test_natnet_commands_process.cpp
+  LIBS teleop::bridge LABELS integration TIMEOUT 90)
+target_compile_definitions(test_bridge_natnet_commands_process PRIVATE
+  TELEOP_NATNET_EMULATOR="$<TARGET_FILE:teleop_natnet_emulator>"
+  TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>")
+add_dependencies(test_bridge_natnet_commands_process teleop_natnet_emulator teleop_pneumatic_emulator)

@@ -1,10 +1,12 @@
 // NatNetClient against the emulated Motive server over loopback UDP: connect, SERVERINFO,
-// frames in 3.1 and 4.1, camera mid-exposure stamped on the host clock, dropouts, multicast.
+// frames in 3.1, 4.0 and 4.1, a "Bitstream" switch, rigid-body names resolved by HardwarePlant, camera mid-exposure stamped on the host clock, dropouts, multicast.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdio>
 #include <thread>
 
+#include "teleop/bridge/hardware_plant.hpp"
 #include "teleop/bridge/natnet_client.hpp"
 #include "teleop/sim/emulators/natnet_server.hpp"
 #include "teleop/sim/emulators/rig_geometry.hpp"
@@ -164,4 +166,68 @@ TEST(NatNetClient, OpenRejectsBadAddressNamingTheField) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("server_address"), std::string::npos) << e.what();
   }
+}
+
+namespace {
+
+// HardwarePlant::start against the in-process server, serviced from a thread while start()
+// blocks. No board is attached: start() returns false after the deadline; names resolve first.
+std::string start_with_names(const std::vector<std::string>& names) {
+  em::RigGeometry g;
+  auto sc = server_config({4, 1, 0, 0});
+  sc.model_definitions = em::rig_model_definitions(g, 4);
+  em::NatNetServer server(sc);
+  std::atomic<bool> stop{false};
+  std::thread service([&] {
+    while (!stop) {
+      server.service(std::chrono::steady_clock::now());
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  tb::HardwarePlantConfig h;
+  h.serial.device = "/nonexistent/teleop_no_board";
+  h.serial.board.segments = 3;
+  h.calibration.segments.resize(3);
+  h.natnet.command_port = server.command_port();
+  h.natnet.connect_retry = 100ms;
+  h.estimator = tb::SpatialEstimatorConfig{{0, 0, 0, 0}, {}};
+  h.rigid_body_names = names;
+  std::string error;
+  try {
+    tb::HardwarePlant plant(h);
+    EXPECT_FALSE(plant.start(tb::Clock::now() + 1500ms));
+    EXPECT_EQ(plant.mocap().model_definitions().rigid_bodies.size(), 4u);
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  stop = true;
+  service.join();
+  return error;
+}
+
+}  // namespace
+
+TEST(NatNetClient, HardwarePlantResolvesRigidBodyNamesFromModelDefinitions) {
+  EXPECT_EQ(start_with_names({"base", "segment_1", "segment_2", "segment_3"}), "");
+  const std::string e = start_with_names({"base", "segment_1", "segment_9", "segment_3"});
+  EXPECT_NE(e.find("estimator.rigid_body_names[2]: 'segment_9' is not a rigid body in Motive's model definitions "
+                   "(it has: base, segment_1, segment_2, segment_3)"),
+            std::string::npos)
+      << e;
+}
+
+TEST(NatNetClient, ParsesNatNet40StreamAndSwitchesBitstreamInProcess) {
+  em::NatNetServer server(server_config({4, 0, 0, 0}));
+  tb::NatNetConfig cc;
+  cc.command_port = server.command_port();
+  cc.connect_retry = 50ms;
+  cc.requested_version = {4, 1, 0, 0};
+  tb::NatNetClient client(cc);
+  client.open();
+  const StreamResult run = stream(server, client, 800ms);
+  EXPECT_GT(run.frames, 20u);
+  EXPECT_EQ(client.stats().parse_errors, 0u);
+  EXPECT_EQ(client.bitstream(), tb::BitstreamState::kAccepted);
+  EXPECT_EQ(server.stream_version(), (teleop::bridge::natnet::Version{4, 1, 0, 0}));
+  EXPECT_EQ(client.stream_version(), server.stream_version());
 }

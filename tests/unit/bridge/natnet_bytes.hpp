@@ -1,4 +1,4 @@
-// Little-endian byte builder for hand-made NatNet packets in the tests.
+// Little-endian byte builder for hand-made NatNet packets in the tests, and the versions they use.
 #pragma once
 
 #include <cstdint>
@@ -6,7 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "teleop/bridge/natnet_version.hpp"
+
 namespace teleop::bridge::testing {
+
+inline constexpr natnet::Version k30{3, 0, 0, 0};
+inline constexpr natnet::Version k31{3, 1, 0, 0};
+inline constexpr natnet::Version k40{4, 0, 0, 0};
+inline constexpr natnet::Version k41{4, 1, 0, 0};
 
 struct Bytes {
   std::vector<std::uint8_t> b;

@@ -135,3 +135,35 @@ TEST(HardwareConfig, SpatialEstimatorChartIsReadAndChecked) {
   const std::string e = error_of(planar);
   EXPECT_NE(e.find("estimator.chart: only for kind spatial"), std::string::npos) << e;
 }
+
+TEST(HardwareConfig, RigidBodiesByNameAndBitstreamAreReadAndChecked) {
+  const auto p = (std::filesystem::temp_directory_path() / ("hw_names_" + std::to_string(::getpid()) + ".yaml")).string();
+  auto write = [&](const std::string& natnet, const std::string& bodies) {
+    std::ofstream(p) << "serial: {device: /dev/ttyACM0}\nnatnet: " << natnet << "\n"
+                     << "calibration: " TELEOP_BRIDGE_CONFIG_DIR "/calibration_emulated.yaml\n"
+                     << "estimator:\n  kind: spatial\n" << bodies;
+  };
+  write("{bitstream: '3.1'}", "  rigid_body_names: [base, segment_1, segment_2, segment_3]\n");
+  const auto h = tb::load_hardware_config(p);
+  ASSERT_EQ(h.rigid_body_names.size(), 4u);
+  EXPECT_EQ(h.rigid_body_names[3], "segment_3");
+  EXPECT_EQ(std::get<tb::SpatialEstimatorConfig>(h.estimator).rigid_bodies.size(), 4u);
+  EXPECT_EQ(h.natnet.requested_version, (tb::natnet::Version{3, 1, 0, 0}));
+  EXPECT_TRUE(tb::load_hardware_config(config_with("data_port: 1511", "data_port: 1511")).rigid_body_names.empty());
+
+  write("{}", "  rigid_bodies: [1, 2, 3, 4]\n  rigid_body_names: [a, b, c, d]\n");
+  EXPECT_NE(error_of(p).find(p + ": estimator.rigid_body_names: give rigid_bodies (ids) or rigid_body_names, not both"),
+            std::string::npos);
+  write("{}", "  rigid_body_names: [base, segment_1]\n");
+  EXPECT_NE(error_of(p).find("estimator.rigid_body_names: need segments + 1 rigid bodies"), std::string::npos);
+  write("{}", "  rigid_body_names: [base, '', c, d]\n");
+  EXPECT_NE(error_of(p).find("estimator.rigid_body_names[1]: must be a non-empty name"), std::string::npos);
+  write("{bitstream: '4.2'}", "  rigid_bodies: [1, 2, 3, 4]\n");
+  auto e = error_of(p);
+  EXPECT_NE(e.find(p + ": natnet.bitstream: NatNet 4.2 is not supported (supported: 3.0, 3.1, 4.0, 4.1"),
+            std::string::npos) << e;
+  write("{multicast: true, bitstream: '4.1'}", "  rigid_bodies: [1, 2, 3, 4]\n");
+  e = error_of(p);
+  EXPECT_NE(e.find("natnet.bitstream: Motive switches the stream version for unicast clients only"), std::string::npos)
+      << e;
+}

@@ -1,9 +1,13 @@
-// NatNet parsing of hand-built 3.1 and 4.1 packets, byte for byte, plus the emulator's
-// writer against the same bytes, section skipping, and malformed input.
+// NatNet parsing of hand-built 3.0, 3.1, 4.0 and 4.1 packets, byte for byte, plus the emulator's
+// writer against the same bytes, section skipping, malformed input, and the supported-version
+// list (anything else refused).
 #include <gtest/gtest.h>
+
+#include <stdexcept>
 
 #include "natnet_bytes.hpp"
 #include "teleop/bridge/natnet_parser.hpp"
+#include "teleop/sim/emulators/natnet_commands.hpp"
 #include "teleop/sim/emulators/natnet_writer.hpp"
 
 namespace bn = teleop::bridge::natnet;
@@ -11,9 +15,10 @@ using teleop::bridge::testing::Bytes;
 
 namespace {
 
-constexpr bn::Version k30{3, 0, 0, 0};
-constexpr bn::Version k31{3, 1, 0, 0};
-constexpr bn::Version k41{4, 1, 0, 0};
+using teleop::bridge::testing::k30;
+using teleop::bridge::testing::k31;
+using teleop::bridge::testing::k40;
+using teleop::bridge::testing::k41;
 
 void rigid_body(Bytes& p) {
   p.i32(7).f32(0.1f).f32(0.2f).f32(0.3f);             // id, position
@@ -70,6 +75,21 @@ void expect_one_rigid_body(const bn::FrameOfData& f, bool v41) {
   EXPECT_EQ(f.camera_mid_exposure_ticks, 1000000u);
   EXPECT_EQ(f.transmit_ticks, 1000200u);
   EXPECT_EQ(f.precision_timestamp_fraction, v41 ? 123456u : 0u);
+}
+
+// The frame one_rigid_body_payload() encodes (without the 4.1 precision timestamp).
+bn::FrameOfData one_rigid_body_frame() {
+  bn::FrameOfData f;
+  f.frame_number = 42;
+  f.rigid_body_count = 1;
+  f.rigid_bodies[0] = {7, {0.1f, 0.2f, 0.3f}, {0.0f, 0.0f, 0.6f, 0.8f}, 0.0005f, true};
+  f.timecode = 0x01020304;
+  f.timecode_subframe = 5;
+  f.timestamp_s = 12.5;
+  f.camera_mid_exposure_ticks = 1000000;
+  f.camera_data_received_ticks = 1000100;
+  f.transmit_ticks = 1000200;
+  return f;
 }
 
 // A 4.1 frame with content in every section the client skips.
@@ -159,16 +179,7 @@ TEST(NatNetFrame, ParsesHandBuilt41PacketFieldByField) {
 
 TEST(NatNetFrame, EmulatorWriterProducesTheHandBuiltBytes) {
   for (bool v41 : {false, true}) {
-    bn::FrameOfData f;
-    f.frame_number = 42;
-    f.rigid_body_count = 1;
-    f.rigid_bodies[0] = {7, {0.1f, 0.2f, 0.3f}, {0.0f, 0.0f, 0.6f, 0.8f}, 0.0005f, true};
-    f.timecode = 0x01020304;
-    f.timecode_subframe = 5;
-    f.timestamp_s = 12.5;
-    f.camera_mid_exposure_ticks = 1000000;
-    f.camera_data_received_ticks = 1000100;
-    f.transmit_ticks = 1000200;
+    bn::FrameOfData f = one_rigid_body_frame();
     if (v41) {
       f.precision_timestamp_s = 1700000000;
       f.precision_timestamp_fraction = 123456;
@@ -225,10 +236,57 @@ TEST(NatNetFrame, AbsurdCountsAreRejected) {
   EXPECT_EQ(bn::parse_frame(payload, k31, f), bn::ParseError::kBadCount);
 }
 
-TEST(NatNetFrame, VersionsBefore30AreUnsupported) {
+TEST(NatNetFrame, VersionsOutsideTheListAreUnsupported) {
   bn::FrameOfData f;
-  EXPECT_EQ(bn::parse_frame(one_rigid_body_payload(false), bn::Version{2, 10, 0, 0}, f),
-            bn::ParseError::kUnsupportedVersion);
+  for (bn::Version v : {bn::Version{2, 10, 0, 0}, bn::Version{3, 2, 0, 0}, bn::Version{4, 2, 0, 0},
+                        bn::Version{5, 0, 0, 0}, bn::Version{0, 0, 0, 0}})
+    EXPECT_EQ(bn::parse_frame(one_rigid_body_payload(false), v, f), bn::ParseError::kUnsupportedVersion)
+        << bn::to_text(v);
+}
+
+// OptiTrack's PacketClient reads section sizes, assets and the precision timestamp from 4.1 on
+// only, so Motive's 4.0 frame is the 3.x frame: 116 bytes, not 160 (nor 124 with the timestamp).
+TEST(NatNetFrame, Frame40IsWrittenAndReadAs3x) {
+  const auto p30 = one_rigid_body_payload(false);
+  bn::FrameOfData f;
+  ASSERT_EQ(bn::parse_frame(p30, k40, f), bn::ParseError::kOk);
+  expect_one_rigid_body(f, false);
+  EXPECT_NE(bn::parse_frame(one_rigid_body_payload(true), k40, f), bn::ParseError::kOk);
+  bn::FrameOfData w = one_rigid_body_frame();
+  w.precision_timestamp_s = 99;  // not on the wire before 4.1
+  for (bn::Version v : {k30, k31, k40})
+    EXPECT_EQ(teleop::sim::emulators::write_frame_packet(w, v), packet(bn::kFrameOfData, p30)) << bn::to_text(v);
+}
+
+TEST(NatNetVersion, TheListIsExactlyWhatTheLayoutsCover) {
+  EXPECT_STREQ(bn::kSupportedVersionsText, "3.0, 3.1, 4.0, 4.1");
+  for (const auto& v : bn::kSupportedVersions) EXPECT_TRUE(bn::is_supported(v));
+  EXPECT_FALSE(bn::is_supported({4, 2, 0, 0}));
+  EXPECT_FALSE(bn::is_supported({2, 9, 0, 0}));
+  EXPECT_TRUE(bn::is_supported({4, 1, 3, 7})) << "build and revision do not change the layout";
+  EXPECT_TRUE(k41.has_section_sizes());
+  EXPECT_FALSE(k40.has_section_sizes());
+  EXPECT_TRUE(k40.has_rigid_body_marker_names());
+  EXPECT_FALSE(k31.has_rigid_body_marker_names());
+  EXPECT_TRUE(k40.can_switch_bitstream());
+  EXPECT_FALSE(k31.can_switch_bitstream());
+}
+
+TEST(NatNetVersion, ParsesSupportedAndRefusesTheRestNamingTheField) {
+  EXPECT_EQ(bn::parse_supported_version("4.0", "--natnet-version"), k40);
+  EXPECT_EQ(bn::parse_supported_version("3.1", "x"), k31);
+  for (const char* bad : {"4.2", "2.9", "5.0", "3", "4.", ".1", "4.1.0", "a.b", "", "4,1", "300.1"}) {
+    try {
+      (void)bn::parse_supported_version(bad, "natnet.bitstream");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("natnet.bitstream: ", 0), 0u) << what;
+      EXPECT_NE(what.find("supported: 3.0, 3.1, 4.0, 4.1"), std::string::npos) << what;
+    }
+  }
+  EXPECT_NO_THROW(bn::require_supported({0, 0, 0, 0}, "f", true));
+  EXPECT_THROW(bn::require_supported({0, 0, 0, 0}, "f", false), std::invalid_argument);
 }
 
 TEST(NatNetFrame, RigidBodiesBeyondCapacityAreCountedNotStored) {
@@ -254,6 +312,10 @@ TEST(NatNetPacket, DeclaredSizeMustFitTheDatagram) {
 TEST(NatNetServerInfo, Parses279BytePayload) {
   const std::uint8_t group[4] = {239, 255, 42, 99};
   const auto pkt = teleop::sim::emulators::write_server_info_packet("Motive", k41, 10000000, 1511, true, group);
+  ASSERT_GE(pkt.size(), 4u);
+  std::uint16_t declared = 0;
+  std::memcpy(&declared, pkt.data() + 2, 2);
+  EXPECT_EQ(declared, 279u);
   ASSERT_EQ(pkt.size(), 4u + 279u);
   // Hand check of the tail: clock frequency right after the two version quads.
   std::uint64_t hz = 0;
@@ -270,4 +332,53 @@ TEST(NatNetServerInfo, Parses279BytePayload) {
   EXPECT_TRUE(info.multicast);
   EXPECT_EQ(info.multicast_group[3], 99);
   EXPECT_NE(bn::parse_server_info(pv.payload.first(100), info), bn::ParseError::kOk);
+}
+
+namespace {
+
+std::int32_t response_code(const std::vector<std::uint8_t>& pkt) {
+  bn::PacketView pv;
+  EXPECT_EQ(bn::parse_packet(pkt, pv), bn::ParseError::kOk);
+  EXPECT_EQ(pv.message_id, bn::kResponse);
+  bn::Response r;
+  EXPECT_EQ(bn::parse_response(pv.payload, r), bn::ParseError::kOk);
+  EXPECT_TRUE(r.has_code);
+  return r.code;
+}
+
+}  // namespace
+
+TEST(NatNetCommands, BitstreamSwitchesToASupportedVersion) {
+  namespace em = teleop::sim::emulators;
+  const auto a = em::answer_command("Bitstream,3.1", k41, k41, false);
+  EXPECT_EQ(response_code(a.packet), em::kCommandDone);
+  EXPECT_EQ(a.stream, k31);
+  const auto q = em::answer_command("Bitstream", k40, k40, false);  // the query: "Bitstream,M.m"
+  bn::PacketView pv;
+  ASSERT_EQ(bn::parse_packet(q.packet, pv), bn::ParseError::kOk);
+  bn::Response r;
+  ASSERT_EQ(bn::parse_response(pv.payload, r), bn::ParseError::kOk);
+  EXPECT_EQ(r.text, "Bitstream,4.0");
+}
+
+TEST(NatNetCommands, RefusalsAreAnsweredAndLeaveTheStreamAlone) {
+  namespace em = teleop::sim::emulators;
+  for (const char* bad : {"Bitstream,4.2", "Bitstream,2.9", "Bitstream,x"}) {
+    const auto a = em::answer_command(bad, k41, k41, false);
+    EXPECT_EQ(response_code(a.packet), em::kCommandFailed) << bad;
+    EXPECT_EQ(a.stream, k41);
+    EXPECT_NE(a.log.find("supported: 3.0, 3.1, 4.0, 4.1"), std::string::npos) << a.log;
+  }
+  EXPECT_EQ(response_code(em::answer_command("Bitstream,3.1", k41, k41, true).packet), em::kCommandFailed);
+  // A 3.x server is Motive 2.x: it does not know the command.
+  const auto old = em::answer_command("Bitstream,4.1", k31, k31, false);
+  // ... while a 4.1 server switched to 3.1 still can switch back.
+  EXPECT_EQ(response_code(em::answer_command("Bitstream,4.1", k41, k31, false).packet), em::kCommandDone);
+  EXPECT_EQ(old.stream, k31);
+  bn::PacketView pv;
+  ASSERT_EQ(bn::parse_packet(old.packet, pv), bn::ParseError::kOk);
+  EXPECT_EQ(pv.message_id, bn::kUnrecognizedRequest);
+  ASSERT_EQ(bn::parse_packet(em::answer_command("MakeCoffee", k41, k41, false).packet, pv), bn::ParseError::kOk);
+  EXPECT_EQ(pv.message_id, bn::kUnrecognizedRequest);
+  EXPECT_EQ(response_code(em::answer_command("TimelinePlay", k41, k41, false).packet), em::kCommandDone);
 }

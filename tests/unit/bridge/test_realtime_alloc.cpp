@@ -1,16 +1,20 @@
 // The calls the follower makes from its 1 kHz loop allocate nothing: duty encoding and
-// sending, link servicing, deframing, NatNet parsing, estimation, torque->PWM.
+// sending, link servicing, deframing, NatNet parsing and the client's receive path (SERVERINFO,
+// the "Bitstream" request and its NAT_RESPONSE, frames), estimation, torque->PWM. MODELDEF is
+// parsed only in NatNetClient::connect(), at start-up, and allocates there.
 #include <gtest/gtest.h>
 
 #include <thread>
 
 #include "natnet_bytes.hpp"
 #include "teleop/bridge/configuration_estimator.hpp"
+#include "teleop/bridge/natnet_client.hpp"
 #include "teleop/bridge/natnet_parser.hpp"
 #include "teleop/bridge/pneumatic_link.hpp"
 #include "teleop/bridge/torque_map.hpp"
 #include "teleop/sim/emulators/pty_board.hpp"
 #include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/sim/emulators/natnet_server.hpp"
 #include "teleop/sim/emulators/natnet_writer.hpp"
 #include "teleop/testing/alloc_counter.hpp"
 
@@ -75,4 +79,38 @@ TEST(RealTimePath, ParseEstimateAndMapDoNotAllocate) {
   }
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_NE(sink, 0.0);
+}
+
+TEST(RealTimePath, ClientPollThroughBitstreamSwitchDoesNotAllocate) {
+  em::RigGeometry g;
+  em::NatNetServerConfig sc;
+  sc.command_port = 0;
+  sc.latency_s = 0;
+  sc.noise_m = 0;
+  sc.model_definitions = em::rig_model_definitions(g, 4);
+  em::NatNetServer server(sc);  // streams 4.1
+  tb::NatNetConfig cc;
+  cc.command_port = server.command_port();
+  cc.connect_retry = 20ms;
+  cc.requested_version = {3, 1, 0, 0};
+  tb::NatNetClient client(cc);
+  client.open();
+  const double q[3] = {0.2, 0.1, -0.3};
+  tb::natnet::FrameOfData truth;
+  em::planar_frame(g, q, truth);
+  auto frame = std::make_unique<tb::StampedFrame>();
+  std::uint64_t allocations = 0;
+  int frames = 0;
+  for (int i = 0; i < 400 && frames < 50; ++i) {
+    const auto now = std::chrono::steady_clock::now();
+    server.publish(truth, now);  // the server allocates; only the client is measured
+    server.service(now);
+    AllocationScope scope;
+    frames += client.poll(*frame, 2ms) ? 1 : 0;
+    allocations += scope.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(client.bitstream(), tb::BitstreamState::kAccepted) << "the switch must have happened inside poll()";
+  EXPECT_EQ(client.stream_version(), (tb::natnet::Version{3, 1, 0, 0}));
+  EXPECT_GE(frames, 50);
 }

@@ -11,6 +11,7 @@
 #include <span>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "teleop/bridge/configuration_estimator.hpp"
 #include "teleop/bridge/natnet_client.hpp"
@@ -24,6 +25,9 @@ struct HardwarePlantConfig {
   NatNetConfig natnet;
   Calibration calibration;
   std::variant<PlanarEstimatorConfig, SpatialEstimatorConfig> estimator;
+  // Spatial rigs configured by name (estimator.rigid_body_names): resolved to ids from Motive's
+  // model definitions in start(). Empty: the ids of the estimator config are used as given.
+  std::vector<std::string> rigid_body_names;
   EstimatorTiming timing;
   double command_rate_hz{100.0};  // the PWM period is 10 ms: faster only loads the line
 };
@@ -47,7 +51,9 @@ class HardwarePlant {
   explicit HardwarePlant(HardwarePlantConfig cfg);
 
   // Opens both links and waits for the board (start-up; throws on socket errors, returns
-  // false if the board did not become ready before the deadline).
+  // false if the board did not become ready before the deadline). With rigid bodies named, or a
+  // NatNet bitstream requested, it first connects to Motive (SERVERINFO, "Bitstream,M.m",
+  // MODELDEF) and throws std::runtime_error naming the name or version that failed.
   [[nodiscard]] bool start(Clock::time_point deadline);
 
   // One control tick: services both links, refreshes the estimate, and (at command_rate_hz)

@@ -1,9 +1,12 @@
 // NatNet (OptiTrack Motive) wire vocabulary: message ids, versions, and the fixed-capacity
-// records a parsed frame fills. Layouts: /work/shared/HARDWARE.md and docs/bridge.md.
+// records a parsed frame fills. Layouts: /work/shared/HARDWARE.md and docs/bridge.md; which
+// version has which layout: natnet_version.hpp.
 #pragma once
 
 #include <array>
 #include <cstdint>
+
+#include "teleop/bridge/natnet_version.hpp"
 
 namespace teleop::bridge::natnet {
 
@@ -30,15 +33,6 @@ inline constexpr std::size_t kServerInfoBytes = 279;  // 256 + 4 + 4 + 8 + 2 + 1
 inline constexpr std::size_t kRigidBodyBytes = 38;    // 3.0+
 inline constexpr std::size_t kLabeledMarkerBytes = 26;  // 3.0+: id, xyz, size, params, residual
 
-struct Version {
-  std::uint8_t major{0}, minor{0}, build{0}, revision{0};
-  // From 4.1 every section count is followed by an int32 byte size.
-  [[nodiscard]] constexpr bool has_section_sizes() const noexcept {
-    return major > 4 || (major == 4 && minor >= 1);
-  }
-  [[nodiscard]] constexpr bool operator==(const Version&) const noexcept = default;
-};
-
 enum class ParseError : std::uint8_t {
   kOk,
   kTruncated,           // the packet ends inside a field
@@ -46,8 +40,9 @@ enum class ParseError : std::uint8_t {
   kWrongMessage,        // not the message this parser reads
   kBadCount,            // negative count, or more items than bytes left could hold
   kSectionSizeMismatch, // 4.1+: a section's declared size disagrees with its content
-  kUnsupportedVersion,  // before 3.0
+  kUnsupportedVersion,  // not one of kSupportedVersions
   kUnterminatedString,
+  kUnknownDataset,      // MODELDEF: a dataset type that cannot be walked without a size (before 4.1)
 };
 
 [[nodiscard]] const char* to_string(ParseError e) noexcept;

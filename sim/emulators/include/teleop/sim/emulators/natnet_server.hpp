@@ -1,5 +1,6 @@
-// Emulated OptiTrack Motive server: answers NAT_CONNECT with SERVERINFO, tracks unicast
-// clients (keep-alive), and streams FRAMEOFDATA unicast and/or multicast with configurable
+// Emulated OptiTrack Motive server: answers NAT_CONNECT with SERVERINFO, NAT_REQUEST_MODELDEF
+// with the model definitions, NAT_REQUEST commands (natnet_commands.hpp: "Bitstream,M.m"
+// switches the stream version), tracks unicast clients (keep-alive), and streams FRAMEOFDATA unicast and/or multicast with configurable
 // noise, latency and dropouts. Its high-resolution clock runs at clock_hz with an offset
 // from the host clock, so clients must estimate the offset to stamp frames correctly.
 #pragma once
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "teleop/bridge/natnet_modeldef.hpp"
 #include "teleop/bridge/natnet_types.hpp"
 
 namespace teleop::sim::emulators {
@@ -23,7 +25,8 @@ struct NatNetServerConfig {
   bool multicast{false};
   std::string multicast_group{bridge::natnet::kDefaultMulticastGroup};
   std::uint16_t data_port{bridge::natnet::kDataPort};
-  bridge::natnet::Version version{4, 1, 0, 0};
+  bridge::natnet::Version version{4, 1, 0, 0};  // must be supported (the constructor checks)
+  bridge::natnet::ModelDefinitions model_definitions;  // served on NAT_REQUEST_MODELDEF
   double noise_m{0.0002};       // per-axis Gaussian position noise
   double latency_s{0.004};      // exposure -> transmit
   double dropout{0.0};          // probability a frame is not sent
@@ -49,6 +52,9 @@ class NatNetServer {
   [[nodiscard]] std::size_t clients() const noexcept { return clients_.size(); }
   [[nodiscard]] std::uint32_t frames_sent() const noexcept { return frames_sent_; }
   [[nodiscard]] std::uint32_t frames_dropped() const noexcept { return frames_dropped_; }
+  // What frames are written in now: the configured version until a "Bitstream,M.m" switch.
+  [[nodiscard]] bridge::natnet::Version stream_version() const noexcept { return stream_; }
+  [[nodiscard]] std::uint32_t model_definitions_sent() const noexcept { return modeldefs_sent_; }
 
  private:
   struct Pending {
@@ -56,6 +62,8 @@ class NatNetServer {
     bridge::natnet::FrameOfData frame;
   };
   [[nodiscard]] std::uint64_t ticks(std::chrono::steady_clock::time_point t) const noexcept;
+  void answer(const std::uint8_t* data, std::size_t n, const sockaddr_in& from);
+  void reply(const std::vector<std::uint8_t>& pkt, const sockaddr_in& to) const noexcept;
 
   NatNetServerConfig cfg_;
   int fd_{-1};
@@ -66,6 +74,8 @@ class NatNetServer {
   std::int32_t frame_number_{0};
   std::uint32_t frames_sent_{0};
   std::uint32_t frames_dropped_{0};
+  std::uint32_t modeldefs_sent_{0};
+  bridge::natnet::Version stream_;
 };
 
 }  // namespace teleop::sim::emulators

@@ -6,9 +6,11 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 
 #include <Eigen/Geometry>
 
+#include "teleop/bridge/natnet_modeldef.hpp"
 #include "teleop/bridge/natnet_types.hpp"
 
 namespace teleop::sim::emulators {
@@ -25,6 +27,12 @@ struct RigGeometry {
 [[nodiscard]] std::int32_t backbone_marker_id(const RigGeometry& g, int cluster) noexcept;
 [[nodiscard]] std::int32_t lateral_marker_id(const RigGeometry& g, int cluster) noexcept;
 [[nodiscard]] inline std::int32_t rigid_body_id(int cluster) noexcept { return cluster + 1; }
+
+// What the emulator answers NAT_REQUEST_MODELDEF with for `clusters` segment ends: one marker
+// set "rig" naming the markers in id order, and rigid bodies "base", "segment_1", ... with the
+// ids of rigid_body_id() and their two markers (backbone at the origin, lateral at +y).
+[[nodiscard]] bridge::natnet::ModelDefinitions rig_model_definitions(const RigGeometry& g, int clusters);
+[[nodiscard]] std::string rigid_body_name(int cluster);
 
 // Planar: the base tangent is +x, bending about +z; q > 0 bends toward the lateral markers.
 void planar_frame(const RigGeometry& g, std::span<const double> q, bridge::natnet::FrameOfData& out);
