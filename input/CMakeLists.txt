@@ -1,12 +1,14 @@
 # input/: a person's devices behind the leader (teleop_leader --input): the command shaper
 # (dead-man, rate and workspace limits, hold), the device operator the loop ticks, the
-# device threads (3-D mouse through libspnav, gamepad through libevdev) and an emulated spacenavd.
+# device threads (3-D mouse through libspnav, gamepad through libevdev, the dashboard's page
+# through DDS) and an emulated spacenavd.
 # Debian 12's libspnav-dev ships no pkg-config file.
 find_path(SPNAV_INCLUDE_DIR spnav.h REQUIRED)
 find_library(SPNAV_LIBRARY spnav REQUIRED)
 pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET libevdev)
 
 add_library(teleop_input STATIC
+  src/browser_reader.cpp
   src/command_shaper.cpp
   src/device_operator.cpp
   src/device_reader.cpp
@@ -17,7 +19,7 @@ add_library(teleop_input STATIC
 add_library(teleop::input ALIAS teleop_input)
 target_include_directories(teleop_input PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${SPNAV_INCLUDE_DIR})
 target_link_libraries(teleop_input
-  PUBLIC teleop::sim teleop::runtime teleop::model Threads::Threads
+  PUBLIC teleop::sim teleop::runtime teleop::model teleop::transport Threads::Threads
   PRIVATE ${SPNAV_LIBRARY} PkgConfig::LIBEVDEV)
 teleop_warnings(teleop_input)
 

@@ -6,13 +6,16 @@
 #
 #   deploy/launch/run-local.sh [--scenario FILE] [--profile FILE] [--duration S] [--out DIR]
 #                              [--leader-dds V] [--follower-dds V] [--no-rt] [--spin-us N]
-#                              [--no-record] [--dashboard PORT] [--input spacemouse|gamepad [--input-device PATH]]
+#                              [--no-record] [--dashboard PORT]
+#                              [--input spacemouse|gamepad [--input-device PATH] | --input browser]
 #                              [-- extra node options]
 # The session is recorded into OUT/session.mcap (teleop_record on both domains: every sample as
 # it crossed the network, docs/record.md); --no-record skips it. --dashboard PORT also serves a
 # live view of both domains on http://127.0.0.1:PORT/ (teleop_dashboard, docs/dashboard.md).
 # --input: a person moves the leader with a 3-D mouse (spacenavd) or a gamepad (evdev node)
 # instead of the scenario's operator schedule; hold the engage button to move (docs/input.md).
+# --input browser: drag the leader's target in the live page (needs --dashboard PORT, which is
+# then started with --allow-input, on 127.0.0.1 only).
 # The three control/relay loops run SCHED_FIFO (priority 80, nodes; 85, relay: its releases are
 # the link's timing) when this user may (root, or an rtprio limit >= 85); --no-rt runs them with
 # normal scheduling. --spin-us N: the loops wake N us early and spin onto each deadline (an idle
@@ -35,6 +38,7 @@ rt=1
 spin=0
 record=1
 dashboard_port=""
+input_kind=""
 input_args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -48,13 +52,16 @@ while [[ $# -gt 0 ]]; do
     --spin-us) spin="$2"; shift 2 ;;
     --no-record) record=0; shift ;;
     --dashboard) dashboard_port="$2"; shift 2 ;;
-    --input) input_args+=(--input "$2"); shift 2 ;;
+    --input) input_args+=(--input "$2"); input_kind="$2"; shift 2 ;;
     --input-device) input_args+=(--input-device "$2"); shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "run-local.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
+if [[ "$input_kind" == browser && -z "$dashboard_port" ]]; then
+  echo "run-local.sh: --input browser needs --dashboard PORT (the page is the input)" >&2; exit 2
+fi
 build="$(teleop_find_build "$root")"
 mkdir -p "$out"
 dur_args=()
@@ -87,12 +94,15 @@ if [[ $record -eq 1 && -x "$build/tools/teleop_record/teleop_record" ]]; then
 else
   record_pid=""
 fi
-# Opt-in live view (web page + Foxglove WebSocket); it only listens, like the recorder.
+# Opt-in live view (web page + Foxglove WebSocket); it only listens, like the recorder, unless
+# --input browser makes the page the leader's input.
 dashboard_pid=""
 if [[ -n "$dashboard_port" ]]; then
   if [[ -x "$build/tools/teleop_dashboard/teleop_dashboard" ]]; then
+    dashboard_args=()
+    [[ "$input_kind" == browser ]] && dashboard_args+=(--allow-input)
     "$build/tools/teleop_dashboard/teleop_dashboard" --dds "$leader_dds" --domain 0 --dds2 "$follower_dds" --domain2 1 \
-      --port "$dashboard_port" >"$out/dashboard.log" 2>&1 &
+      --port "$dashboard_port" "${dashboard_args[@]}" >"$out/dashboard.log" 2>&1 &
     dashboard_pid=$!; pids+=("$dashboard_pid")
     echo "teleop: live view on http://127.0.0.1:$dashboard_port/ (Foxglove: ws://127.0.0.1:$dashboard_port/)"
   else

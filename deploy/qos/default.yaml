@@ -43,3 +43,11 @@ qos:
     deadline_ms: infinite
     liveliness: automatic
     lease_ms: infinite
+  command:          # rt/teleop/operator/command, OperatorCommand (teleop_dashboard --allow-input -> teleop_leader --input browser)
+    reliability: reliable      # a lost release is resent, not left to the next heartbeat
+    durability: volatile       # a late-joining leader must not act on an old command
+    history: keep_last
+    depth: 4                   # the leader takes the newest; older ones it rejects as stale anyway
+    deadline_ms: infinite      # silence is the leader's own 0.1 s timeout (docs/input.md)
+    liveliness: automatic
+    lease_ms: 2000

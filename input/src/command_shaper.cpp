@@ -27,6 +27,7 @@ CommandShaper::CommandShaper(const ShaperConfig& cfg, const VecX& X0) : cfg_(cfg
   target_ = X0.cwiseMax(cfg.workspace_min).cwiseMin(cfg.workspace_max);
   force_ = VecX::Zero(n);
   rate_ = VecX::Zero(n);
+  goal_ = target_;
 }
 
 double CommandShaper::deflection(int task_axis) const noexcept {
@@ -39,19 +40,36 @@ double CommandShaper::deflection(int task_axis) const noexcept {
   return std::copysign((m - cfg_.dead_band) / (1.0 - cfg_.dead_band), a);
 }
 
+// The clutch of a pointing device: the goal moves by the position's displacement between two
+// engaged samples (so engaging anywhere on the page starts from the held target, no jump), is
+// kept in the box (pushing back moves it at once), and the target chases it at rate_max.
+void CommandShaper::follow_position(const DeviceSample* fresh, bool was_engaged, double dt) noexcept {
+  const int n = cfg_.task_dim;
+  if (state_ != DeviceState::engaged) {
+    goal_ = target_;
+    rate_.setZero();
+    return;
+  }
+  if (fresh != nullptr && was_engaged)  // a reconnect is a loss: not engaged here
+    for (int i = 0; i < n && i < kMaxPosition; ++i) goal_[i] += fresh->position[i] - last_.position[i];
+  goal_ = goal_.cwiseMax(cfg_.workspace_min).cwiseMin(cfg_.workspace_max);
+  rate_ = (goal_ - target_) / dt;
+}
+
 void CommandShaper::update(const DeviceSample* fresh, double dt) noexcept {
   // A loss and a reconnect both between two ticks leave only the newer sample in the slot;
   // the connection count still shows it, and it is handled as a loss.
   const bool reconnected = fresh != nullptr && have_sample_ && fresh->connection != last_.connection;
+  const bool was_engaged = state_ == DeviceState::engaged;
+  const DeviceSample& now = fresh != nullptr ? *fresh : last_;
   if (fresh != nullptr) {
-    last_ = *fresh;
     have_sample_ = true;
     silence_s_ = 0.0;
   } else {
     silence_s_ += dt;
   }
-  const bool alive = have_sample_ && last_.connected && !reconnected && silence_s_ <= cfg_.silence_timeout_s;
-  const bool pressed = (last_.buttons >> cfg_.engage_bit) & 1u;
+  const bool alive = have_sample_ && now.connected && !reconnected && silence_s_ <= cfg_.silence_timeout_s;
+  const bool pressed = (now.buttons >> cfg_.engage_bit) & 1u;
   DeviceState next = DeviceState::lost;
   if (alive) {
     // After a loss the button must be seen released first: a device that comes back with
@@ -68,7 +86,10 @@ void CommandShaper::update(const DeviceSample* fresh, double dt) noexcept {
   if (engaged) engaged_s_ += dt;
 
   const int n = cfg_.task_dim;
-  for (int i = 0; i < n; ++i) rate_[i] = engaged ? cfg_.scale * deflection(i) : 0.0;
+  if (cfg_.absolute) follow_position(fresh, was_engaged, dt);  // before last_ moves on: it needs the step
+  if (fresh != nullptr) last_ = *fresh;
+  if (!cfg_.absolute)
+    for (int i = 0; i < n; ++i) rate_[i] = engaged ? cfg_.scale * deflection(i) : 0.0;
   if (cfg_.kind == CommandKind::target) {
     // Rate limit on the target's speed, then the workspace box: the target is continuous,
     // so the operator's spring force never steps (re-engaging starts from where it held).

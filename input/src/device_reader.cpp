@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include "teleop/input/browser_reader.hpp"
 #include "teleop/input/gamepad_reader.hpp"
 #include "teleop/input/spacemouse_reader.hpp"
 
@@ -29,8 +30,9 @@ void DeviceReader::publish(DeviceSample s) noexcept {
   published_.fetch_add(1, std::memory_order_relaxed);
 }
 
-std::unique_ptr<DeviceReader> open_device_reader(const DeviceSetup& setup, ReaderOptions o) {
+std::unique_ptr<DeviceReader> open_device_reader(const DeviceSetup& setup, ReaderOptions o, const BrowserLink& browser) {
   if (setup.kind == DeviceKind::spacemouse) return std::make_unique<SpacemouseReader>(std::move(o), setup.full_scale);
+  if (setup.kind == DeviceKind::browser) return std::make_unique<BrowserReader>(std::move(o), browser, setup.shaper.task_dim);
   return std::make_unique<GamepadReader>(std::move(o), setup);
 }
 

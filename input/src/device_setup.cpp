@@ -18,26 +18,13 @@ Named split_sign(const std::string& s) {
   return {s, 1.0};
 }
 
-}  // namespace
-
-DeviceSetup resolve_device(const sim::InputSpec& spec, DeviceKind kind, const model::VecX& X0, const std::string& where) {
-  auto fail = [&](const std::string& key, const std::string& why) {
-    throw std::invalid_argument(where + "." + key + ": " + why);
-  };
-  const int n = static_cast<int>(X0.size());
+// The spacemouse's or gamepad's axis map and engage button.
+template <class Fail>
+void map_device_axes(const sim::InputSpec& spec, DeviceKind kind, int n, DeviceSetup& d, const Fail& fail) {
   const sim::DeviceMapSpec& map = kind == DeviceKind::spacemouse ? spec.spacemouse : spec.gamepad;
   const std::string dev = kind == DeviceKind::spacemouse ? "spacemouse" : "gamepad";
-  DeviceSetup d;
-  d.kind = kind;
   d.full_scale = map.full_scale;
   ShaperConfig& c = d.shaper;
-  c.kind = spec.command == "force" ? CommandKind::force : CommandKind::target;
-  c.task_dim = n;
-  c.scale = spec.scale;
-  c.dead_band = spec.dead_band;
-  c.rate_max = spec.rate_max;
-  c.silence_timeout_s = spec.silence_timeout_s;
-  c.blend_s = spec.blend_s;
   if (static_cast<int>(map.axes.size()) < n)
     fail(dev + ".axes", "expected at least " + std::to_string(n) + " entries (one per task axis), got " +
                             std::to_string(map.axes.size()));
@@ -76,6 +63,33 @@ DeviceSetup resolve_device(const sim::InputSpec& spec, DeviceKind kind, const mo
     if (code < 0) fail(dev + ".engage_button", "unknown button '" + map.engage_button + "' (an EV_KEY name such as BTN_TL)");
     d.key_codes.push_back(static_cast<unsigned>(code));
     c.engage_bit = 0;
+  }
+}
+
+}  // namespace
+
+DeviceSetup resolve_device(const sim::InputSpec& spec, DeviceKind kind, const model::VecX& X0, const std::string& where) {
+  auto fail = [&](const std::string& key, const std::string& why) {
+    throw std::invalid_argument(where + "." + key + ": " + why);
+  };
+  const int n = static_cast<int>(X0.size());
+  DeviceSetup d;
+  d.kind = kind;
+  ShaperConfig& c = d.shaper;
+  c.kind = spec.command == "force" ? CommandKind::force : CommandKind::target;
+  c.task_dim = n;
+  c.scale = spec.scale;
+  c.dead_band = spec.dead_band;
+  c.rate_max = spec.rate_max;
+  c.silence_timeout_s = spec.silence_timeout_s;
+  c.blend_s = spec.blend_s;
+  if (kind == DeviceKind::browser) {
+    // The page sends a position: no axes, scale or dead band; the dead-man is bit 0.
+    if (c.kind != CommandKind::target) fail("command", "--input browser drags a target: expected target, got force");
+    c.absolute = true;
+    c.engage_bit = 0;
+  } else {
+    map_device_axes(spec, kind, n, d, fail);
   }
   if (spec.workspace_min.empty()) {
     c.workspace_min = X0.array() - spec.workspace_half_m;

@@ -62,7 +62,7 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   if (o.role == transport::Role::leader) {  // a person's device instead of the schedule (docs/input.md)
     app.add_option("--input", o.input,
                    "what moves the leader: scenario (the operator schedule), spacemouse (spacenavd through libspnav), "
-                   "gamepad (libevdev); browser is not available yet")
+                   "gamepad (libevdev), browser (the page of teleop_dashboard --allow-input on this domain, over DDS)")
         ->check(CLI::IsMember({"scenario", "spacemouse", "gamepad", "browser"}))
         ->capture_default_str();
     app.add_option("--input-device", o.input_device,

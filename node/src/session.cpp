@@ -169,28 +169,25 @@ int run_node(const NodeOptions& o) {
     err("--dds: expected fastdds or cyclonedds, got '" + o.dds + "'");
     return kExitUsage;
   }
-  transport::TopicQos state_qos, announce_qos, monitor_qos, clock_qos;
+  transport::TopicQos state_qos, announce_qos, monitor_qos, clock_qos, command_qos;
   try {
     const transport::QosProfile qos = o.qos_file.empty() ? transport::default_qos_profile() : transport::load_qos_profile(o.qos_file);
     state_qos = qos.at(transport::kQosState);
     announce_qos = qos.at(transport::kQosAnnounce);
     monitor_qos = qos.at(transport::kQosMonitor);
     clock_qos = qos.at(transport::kQosClockSync);
+    command_qos = qos.at_or_builtin(transport::kQosCommand);
   } catch (const transport::QosConfigError& e) {
     err(e.what());
     return kExitUsage;
   }
-  if (leader && o.input == "browser") {
-    err("--input browser: not available yet (it needs the dashboard's live page); use scenario, spacemouse or gamepad");
-    return kExitUsage;
-  }
-  const bool device_input = leader && (o.input == "spacemouse" || o.input == "gamepad");
+  const bool device_input = leader && (o.input == "spacemouse" || o.input == "gamepad" || o.input == "browser");
   if (device_input && o.input == "gamepad" && o.input_device.empty()) {
     err("--input gamepad: --input-device /dev/input/eventN is required (ls -l /dev/input/by-id/)");
     return kExitUsage;
   }
   if (leader && !device_input && o.input != "scenario") {
-    err("--input: expected scenario, spacemouse or gamepad, got '" + o.input + "'");
+    err("--input: expected scenario, spacemouse, gamepad or browser, got '" + o.input + "'");
     return kExitUsage;
   }
   // Declared before the setup, so the device thread outlives the operator reading its slot.
@@ -200,15 +197,21 @@ int run_node(const NodeOptions& o) {
   int peer_dof = 0;
   try {
     if (device_input) {
-      const input::DeviceKind kind = o.input == "gamepad" ? input::DeviceKind::gamepad : input::DeviceKind::spacemouse;
+      const input::DeviceKind kind = o.input == "gamepad"   ? input::DeviceKind::gamepad
+                                     : o.input == "browser" ? input::DeviceKind::browser
+                                                            : input::DeviceKind::spacemouse;
       const VecX X0 = simulated_leader_start(sc);
       const input::DeviceSetup ds = wrap_input([&] { return input::resolve_device(sc.op.input, kind, X0, sc.file + ": operator.input"); });
       if (ds.shaper.kind == input::CommandKind::target && !(sc.op.stiffness > 0.0))
         throw sim::ScenarioError(sc.file + ": operator.stiffness: must be > 0 for a device's target command");
       input::ReaderOptions ro;
       ro.device = o.input_device;
+      input::BrowserLink browser;  // the dashboard publishes on the leader's own domain
+      browser.vendor = *vendor;
+      browser.domain = o.domain;
+      browser.qos = command_qos;
       try {
-        device_reader = input::open_device_reader(ds, ro);
+        device_reader = input::open_device_reader(ds, ro, browser);
       } catch (const std::runtime_error& e) {
         err(std::string("--input ") + o.input + ": " + e.what());
         return kExitUnavailable;
@@ -219,7 +222,9 @@ int run_node(const NodeOptions& o) {
       device_op = op.get();
       setup = make_device_leader(sc, std::move(op));
       say("input: " + o.input + (o.input_device.empty() ? std::string() : " on " + o.input_device) +
-          ", hold the engage button to move the leader (docs/input.md)");
+          (kind == input::DeviceKind::browser
+               ? ", from teleop_dashboard --allow-input: take control on its page and drag (docs/input.md)"
+               : ", hold the engage button to move the leader (docs/input.md)"));
     } else {
       setup = leader ? make_simulated_leader(sc) : make_simulated_follower(sc);
     }

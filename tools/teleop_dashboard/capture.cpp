@@ -31,7 +31,7 @@ std::int64_t realtime_ns() noexcept {
 LiveCapture::LiveCapture(std::vector<Source> sources, const tp::QosProfile& qos)
     : sources_(std::move(sources)), queue_(std::make_unique<tp::MpmcQueue<Sample, kQueueCapacity>>()) {
   for (tp::WireType t : {tp::WireType::task_space_state, tp::WireType::session_announce, tp::WireType::monitor_report,
-                         tp::WireType::clock_sync}) {
+                         tp::WireType::clock_sync, tp::WireType::operator_command}) {
     if (tp::max_serialized_size(t) > kMaxSampleBytes)
       throw std::runtime_error(std::string("internal: ") + tp::wire_type_name(t) + " is larger than a queue slot");
   }
@@ -46,7 +46,7 @@ LiveCapture::LiveCapture(std::vector<Source> sources, const tp::QosProfile& qos)
       ch->topic = prefix ? std::string(tp::to_string(sources_[s].vendor)) + "/d" + std::to_string(sources_[s].domain) +
                                "/" + spec.dds_topic
                          : spec.dds_topic;
-      qos_.push_back(listener_qos(qos.at(spec.qos_class)));
+      qos_.push_back(listener_qos(qos.at_or_builtin(spec.qos_class)));
       channels_.push_back(std::move(ch));
     }
   }

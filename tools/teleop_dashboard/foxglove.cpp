@@ -7,11 +7,13 @@
 
 namespace teleop::dashboard::foxglove {
 
-std::string server_info(const std::string& session_id) {
+std::string server_info(const std::string& session_id, bool client_publish) {
   nlohmann::json j;
   j["op"] = "serverInfo";
   j["name"] = "teleop_dashboard";
-  j["capabilities"] = nlohmann::json::array();  // subscribe only: no publishing, parameters or services
+  // Subscribe always; publishing (one topic, the operator's command) only with --allow-input.
+  j["capabilities"] = client_publish ? nlohmann::json::array({"clientPublish"}) : nlohmann::json::array();
+  if (client_publish) j["supportedEncodings"] = nlohmann::json::array({kCommandEncoding});
   j["metadata"] = {{"idl", "idl/teleop.idl"}, {"log_time", "CLOCK_REALTIME at the dashboard's listener"}};
   j["sessionId"] = session_id;
   return j.dump();
@@ -43,7 +45,8 @@ std::string message_data(std::uint32_t subscription_id, std::uint64_t log_time_n
   return f;
 }
 
-std::optional<std::string> apply_client_message(const std::string& text, Subscriptions& subs, std::size_t channel_count) {
+std::optional<std::string> apply_client_message(const std::string& text, Subscriptions& subs, std::size_t channel_count,
+                                                ClientPublish& publish) {
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object() || !j.contains("op") || !j["op"].is_string())
     return status(2, "not a JSON object with a string \"op\"");
@@ -76,7 +79,9 @@ std::optional<std::string> apply_client_message(const std::string& text, Subscri
       if (id.is_number_unsigned()) subs.erase(id.get<std::uint32_t>());
     return std::nullopt;
   }
-  return status(1, "op \"" + op + "\" is not supported by this server (capabilities: none)");
+  if (op == "advertise") return publish.advertise(j);
+  if (op == "unadvertise") return publish.unadvertise(j);
+  return status(1, "op \"" + op + "\" is not supported by this server (subscribe, unsubscribe; advertise with --allow-input)");
 }
 
 }  // namespace teleop::dashboard::foxglove

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <optional>
 #include <set>
 
 #include "capture.hpp"
@@ -11,6 +12,7 @@
 #include "server.hpp"
 #include "teleop/runtime/shutdown.hpp"
 #include "teleop/transport/qos.hpp"
+#include "teleop/transport/topics.hpp"
 
 namespace db = teleop::dashboard;
 namespace tp = teleop::transport;
@@ -23,15 +25,18 @@ int main(int argc, char** argv) {
       "the ultimate bound, supervisor modes, one-way delays and loss per direction, and the senders'\n"
       "loop jitter, updated --rate times a second (Chart.js from Debian's libjs-chart.js). The same\n"
       "port speaks the Foxglove WebSocket protocol (foxglove.websocket.v1): Foxglove or Lichtblick\n"
-      "open ws://BIND:PORT/ and get every teleop topic, CDR bytes as received, omgidl schemas.\n"};
+      "open ws://BIND:PORT/ and get every teleop topic, CDR bytes as received, omgidl schemas.\n"
+      "With --allow-input the page (and Foxglove's publish panels, clientPublish) can drag the target of\n"
+      "teleop_leader --input browser on the first source's domain: hold the mouse button in a projection.\n"};
   app.footer(
       "Examples:\n"
       "  teleop_dashboard --dds fastdds --domain 0 --port 8765      (then open http://127.0.0.1:8765/)\n"
       "  teleop_dashboard --dds fastdds --domain 0 --dds2 cyclonedds --domain2 1 --port 8765\n"
       "  teleop_dashboard --dds cyclonedds --domain 0 --bind 0.0.0.0 --port 8765   (reachable from other hosts)\n"
-      "Endpoints: /  /dashboard.js  /js/chart.min.js  /api/frames?since=N  /api/channels  ws /live\n"
+      "  teleop_dashboard --dds fastdds --domain 0 --allow-input   (drive teleop_leader --input browser from the page)\n"
+      "Endpoints: /  /dashboard.js  /input.js  /js/chart.min.js  /api/frames?since=N  /api/channels  ws /live\n"
       "Exit codes: 0 done (duration, SIGINT/SIGTERM), 1 cannot serve (address in use, ...), 2 bad\n"
-      "command line, 6 DDS failure.");
+      "command line (also --allow-input on a non-loopback --bind without --allow-remote-input), 6 DDS failure.");
   std::vector<std::string> dds;
   std::vector<int> domains;
   std::string dds2, qos_file;
@@ -54,6 +59,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 3600.0))->capture_default_str();
   app.add_option("--js-dir", so.js_dir, "where Chart.js is (Debian libjs-chart.js)")->capture_default_str();
   app.add_option("--duration", so.duration_s, "stop after S seconds (0: until SIGINT/SIGTERM)")->check(CLI::NonNegativeNumber);
+  bool allow_input = false, allow_remote_input = false;
+  app.add_flag("--allow-input", allow_input,
+               "let the page (and Foxglove clients, clientPublish) drive teleop_leader --input browser on the first "
+               "source's domain; refused unless --bind is a loopback address");
+  app.add_flag("--allow-remote-input", allow_remote_input,
+               "with --allow-input: accept a non-loopback --bind too (anyone who reaches the port can move the "
+               "leader: there is no authentication)")
+      ->needs("--allow-input");
   app.add_option("--qos", qos_file, "QoS profile YAML (as the nodes'); default: the built-in profile")->check(CLI::ExistingFile);
   try {
     app.parse(argc, argv);
@@ -85,6 +98,13 @@ int main(int argc, char** argv) {
     }
   }
   so.port = static_cast<std::uint16_t>(port);
+  // Moving a robot arm from a page that has no login: only from this host unless said twice.
+  if (allow_input && !allow_remote_input && db::is_loopback(so.bind) == false) {
+    std::cerr << "teleop_dashboard: --allow-input on --bind " << so.bind
+              << " refused: not a loopback address, so anyone who reaches the port could move the leader (no "
+                 "authentication). Bind 127.0.0.1 (an SSH tunnel for another host), or add --allow-remote-input\n";
+    return 2;
+  }
   tp::QosProfile qos;
   try {
     qos = qos_file.empty() ? tp::default_qos_profile() : tp::load_qos_profile(qos_file);
@@ -97,7 +117,13 @@ int main(int argc, char** argv) {
   try {
     db::LiveCapture capture(sources, qos);
     db::LiveView view(capture, static_cast<std::size_t>(history_s * so.frame_rate_hz));
-    db::run_server(so, capture, view);
+    std::optional<db::CommandLink> commands;
+    if (allow_input) {
+      commands.emplace(sources.front(), qos.at_or_builtin(tp::kQosCommand));
+      std::cerr << "teleop_dashboard: input allowed: commands go to " << tp::topics::kOperatorCommand << " on "
+                << tp::to_string(sources.front().vendor) << " domain " << sources.front().domain << "\n";
+    }
+    db::run_server(so, capture, view, commands ? &*commands : nullptr);
   } catch (const tp::TransportError& e) {
     std::cerr << "teleop_dashboard: " << e.what() << "\n";
     return 6;

@@ -4,6 +4,7 @@
 
 #include "foxglove.hpp"
 #include "teleop/runtime/shutdown.hpp"
+#include "teleop/transport/topics.hpp"
 #include "teleop_dashboard_web.hpp"
 
 // Boost 1.74's asio/awaitable.hpp uses std::exchange without including <utility> (C++20).
@@ -44,20 +45,29 @@ struct Hub {
   const ServerOptions& options;
   LiveCapture& capture;
   LiveView& view;
+  CommandLink* commands;  // --allow-input
   std::string session_id;
   std::vector<std::weak_ptr<WsSession>> sessions;
   std::uint64_t dropped_frames{0};  // not sent to a slow client
   std::uint64_t reported_drops{0};
   std::chrono::steady_clock::time_point last_drop_warning{};
+  // One client drives the leader at a time: the first whose advertise was taken, until it
+  // unadvertises or goes (then the leader hears nothing: its silence timeout holds it).
+  std::weak_ptr<WsSession> controller;
+  std::uint32_t next_client_id{1};
 
   void forward(const Sample& s);
   void push_live();
+  [[nodiscard]] bool claim(const std::shared_ptr<WsSession>& s, std::uint32_t client_id);
+  void release(const WsSession* s, std::uint32_t client_id);
+  [[nodiscard]] bool controls(const WsSession* s) const { return !controller.expired() && controller.lock().get() == s; }
 };
 
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   enum class Kind { foxglove, live };
-  WsSession(tcp::socket&& socket, Kind kind, Hub& hub) : ws_(std::move(socket)), kind_(kind), hub_(hub) {}
+  WsSession(tcp::socket&& socket, Kind kind, Hub& hub)
+      : ws_(std::move(socket)), kind_(kind), hub_(hub), publish_(hub.commands != nullptr), client_id_(hub.next_client_id++) {}
 
   void run(http::request<http::string_body> req) {
     req_ = std::move(req);
@@ -91,10 +101,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (ec) return;
     hub_.sessions.push_back(weak_from_this());
     if (kind_ == Kind::foxglove) {
-      send(std::make_shared<const std::string>(foxglove::server_info(hub_.session_id)), false);
+      send(std::make_shared<const std::string>(foxglove::server_info(hub_.session_id, hub_.commands != nullptr)), false);
       send(std::make_shared<const std::string>(foxglove::advertise(hub_.capture.channels())), false);
     } else {
       live_cursor = 0;  // a new page gets the whole history first
+      if (hub_.commands != nullptr)  // the page then offers control, over the Foxglove protocol
+        reply(R"({"op":"input","allowed":true,"topic":")" + std::string(transport::topics::kOperatorCommand) + "\"}");
       send(std::make_shared<const std::string>(hub_.view.json_since(live_cursor)), false);
       live_cursor = hub_.view.last_index();
     }
@@ -108,15 +120,37 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void on_read(beast::error_code ec) {
     if (ec) {
       closed_ = true;
+      hub_.release(this, client_id_);
       return;
     }
-    if (kind_ == Kind::foxglove && ws_.got_text()) {
-      auto reply = foxglove::apply_client_message(beast::buffers_to_string(rbuf_.data()), subscriptions,
-                                                  hub_.capture.channels().size());
-      if (reply) send(std::make_shared<const std::string>(std::move(*reply)), false);
+    if (kind_ == Kind::foxglove) {
+      if (ws_.got_text()) {
+        on_text(beast::buffers_to_string(rbuf_.data()));
+      } else {
+        on_binary(beast::buffers_to_string(rbuf_.data()));
+      }
     }
     rbuf_.consume(rbuf_.size());
     do_read();
+  }
+
+  void reply(std::string text) { send(std::make_shared<const std::string>(std::move(text)), false); }
+
+  void on_text(const std::string& text) {
+    auto answer = foxglove::apply_client_message(text, subscriptions, hub_.capture.channels().size(), publish_);
+    if (answer) reply(std::move(*answer));
+    if (!publish_.advertised()) {
+      hub_.release(this, client_id_);
+    } else if (!hub_.claim(shared_from_this(), client_id_)) {
+      publish_.drop();
+      reply(foxglove::status(1, "advertise refused: another client has control of the leader (one at a time)"));
+    }
+  }
+
+  void on_binary(const std::string& frame) {
+    auto decoded = publish_.message(frame);
+    if (decoded.status) reply(std::move(*decoded.status));
+    if (decoded.input && hub_.controls(this)) (void)hub_.commands->publish(client_id_, *decoded.input);
   }
 
   void write_next() {
@@ -142,7 +176,24 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   beast::flat_buffer rbuf_;
   std::deque<std::pair<Frame, bool>> queue_;
   bool closed_{false};
+  foxglove::ClientPublish publish_;
+  std::uint32_t client_id_;
 };
+
+bool Hub::claim(const std::shared_ptr<WsSession>& s, std::uint32_t client_id) {
+  const auto holder = controller.lock();
+  if (holder && holder != s) return false;
+  if (!holder) std::fprintf(stderr, "teleop_dashboard: input: client %u has control of the leader\n", client_id);
+  controller = s;
+  return true;
+}
+
+void Hub::release(const WsSession* s, std::uint32_t client_id) {
+  if (!controls(s)) return;
+  controller.reset();
+  std::fprintf(stderr, "teleop_dashboard: input: client %u released control (%llu commands sent in all)\n", client_id,
+               static_cast<unsigned long long>(commands != nullptr ? commands->published() : 0));
+}
 
 void Hub::forward(const Sample& s) {
   const std::uint32_t channel_id = capture.channels()[s.channel]->id;
@@ -189,6 +240,7 @@ Reply route(const Hub& hub, std::string_view target) {
   const std::string_view query = q == std::string_view::npos ? std::string_view{} : target.substr(q + 1);
   if (path == "/" || path == "/index.html") return {http::status::ok, "text/html; charset=utf-8", web::kIndexHtml};
   if (path == "/dashboard.js") return {http::status::ok, "text/javascript; charset=utf-8", web::kDashboardJs};
+  if (path == "/input.js") return {http::status::ok, "text/javascript; charset=utf-8", web::kInputJs};
   if (path == "/api/frames") {
     std::int64_t since = 0;
     if (query.starts_with("since=")) {
@@ -312,8 +364,16 @@ void report_drops(const LiveCapture& capture, Hub& hub, std::chrono::steady_cloc
 
 }  // namespace
 
-void run_server(const ServerOptions& o, LiveCapture& capture, LiveView& view) {
-  Hub hub{o, capture, view, std::to_string(realtime_ns()), {}, 0, 0, {}};
+std::optional<bool> is_loopback(const std::string& bind) {
+  beast::error_code ec;
+  const auto a = net::ip::make_address(bind, ec);
+  if (ec) return std::nullopt;
+  if (a.is_v6() && a.to_v6().is_v4_mapped()) return net::ip::make_address_v4(net::ip::v4_mapped, a.to_v6()).is_loopback();
+  return a.is_loopback();
+}
+
+void run_server(const ServerOptions& o, LiveCapture& capture, LiveView& view, CommandLink* commands) {
+  Hub hub{o, capture, view, commands, std::to_string(realtime_ns()), {}, 0, 0, {}, {}, 1};
   net::io_context ioc{1};
   beast::error_code ec;
   const auto address = net::ip::make_address(o.bind, ec);

@@ -4,9 +4,11 @@
 #pragma once
 
 #include "capture.hpp"
+#include "command_link.hpp"
 #include "live_view.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace teleop::dashboard {
@@ -21,7 +23,11 @@ struct ServerOptions {
 };
 
 // Serves until the duration ends or a shutdown signal arrives. Throws on start-up failures
-// (address in use, DDS refuses).
-void run_server(const ServerOptions& o, LiveCapture& capture, LiveView& view);
+// (address in use, DDS refuses). `commands` (--allow-input) takes one client's publishes at a time.
+void run_server(const ServerOptions& o, LiveCapture& capture, LiveView& view, CommandLink* commands = nullptr);
+
+// true for 127.0.0.0/8, ::1 and ::ffff:127.x; false for any other address; nullopt when `bind`
+// is not an address (the server says so when it tries).
+[[nodiscard]] std::optional<bool> is_loopback(const std::string& bind);
 
 }  // namespace teleop::dashboard

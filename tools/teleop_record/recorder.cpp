@@ -100,7 +100,7 @@ class Recorder {
  public:
   explicit Recorder(const RecorderOptions& o) : o_(o), queue_(std::make_unique<tp::MpmcQueue<Item, kQueueCapacity>>()) {
     for (tp::WireType t : {tp::WireType::task_space_state, tp::WireType::session_announce,
-                           tp::WireType::monitor_report, tp::WireType::clock_sync}) {
+                           tp::WireType::monitor_report, tp::WireType::clock_sync, tp::WireType::operator_command}) {
       if (tp::max_serialized_size(t) > kMaxSampleBytes)
         throw std::runtime_error(std::string("internal: ") + tp::wire_type_name(t) + " may serialize to " +
                                  std::to_string(tp::max_serialized_size(t)) + " bytes, more than a queue slot");
@@ -115,7 +115,7 @@ class Recorder {
         ch->source = src;
         ch->mcap_topic = prefix ? std::string(tp::to_string(src.vendor)) + "/d" + std::to_string(src.domain) + "/" + spec.dds_topic
                                 : spec.dds_topic;
-        ch->qos = recorder_qos(o_.qos.at(spec.qos_class));
+        ch->qos = recorder_qos(o_.qos.at_or_builtin(spec.qos_class));
         channels_.push_back(std::move(ch));
       }
     }

@@ -1,6 +1,7 @@
 // What teleop_record subscribes to: every topic the nodes, teleop_clock and teleop_ping
 // publish (transport/topics.hpp), with its wire type and QoS class; and the field list of each
-// wire type, which the CSV and MAT exports walk.
+// wire type, which the CSV and MAT exports walk; and the person's commands the dashboard
+// publishes with --allow-input (so a recording of a browser-driven session can drive it again).
 #pragma once
 
 #include "teleop/transport/messages.hpp"
@@ -35,6 +36,7 @@ struct TopicSpec {
       {t::kFollowerMonitor, W::monitor_report, transport::kQosMonitor},
       {t::kClockRequest, W::clock_sync, transport::kQosClockSync},
       {t::kClockReply, W::clock_sync, transport::kQosClockSync},
+      {t::kOperatorCommand, W::operator_command, transport::kQosCommand},
   };
   for (const char* mode : {"transport", "raw"}) {
     v.push_back({t::ping_request(mode), W::task_space_state, transport::kQosPing});
@@ -93,6 +95,16 @@ void visit_fields(const transport::MonitorReport& s, F&& f) {
 }
 
 template <class F>
+void visit_fields(const transport::OperatorCommand& s, F&& f) {
+  f("source_id", s.source_id);
+  f("seq", s.seq);
+  f("stamp_ns", s.stamp_ns);
+  f("dim", s.dim);
+  f("target", std::span<const double>(s.target));
+  f("engaged", s.engaged);
+}
+
+template <class F>
 void visit_fields(const transport::ClockSync& s, F&& f) {
   f("role", static_cast<std::uint8_t>(s.role));
   f("id", s.id);
@@ -104,7 +116,7 @@ void visit_fields(const transport::ClockSync& s, F&& f) {
 // The wire type whose DDS type name (= MCAP schema name) is `name`, if it is one of ours.
 [[nodiscard]] inline bool wire_type_of(std::string_view name, transport::WireType& out) {
   using W = transport::WireType;
-  for (W t : {W::task_space_state, W::session_announce, W::monitor_report, W::clock_sync}) {
+  for (W t : {W::task_space_state, W::session_announce, W::monitor_report, W::clock_sync, W::operator_command}) {
     if (name == transport::wire_type_name(t)) {
       out = t;
       return true;
@@ -122,6 +134,7 @@ template <class F>
     case W::session_announce: { transport::SessionAnnounce m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
     case W::monitor_report: { transport::MonitorReport m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
     case W::clock_sync: { transport::ClockSync m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
+    case W::operator_command: { transport::OperatorCommand m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
   }
   return false;
 }

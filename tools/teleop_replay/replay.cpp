@@ -30,7 +30,7 @@ std::string meta(const record::Channel& c, const char* key) {
 
 std::optional<tp::WireType> wire_type_of(const std::string& name) {
   for (tp::WireType t : {tp::WireType::task_space_state, tp::WireType::session_announce, tp::WireType::monitor_report,
-                         tp::WireType::clock_sync})
+                         tp::WireType::clock_sync, tp::WireType::operator_command})
     if (name == tp::wire_type_name(t)) return t;
   return std::nullopt;
 }
@@ -42,6 +42,7 @@ const char* default_qos_class(tp::WireType t) {
     case tp::WireType::session_announce: return tp::kQosAnnounce;
     case tp::WireType::monitor_report: return tp::kQosMonitor;
     case tp::WireType::clock_sync: return tp::kQosClockSync;
+    case tp::WireType::operator_command: return tp::kQosCommand;
   }
   return tp::kQosState;
 }
@@ -76,6 +77,7 @@ struct Output {
   std::optional<tp::Writer<tp::SessionAnnounce>> announce;
   std::optional<tp::Writer<tp::MonitorReport>> monitor;
   std::optional<tp::Writer<tp::ClockSync>> clock;
+  std::optional<tp::Writer<tp::OperatorCommand>> command;
   SeqContinuation seq;
   std::uint64_t published{0}, decode_failures{0}, write_failures{0};
 
@@ -83,6 +85,7 @@ struct Output {
     if (state) return state->matched();
     if (announce) return announce->matched();
     if (monitor) return monitor->matched();
+    if (command) return command->matched();
     return clock ? clock->matched() : 0;
   }
 };
@@ -94,6 +97,7 @@ void open_writer(tp::Participant& part, const tp::TopicQos& q, Output& out) {
     case tp::WireType::session_announce: out.announce.emplace(part.make_writer<tp::SessionAnnounce>(topic, q)); break;
     case tp::WireType::monitor_report: out.monitor.emplace(part.make_writer<tp::MonitorReport>(topic, q)); break;
     case tp::WireType::clock_sync: out.clock.emplace(part.make_writer<tp::ClockSync>(topic, q)); break;
+    case tp::WireType::operator_command: out.command.emplace(part.make_writer<tp::OperatorCommand>(topic, q)); break;
   }
 }
 
@@ -136,6 +140,15 @@ void publish(Output& out, const record::MessageView& msg, const Timeline& tl, bo
         stamp(m.t3_ns);
         m.id = out.seq.map(m.id);
         written = out.clock->write(m);
+      }
+      break;
+    }
+    case tp::WireType::operator_command: {  // a recorded browser session drives a live --input browser leader
+      tp::OperatorCommand m;
+      if ((decoded = tp::decode_cdr(cdr, m))) {
+        stamp(m.stamp_ns);
+        m.seq = out.seq.map(m.seq);
+        written = out.command->write(m);
       }
       break;
     }

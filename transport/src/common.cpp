@@ -28,6 +28,12 @@ std::int64_t monotonic_ns() noexcept {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+std::int64_t realtime_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 void set_model_name(SessionAnnounce& a, const char* name) noexcept {
   a.model_name.fill('\0');
   if (name != nullptr) std::strncpy(a.model_name.data(), name, kModelNameMax);

@@ -55,6 +55,11 @@ const TopicQos& QosProfile::at(const std::string& topic_class) const {
   return it->second;
 }
 
+TopicQos QosProfile::at_or_builtin(const std::string& topic_class) const {
+  auto it = topics.find(topic_class);
+  return it != topics.end() ? it->second : default_qos_profile().at(topic_class);
+}
+
 TopicQos parse_topic_qos(const YAML::Node& node, const std::string& where) {
   if (!node.IsMap()) throw QosConfigError(where + ": expected a map of QoS policies");
   static const std::set<std::string> kKnown = {"reliability", "durability", "history", "depth",
@@ -123,6 +128,8 @@ QosProfile default_qos_profile() {
                              kInfinite, LivelinessKind::automatic, 2000 * ms};
   p.topics[kQosPing] = {Reliability::best_effort, Durability::volatile_, HistoryKind::keep_last, 16,
                         kInfinite, LivelinessKind::automatic, kInfinite};
+  p.topics[kQosCommand] = {Reliability::reliable, Durability::volatile_, HistoryKind::keep_last, 4,
+                           kInfinite, LivelinessKind::automatic, 2000 * ms};
   return p;
 }
 

@@ -86,6 +86,13 @@ std::optional<RejectReason> check_content(const ClockSync& s, const ValidationRu
   return check_role(s.role, r);
 }
 
+std::optional<RejectReason> check_content(const OperatorCommand& s, const ValidationRules& r) noexcept {
+  if (auto bad = check_dim(s.dim, r)) return bad;
+  if (!all_finite(s.target)) return RejectReason::non_finite;
+  if (!within(s.target, r.max_abs) || s.engaged > 1) return RejectReason::out_of_range;
+  return std::nullopt;
+}
+
 std::optional<RejectReason> SeqTracker::accept(std::uint64_t writer_id, std::uint64_t seq) noexcept {
   for (Slot& s : slots_) {
     if (s.used && s.writer_id == writer_id) {

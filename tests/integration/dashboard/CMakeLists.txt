@@ -20,3 +20,22 @@ if(TELEOP_NODE_EXE)
   target_compile_definitions(test_dashboard_integration PRIVATE
     TELEOP_NODE_EXE="${TELEOP_NODE_EXE}" TELEOP_PAGE_CHECK_JS="${CMAKE_CURRENT_SOURCE_DIR}/page_check.js")
 endif()
+
+# teleop_dashboard --allow-input driving teleop_leader --input browser (processes), and the refusals.
+teleop_add_gtest(test_dashboard_input
+  SOURCES test_dashboard_input.cpp beast_client.cpp
+  LIBS teleop::transport Boost::boost nlohmann_json::nlohmann_json
+  LABELS integration
+  TIMEOUT 120)
+add_dependencies(test_dashboard_input teleop_dashboard teleop_leader teleop_follower)
+target_compile_definitions(test_dashboard_input PRIVATE
+  TELEOP_DASHBOARD_EXE="$<TARGET_FILE:teleop_dashboard>"
+  TELEOP_LEADER_EXE="$<TARGET_FILE:teleop_leader>"
+  TELEOP_FOLLOWER_EXE="$<TARGET_FILE:teleop_follower>"
+  TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  BOOST_ASIO_NO_DEPRECATED)
+if(TELEOP_NODE_EXE)
+  target_compile_definitions(test_dashboard_input PRIVATE
+    TELEOP_NODE_EXE="${TELEOP_NODE_EXE}" TELEOP_PAGE_INPUT_CHECK_JS="${CMAKE_CURRENT_SOURCE_DIR}/page_input_check.js")
+endif()

@@ -73,4 +73,9 @@ void WsClient::send_text(const std::string& text) {
   impl_->ws.write(net::buffer(text));
 }
 
+void WsClient::send_binary(const std::string& bytes) {
+  impl_->ws.binary(true);
+  impl_->ws.write(net::buffer(bytes));
+}
+
 }  // namespace teleop::test

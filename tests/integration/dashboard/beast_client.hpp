@@ -29,6 +29,7 @@ class WsClient {
   [[nodiscard]] const std::string& chosen_subprotocol() const noexcept { return chosen_; }
   [[nodiscard]] WsMessage read();
   void send_text(const std::string& text);
+  void send_binary(const std::string& bytes);
 
  private:
   struct Impl;

@@ -279,7 +279,7 @@ TEST_F(TeleopDashboard, FoxgloveClientGetsSchemasAndTheSamplesBytesAsReceived) {
   ASSERT_EQ(adv.at("op"), "advertise");
   std::map<std::string, json> by_topic;
   for (const auto& ch : adv.at("channels")) by_topic[ch.at("topic")] = ch;
-  EXPECT_EQ(by_topic.size(), 2u * 12u) << "every teleop topic of both sources";
+  EXPECT_EQ(by_topic.size(), 2u * 13u) << "every teleop topic of both sources";
   const std::string leader_topic = channel_topic("cyclonedds", domain_leader(), tp::topics::kLeaderState);
   const std::string monitor_topic = channel_topic("cyclonedds", domain_leader(), tp::topics::kLeaderMonitor);
   const std::string follower_topic = channel_topic("fastdds", domain_follower(), tp::topics::kFollowerState);

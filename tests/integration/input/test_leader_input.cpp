@@ -48,11 +48,15 @@ std::vector<double> column(const std::string& csv, const std::string& name) {
 
 }  // namespace
 
-TEST(LeaderInput, BrowserIsRefusedAsNotAvailableYet) {
+// --input browser drags a target (tests/integration/dashboard/test_dashboard_input.cpp drives it).
+TEST(LeaderInput, BrowserWithAForceCommandIsAConfigErrorNamingTheField) {
   const std::string dir = fresh_dir("browser");
-  Proc l({TELEOP_LEADER_EXE, "--config", kScenario, "--input", "browser", "--domain", "93"}, dir + "/l.log");
+  Proc l({TELEOP_LEADER_EXE, "--config", kScenario, "--input", "browser", "--domain", "93", "--set",
+          "operator.input.command=force"},
+         dir + "/l.log");
   EXPECT_EQ(l.wait_for(std::chrono::seconds(30)), 2);
-  EXPECT_NE(slurp(dir + "/l.log").find("not available yet"), std::string::npos);
+  EXPECT_NE(slurp(dir + "/l.log").find("operator.input.command: --input browser drags a target"), std::string::npos)
+      << slurp(dir + "/l.log");
 }
 
 TEST(LeaderInput, BadDeviceMapIsAConfigErrorNamingTheField) {

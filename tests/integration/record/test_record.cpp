@@ -437,8 +437,8 @@ TEST(TeleopRecordCli, DurationEndsAnIdleRecordingWithAnIndexedFile) {
   rec::McapReader reader;
   ASSERT_TRUE(reader.open(out).ok);
   EXPECT_TRUE(reader.report().used_summary);
-  EXPECT_EQ(reader.channels().size(), 12u);  // 8 node topics + 4 ping topics
-  EXPECT_EQ(reader.schemas().size(), 4u);    // one per wire type
+  EXPECT_EQ(reader.channels().size(), 13u);  // 8 node topics + the operator's commands + 4 ping topics
+  EXPECT_EQ(reader.schemas().size(), 5u);    // one per wire type
   ASSERT_TRUE(reader.statistics());
   EXPECT_EQ(reader.statistics()->message_count, 0u);
 }

@@ -39,6 +39,21 @@ DeviceSample sample(float x, float y, float z, bool engage, bool connected = tru
   return s;
 }
 
+// A pointing device's sample (the browser): a target position and the dead-man.
+DeviceSample at(double x, double y, double z, bool engage) {
+  DeviceSample s = sample(0.0f, 0.0f, 0.0f, engage);
+  s.position[0] = x;
+  s.position[1] = y;
+  s.position[2] = z;
+  return s;
+}
+
+ShaperConfig pointing3() {
+  ShaperConfig c = config3();
+  c.absolute = true;  // scale and dead band do not apply
+  return c;
+}
+
 // n ticks, each with the same fresh sample (a device thread faster than the loop).
 void run(CommandShaper& sh, const DeviceSample& s, int n) {
   for (int i = 0; i < n; ++i) sh.update(&s, kDt);
@@ -204,4 +219,76 @@ TEST(CommandShaper, ReconnectBetweenTwoTicksIsALossAndNeedsAFreshPress) {
   EXPECT_EQ(sh.losses(), 1u);
   run(sh, s, 10);
   EXPECT_EQ(sh.state(), DeviceState::idle);  // button held across the loss: not re-armed
+}
+
+TEST(PointingShaper, EngagingAnywhereStartsFromTheHeldTargetAndFollowsTheDisplacement) {
+  CommandShaper sh(pointing3(), VecX::Constant(3, 0.2));
+  run(sh, at(5.0, 5.0, 5.0, false), 10);  // the page's own coordinates: far from the tip
+  EXPECT_EQ(sh.state(), DeviceState::idle);
+  run(sh, at(5.0, 5.0, 5.0, true), 10);
+  EXPECT_EQ(sh.state(), DeviceState::engaged);
+  EXPECT_DOUBLE_EQ(sh.target()[0], 0.2) << "engaging is a clutch: no jump to the page's value";
+  for (int i = 1; i <= 500; ++i) run(sh, at(5.0 + 1e-4 * i, 5.0, 5.0, true), 1);  // 0.05 m at 0.1 m/s
+  run(sh, at(5.05, 5.0, 5.0, true), 200);
+  EXPECT_NEAR(sh.target()[0], 0.25, 1e-9);
+  EXPECT_DOUBLE_EQ(sh.target()[1], 0.2);
+}
+
+TEST(PointingShaper, ReleaseHoldsAndReEngagingElsewhereContinuesFromTheHeldTarget) {
+  CommandShaper sh(pointing3(), VecX::Zero(3));
+  run(sh, at(0.0, 0.0, 0.0, false), 10);
+  run(sh, at(0.0, 0.0, 0.0, true), 1);
+  run(sh, at(0.1, 0.0, 0.0, true), 1000);
+  const double held = sh.target()[0];
+  EXPECT_NEAR(held, 0.1, 1e-9);
+  run(sh, at(0.3, 0.0, 0.0, false), 500);  // released: moving the page does nothing
+  EXPECT_EQ(sh.state(), DeviceState::idle);
+  EXPECT_DOUBLE_EQ(sh.target()[0], held);
+  run(sh, at(-3.0, 2.0, 0.0, true), 10);   // pressed again somewhere else
+  EXPECT_DOUBLE_EQ(sh.target()[0], held);
+  EXPECT_DOUBLE_EQ(sh.target()[1], 0.0);
+  run(sh, at(-3.0, 2.05, 0.0, true), 1000);
+  EXPECT_NEAR(sh.target()[1], 0.05, 1e-9);
+  EXPECT_DOUBLE_EQ(sh.target()[0], held);
+}
+
+TEST(PointingShaper, AFastDragIsChasedAtTheRateLimitAndReleasingStopsTheChase) {
+  CommandShaper sh(pointing3(), VecX::Zero(3));
+  run(sh, at(0.0, 0.0, 0.0, false), 10);
+  run(sh, at(0.0, 0.0, 0.0, true), 1);
+  run(sh, at(0.5, 0.0, 0.0, true), 1);  // 0.5 m in one tick
+  double prev = sh.target()[0];
+  EXPECT_NEAR(prev, 0.25 * kDt, 1e-12);
+  for (int i = 1; i < 1000; ++i) {
+    run(sh, at(0.5, 0.0, 0.0, true), 1);
+    EXPECT_LE(sh.target()[0] - prev, 0.25 * kDt + 1e-12);
+    prev = sh.target()[0];
+  }
+  EXPECT_NEAR(prev, 0.25, 1e-6);  // 1 s at 0.25 m/s
+  run(sh, at(0.5, 0.0, 0.0, false), 500);
+  EXPECT_DOUBLE_EQ(sh.target()[0], prev) << "released before it arrived: held where it was";
+}
+
+TEST(PointingShaper, GoalStaysInTheBoxSoDraggingBackMovesAtOnce) {
+  CommandShaper sh(pointing3(), VecX::Zero(3));
+  run(sh, at(0.0, 0.0, 0.0, false), 10);
+  run(sh, at(0.0, 0.0, 0.0, true), 1);
+  run(sh, at(3.0, 0.0, 0.0, true), 5000);  // 3 m past the box edge at 1
+  EXPECT_DOUBLE_EQ(sh.target()[0], 1.0);
+  run(sh, at(2.9, 0.0, 0.0, true), 1000);  // back by 0.1 m: the target leaves the edge by 0.1 m
+  EXPECT_NEAR(sh.target()[0], 0.9, 1e-9);
+}
+
+TEST(PointingShaper, SilenceIsALossAndComingBackNeedsARelease) {
+  CommandShaper sh(pointing3(), VecX::Zero(3));
+  run(sh, at(0.0, 0.0, 0.0, false), 10);
+  run(sh, at(0.0, 0.0, 0.0, true), 1);
+  run(sh, at(0.05, 0.0, 0.0, true), 500);
+  for (int i = 0; i < 101; ++i) sh.update(nullptr, kDt);
+  EXPECT_EQ(sh.state(), DeviceState::lost);
+  EXPECT_EQ(sh.losses(), 1u);
+  const double held = sh.target()[0];
+  run(sh, at(0.5, 0.0, 0.0, true), 500);  // back, still pressed, moving: nothing until a release
+  EXPECT_EQ(sh.state(), DeviceState::idle);
+  EXPECT_DOUBLE_EQ(sh.target()[0], held);
 }

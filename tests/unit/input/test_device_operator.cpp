@@ -3,9 +3,11 @@
 #include <atomic>
 #include <thread>
 
+#include "teleop/input/browser_reader.hpp"
 #include "teleop/input/device_operator.hpp"
 #include "teleop/input/device_reader.hpp"
 #include "teleop/testing/alloc_counter.hpp"
+#include "teleop/transport/topics.hpp"
 
 using teleop::input::CommandKind;
 using teleop::input::CommandShaper;
@@ -33,6 +35,19 @@ DeviceSample pushing_x(bool engage) {
   s.axes[0] = 1.0f;
   s.buttons = engage ? 1u : 0u;
   return s;
+}
+
+// The loop's side, 20,000 ticks: the allocations this thread made; the forces' sum in `sink`.
+// pause_every > 0 sleeps 0.1 ms every that many ticks, to let another thread's publisher in.
+std::uint64_t loop_allocations(DeviceOperator& op, double& sink, int pause_every = 0) {
+  const VecX X = VecX::Zero(3), Xdot = VecX::Zero(3);
+  teleop::testing::AllocationScope scope;
+  for (int i = 0; i < 20000; ++i) {
+    op.tick(0.001);
+    sink += op.force(0.0, X, Xdot)[0];
+    if (pause_every > 0 && i % pause_every == 0) std::this_thread::sleep_for(std::chrono::microseconds(100));
+  }
+  return scope.count();
 }
 
 }  // namespace
@@ -96,21 +111,55 @@ TEST(DeviceOperator, LoopReadPathAllocatesNothingWhileTheDeviceThreadPublishes) 
     }
   });
   while (published.load() < 10) std::this_thread::yield();
-  const VecX X = VecX::Zero(3), Xdot = VecX::Zero(3);
   double sink = 0.0;
-  std::uint64_t allocations = 0;
-  {
-    teleop::testing::AllocationScope scope;
-    for (int i = 0; i < 20000; ++i) {
-      op.tick(0.001);
-      sink += op.force(0.0, X, Xdot)[0];
-    }
-    allocations = scope.count();
-  }
+  const std::uint64_t allocations = loop_allocations(op, sink);
   stop = true;
   device.join();
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(op.samples(), 0u);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+// The same with --input browser's reader: its DDS listener publishes every command it takes
+// while the loop ticks a pointing-device shaper (the clutch path), allocation-free.
+TEST(DeviceOperator, LoopReadPathAllocatesNothingWhileTheBrowserReaderTakesCommands) {
+  namespace tp = teleop::transport;
+  teleop::input::BrowserLink link;
+  link.vendor = tp::Vendor::cyclonedds;
+  link.domain = 98;  // no other test uses it
+  link.qos = tp::default_qos_profile().at(tp::kQosCommand);
+  teleop::input::BrowserReader reader({}, link, 3);
+  ShaperConfig c = config3();
+  c.absolute = true;
+  DeviceOperator op(reader.slot(), CommandShaper(c, VecX::Zero(3)), OperatorGains{350.0, 80.0, 25.0, 40.0});
+  tp::ParticipantOptions po;
+  po.vendor = tp::Vendor::cyclonedds;
+  po.domain_id = link.domain;
+  tp::Participant part(po);
+  auto writer = part.make_writer<tp::OperatorCommand>(tp::topics::kOperatorCommand, link.qos);
+  ASSERT_TRUE(writer.wait_for_match(std::chrono::seconds(20)));
+  std::atomic<bool> stop{false};
+  std::thread page([&] {
+    for (std::uint64_t i = 1; !stop.load(); ++i) {
+      tp::OperatorCommand cmd;
+      cmd.source_id = 1;
+      cmd.seq = i;
+      cmd.stamp_ns = tp::realtime_ns();
+      cmd.dim = 3;
+      cmd.target = {1e-5 * static_cast<double>(i % 1000), 0.0, 0.0};
+      cmd.engaged = (i / 500) % 2 == 1 ? 1 : 0;  // engage and release in turns
+      (void)writer.write(cmd);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  });
+  while (reader.accepted() < 10) std::this_thread::yield();
+  double sink = 0.0;
+  const std::uint64_t allocations = loop_allocations(op, sink, 4);
+  stop = true;
+  page.join();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(op.samples(), 100u);
+  EXPECT_GT(op.shaper().engagements(), 0u);
   EXPECT_TRUE(std::isfinite(sink));
 }
 

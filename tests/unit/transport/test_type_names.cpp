@@ -17,10 +17,12 @@ TEST(TransportTypeNames, IdenticalForBothVendorsAndRos2Style) {
   EXPECT_EQ(f.type_name<tp::SessionAnnounce>(), "teleop::msg::dds_::SessionAnnounce_");
   EXPECT_EQ(f.type_name<tp::MonitorReport>(), "teleop::msg::dds_::MonitorReport_");
   EXPECT_EQ(f.type_name<tp::ClockSync>(), "teleop::msg::dds_::ClockSync_");
+  EXPECT_EQ(f.type_name<tp::OperatorCommand>(), "teleop::msg::dds_::OperatorCommand_");
   EXPECT_EQ(c.type_name<tp::TaskSpaceState>(), f.type_name<tp::TaskSpaceState>());
   EXPECT_EQ(c.type_name<tp::SessionAnnounce>(), f.type_name<tp::SessionAnnounce>());
   EXPECT_EQ(c.type_name<tp::MonitorReport>(), f.type_name<tp::MonitorReport>());
   EXPECT_EQ(c.type_name<tp::ClockSync>(), f.type_name<tp::ClockSync>());
+  EXPECT_EQ(c.type_name<tp::OperatorCommand>(), f.type_name<tp::OperatorCommand>());
 }
 
 TEST(TransportVendor, ParsesOnlyTheTwoNames) {

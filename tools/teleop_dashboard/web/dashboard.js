@@ -38,6 +38,7 @@ function projectionChart(id) {
       series("follower", colours.f, { showLine: true }),
       series("leader's reference (follower as received)", colours.rl, { showLine: true, borderDash: [4, 3] }),
       series("follower's reference (leader as received)", colours.rf, { showLine: true, borderDash: [4, 3] }),
+      series("this page's target (--input browser)", "#2ca02c", { pointRadius: 5 }),
     ] },
     options: { animation: false, parsing: false, responsive: true, maintainAspectRatio: false,
                plugins: { legend: { labels: { boxWidth: 12, font: { size: 10 } } } } },
@@ -129,6 +130,8 @@ function showStatus() {
 }
 
 function take(msg) {
+  // input.js drives the leader when the server allows it (teleop_dashboard --allow-input).
+  if (msg.op === "input" && typeof enableInput === "function") enableInput(msg);
   if (msg.op !== "frames") return;
   if (msg.last != null && msg.last < lastIndex) { frames.length = 0; lastIndex = 0; }  // a restarted server
   received = msg.received || {};

@@ -31,6 +31,10 @@ template <> struct Wire<ClockSync> {
   using type = teleop_msg_dds__ClockSync_;
   static const dds_topic_descriptor_t* desc() { return &teleop_msg_dds__ClockSync__desc; }
 };
+template <> struct Wire<OperatorCommand> {
+  using type = teleop_msg_dds__OperatorCommand_;
+  static const dds_topic_descriptor_t* desc() { return &teleop_msg_dds__OperatorCommand__desc; }
+};
 
 const dds_topic_descriptor_t* descriptor(MessageType t) {
   switch (t) {
@@ -38,6 +42,7 @@ const dds_topic_descriptor_t* descriptor(MessageType t) {
     case MessageType::session_announce: return Wire<SessionAnnounce>::desc();
     case MessageType::monitor_report: return Wire<MonitorReport>::desc();
     case MessageType::clock_sync: return Wire<ClockSync>::desc();
+    case MessageType::operator_command: return Wire<OperatorCommand>::desc();
   }
   return nullptr;
 }
@@ -179,6 +184,7 @@ class CycParticipant final : public detail::BackendParticipant {
       case MessageType::session_announce: return std::make_unique<CycWriter<SessionAnnounce>>(participant_, topic, q, ep);
       case MessageType::monitor_report: return std::make_unique<CycWriter<MonitorReport>>(participant_, topic, q, ep);
       case MessageType::clock_sync: return std::make_unique<CycWriter<ClockSync>>(participant_, topic, q, ep);
+      case MessageType::operator_command: return std::make_unique<CycWriter<OperatorCommand>>(participant_, topic, q, ep);
     }
     throw TransportError("cyclonedds: unknown message type");
   }
@@ -190,6 +196,7 @@ class CycParticipant final : public detail::BackendParticipant {
       case MessageType::session_announce: return std::make_unique<CycReader<SessionAnnounce>>(participant_, topic, q, ep, sink);
       case MessageType::monitor_report: return std::make_unique<CycReader<MonitorReport>>(participant_, topic, q, ep, sink);
       case MessageType::clock_sync: return std::make_unique<CycReader<ClockSync>>(participant_, topic, q, ep, sink);
+      case MessageType::operator_command: return std::make_unique<CycReader<OperatorCommand>>(participant_, topic, q, ep, sink);
     }
     throw TransportError("cyclonedds: unknown message type");
   }

@@ -19,6 +19,7 @@ const dds_topic_descriptor_t* descriptor(WireType t) {
     case WireType::session_announce: return &teleop_msg_dds__SessionAnnounce__desc;
     case WireType::monitor_report: return &teleop_msg_dds__MonitorReport__desc;
     case WireType::clock_sync: return &teleop_msg_dds__ClockSync__desc;
+    case WireType::operator_command: return &teleop_msg_dds__OperatorCommand__desc;
   }
   return nullptr;
 }

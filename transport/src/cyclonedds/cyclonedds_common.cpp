@@ -121,6 +121,16 @@ void clock_fields(const In& in, Out& out) noexcept {
   out.t3_ns = in.t3_ns;
 }
 
+template <class In, class Out>
+void command_fields(const In& in, Out& out) noexcept {
+  out.source_id = in.source_id;
+  out.seq = in.seq;
+  out.stamp_ns = in.stamp_ns;
+  out.dim = in.dim;
+  copy(in.target, out.target);
+  out.engaged = in.engaged;
+}
+
 }  // namespace
 
 void to_wire(const TaskSpaceState& in, teleop_msg_dds__TaskSpaceState_& out) noexcept { state_fields(in, out); }
@@ -145,5 +155,8 @@ void from_wire(const teleop_msg_dds__MonitorReport_& in, MonitorReport& out) noe
 
 void to_wire(const ClockSync& in, teleop_msg_dds__ClockSync_& out) noexcept { clock_fields(in, out); }
 void from_wire(const teleop_msg_dds__ClockSync_& in, ClockSync& out) noexcept { clock_fields(in, out); }
+
+void to_wire(const OperatorCommand& in, teleop_msg_dds__OperatorCommand_& out) noexcept { command_fields(in, out); }
+void from_wire(const teleop_msg_dds__OperatorCommand_& in, OperatorCommand& out) noexcept { command_fields(in, out); }
 
 }  // namespace teleop::transport::cyclonedds

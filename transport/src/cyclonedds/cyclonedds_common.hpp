@@ -23,9 +23,11 @@ void to_wire(const TaskSpaceState& in, teleop_msg_dds__TaskSpaceState_& out) noe
 void to_wire(const SessionAnnounce& in, teleop_msg_dds__SessionAnnounce_& out) noexcept;
 void to_wire(const MonitorReport& in, teleop_msg_dds__MonitorReport_& out) noexcept;
 void to_wire(const ClockSync& in, teleop_msg_dds__ClockSync_& out) noexcept;
+void to_wire(const OperatorCommand& in, teleop_msg_dds__OperatorCommand_& out) noexcept;
 void from_wire(const teleop_msg_dds__TaskSpaceState_& in, TaskSpaceState& out) noexcept;
 void from_wire(const teleop_msg_dds__SessionAnnounce_& in, SessionAnnounce& out) noexcept;
 void from_wire(const teleop_msg_dds__MonitorReport_& in, MonitorReport& out) noexcept;
 void from_wire(const teleop_msg_dds__ClockSync_& in, ClockSync& out) noexcept;
+void from_wire(const teleop_msg_dds__OperatorCommand_& in, OperatorCommand& out) noexcept;
 
 }  // namespace teleop::transport::cyclonedds

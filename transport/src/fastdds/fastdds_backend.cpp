@@ -123,6 +123,7 @@ class FastParticipant final : public detail::BackendParticipant {
     register_type<gen::SessionAnnounce_PubSubType>(MessageType::session_announce);
     register_type<gen::MonitorReport_PubSubType>(MessageType::monitor_report);
     register_type<gen::ClockSync_PubSubType>(MessageType::clock_sync);
+    register_type<gen::OperatorCommand_PubSubType>(MessageType::operator_command);
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
     if (publisher_ == nullptr || subscriber_ == nullptr) throw TransportError("fastdds: cannot create publisher/subscriber");
@@ -140,6 +141,7 @@ class FastParticipant final : public detail::BackendParticipant {
       case MessageType::session_announce: return std::make_unique<FastWriter<SessionAnnounce, gen::SessionAnnounce_>>(publisher_, topic, q, shm_, ep);
       case MessageType::monitor_report: return std::make_unique<FastWriter<MonitorReport, gen::MonitorReport_>>(publisher_, topic, q, shm_, ep);
       case MessageType::clock_sync: return std::make_unique<FastWriter<ClockSync, gen::ClockSync_>>(publisher_, topic, q, shm_, ep);
+      case MessageType::operator_command: return std::make_unique<FastWriter<OperatorCommand, gen::OperatorCommand_>>(publisher_, topic, q, shm_, ep);
     }
     throw TransportError("fastdds: unknown message type");
   }
@@ -151,6 +153,7 @@ class FastParticipant final : public detail::BackendParticipant {
       case MessageType::session_announce: return std::make_unique<FastReader<SessionAnnounce, gen::SessionAnnounce_>>(subscriber_, topic, q, shm_, ep, sink);
       case MessageType::monitor_report: return std::make_unique<FastReader<MonitorReport, gen::MonitorReport_>>(subscriber_, topic, q, shm_, ep, sink);
       case MessageType::clock_sync: return std::make_unique<FastReader<ClockSync, gen::ClockSync_>>(subscriber_, topic, q, shm_, ep, sink);
+      case MessageType::operator_command: return std::make_unique<FastReader<OperatorCommand, gen::OperatorCommand_>>(subscriber_, topic, q, shm_, ep, sink);
     }
     throw TransportError("fastdds: unknown message type");
   }

@@ -41,6 +41,7 @@ std::uint32_t type_size(WireType t) {
     case WireType::session_announce: return type_size<gen::SessionAnnounce_PubSubType>();
     case WireType::monitor_report: return type_size<gen::MonitorReport_PubSubType>();
     case WireType::clock_sync: return type_size<gen::ClockSync_PubSubType>();
+    case WireType::operator_command: return type_size<gen::OperatorCommand_PubSubType>();
   }
   return 0;
 }
@@ -188,6 +189,7 @@ const char* wire_type_name(WireType t) noexcept {
     case WireType::session_announce: return "teleop::msg::dds_::SessionAnnounce_";
     case WireType::monitor_report: return "teleop::msg::dds_::MonitorReport_";
     case WireType::clock_sync: return "teleop::msg::dds_::ClockSync_";
+    case WireType::operator_command: return "teleop::msg::dds_::OperatorCommand_";
   }
   return "";
 }
@@ -205,6 +207,9 @@ bool decode_cdr(std::span<const std::uint8_t> cdr, MonitorReport& out) noexcept 
 }
 bool decode_cdr(std::span<const std::uint8_t> cdr, ClockSync& out) noexcept {
   return fastdds::decode<fastdds::gen::ClockSync_>(cdr, out);
+}
+bool decode_cdr(std::span<const std::uint8_t> cdr, OperatorCommand& out) noexcept {
+  return fastdds::decode<fastdds::gen::OperatorCommand_>(cdr, out);
 }
 
 namespace detail {

@@ -180,4 +180,22 @@ void from_wire(const gen::ClockSync_& in, ClockSync& out) {
   out.t3_ns = in.t3_ns();
 }
 
+void to_wire(const OperatorCommand& in, gen::OperatorCommand_& out) {
+  out.source_id(in.source_id);
+  out.seq(in.seq);
+  out.stamp_ns(in.stamp_ns);
+  out.dim(in.dim);
+  out.target() = in.target;
+  out.engaged(in.engaged);
+}
+
+void from_wire(const gen::OperatorCommand_& in, OperatorCommand& out) {
+  out.source_id = in.source_id();
+  out.seq = in.seq();
+  out.stamp_ns = in.stamp_ns();
+  out.dim = in.dim();
+  out.target = in.target();
+  out.engaged = in.engaged();
+}
+
 }  // namespace teleop::transport::fastdds

@@ -34,9 +34,11 @@ void to_wire(const TaskSpaceState& in, gen::TaskSpaceState_& out);
 void to_wire(const SessionAnnounce& in, gen::SessionAnnounce_& out);
 void to_wire(const MonitorReport& in, gen::MonitorReport_& out);
 void to_wire(const ClockSync& in, gen::ClockSync_& out);
+void to_wire(const OperatorCommand& in, gen::OperatorCommand_& out);
 void from_wire(const gen::TaskSpaceState_& in, TaskSpaceState& out);
 void from_wire(const gen::SessionAnnounce_& in, SessionAnnounce& out);
 void from_wire(const gen::MonitorReport_& in, MonitorReport& out);
 void from_wire(const gen::ClockSync_& in, ClockSync& out);
+void from_wire(const gen::OperatorCommand_& in, OperatorCommand& out);
 
 }  // namespace teleop::transport::fastdds

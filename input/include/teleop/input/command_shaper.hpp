@@ -34,6 +34,9 @@ struct ShaperConfig {
   model::VecX workspace_min, workspace_max;  // target box
   double silence_timeout_s = 0.1;
   double blend_s = 0.2;
+  // A pointing device (the browser) sends a target position, not a deflection: while engaged,
+  // the target follows the position's displacement since the engage (a clutch), at rate_max.
+  bool absolute = false;
 };
 
 class CommandShaper {
@@ -58,6 +61,7 @@ class CommandShaper {
 
  private:
   [[nodiscard]] double deflection(int task_axis) const noexcept;
+  void follow_position(const DeviceSample* fresh, bool was_engaged, double dt) noexcept;
 
   ShaperConfig cfg_;
   DeviceSample last_{};
@@ -65,6 +69,7 @@ class CommandShaper {
   bool armed_ = false;  // the engage button was seen released since the last loss
   DeviceState state_ = DeviceState::lost;
   model::VecX target_, force_, rate_;
+  model::VecX goal_;  // absolute: where the position's displacement asks the target to be
   double hold_weight_ = 1.0;
   double silence_s_ = 0.0;
   double engaged_s_ = 0.0;

@@ -12,8 +12,19 @@
 #include "teleop/input/device_sample.hpp"
 #include "teleop/input/device_setup.hpp"
 #include "teleop/runtime/latest_slot.hpp"
+#include "teleop/transport/detail/backend.hpp"
+#include "teleop/transport/qos.hpp"
 
 namespace teleop::input {
+
+// --input browser: where the dashboard's commands arrive (the leader's own vendor and domain).
+struct BrowserLink {
+  transport::Vendor vendor{transport::Vendor::fastdds};
+  int domain = 0;
+  transport::TopicQos qos;     // class command
+  double max_age_s = 0.5;      // a command stamped longer ago (or this far ahead) is stale
+  double max_abs_m = 10.0;     // |target| beyond this is out of range (no arm reaches it)
+};
 
 struct ReaderOptions {
   std::string device;      // spacemouse: spacenavd socket (empty: libspnav's own search); gamepad: /dev/input/eventN
@@ -55,8 +66,11 @@ class DeviceReader {
   std::thread thread_;
 };
 
-// The reader of a resolved device (spacemouse: libspnav; gamepad: libevdev). Throws
-// std::runtime_error only for what reconnecting cannot fix (e.g. a second spacemouse reader).
-[[nodiscard]] std::unique_ptr<DeviceReader> open_device_reader(const DeviceSetup& setup, ReaderOptions o);
+// The reader of a resolved device (spacemouse: libspnav; gamepad: libevdev; browser: DDS).
+// Throws std::runtime_error only for what reconnecting cannot fix (e.g. a second spacemouse
+// reader, DDS refusing the reader).
+// `browser` is read for DeviceKind::browser only.
+[[nodiscard]] std::unique_ptr<DeviceReader> open_device_reader(const DeviceSetup& setup, ReaderOptions o,
+                                                               const BrowserLink& browser = {});
 
 }  // namespace teleop::input

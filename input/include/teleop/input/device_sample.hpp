@@ -7,6 +7,7 @@
 namespace teleop::input {
 
 inline constexpr int kMaxAxes = 8;
+inline constexpr int kMaxPosition = 3;  // model::kMaxTask
 
 struct DeviceSample {
   std::uint64_t seq = 0;         // counts every publish, heartbeats included
@@ -16,6 +17,7 @@ struct DeviceSample {
   float axes[kMaxAxes] = {};     // deflection, full scale = +-1
   std::uint32_t buttons = 0;     // bit i: button slot i held
   std::uint64_t events = 0;      // device events folded in so far (motion, button, input_event)
+  double position[kMaxPosition] = {};  // a pointing device's target (m, task frame): ShaperConfig::absolute
 };
 
 }  // namespace teleop::input

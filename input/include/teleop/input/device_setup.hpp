@@ -11,7 +11,8 @@
 
 namespace teleop::input {
 
-enum class DeviceKind { spacemouse, gamepad };
+// browser: the dashboard's page over DDS (rt/teleop/operator/command), a target position.
+enum class DeviceKind { spacemouse, gamepad, browser };
 
 struct DeviceSetup {
   DeviceKind kind = DeviceKind::spacemouse;

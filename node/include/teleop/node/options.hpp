@@ -32,7 +32,7 @@ struct NodeOptions {
   double clock_shift_ms = 0.0;        // testing: this node's clock runs this far ahead of CLOCK_REALTIME                    // wake this long before each deadline and spin to it (0: sleep)
   double peer_timeout_s = 30.0;       // waiting for a compatible peer before the session
   std::uint32_t session_id = 0;       // 0: accept any
-  std::string input = "scenario";     // leader: scenario | spacemouse | gamepad (browser: not available yet)
+  std::string input = "scenario";     // leader: scenario | spacemouse | gamepad | browser (teleop_dashboard --allow-input)
   std::string input_device;           // leader --input: spacenavd socket or /dev/input/eventN
   std::string plant = "sim";          // follower: sim | hardware
   std::string serial;                 // follower --plant hardware: the board's serial device (empty: the config's)

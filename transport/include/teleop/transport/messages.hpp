@@ -84,6 +84,18 @@ struct ClockSync {
   bool operator==(const ClockSync&) const = default;
 };
 
+// A person's command from the dashboard's page (teleop_leader --input browser): the page's
+// target and its dead-man. Only the target's displacement while engaged moves the leader.
+struct OperatorCommand {
+  std::uint32_t source_id{0};  // the dashboard's client; a change is a new connection
+  std::uint64_t seq{0};        // per writer, strictly increasing
+  std::int64_t stamp_ns{0};    // CLOCK_REALTIME at the dashboard
+  std::uint8_t dim{0};         // 2 or 3
+  std::array<double, kTaskDimMax> target{};  // m, the leader's task frame
+  std::uint8_t engaged{0};     // 1 held, 0 released
+  bool operator==(const OperatorCommand&) const = default;
+};
+
 // Copies a name into SessionAnnounce::model_name, truncating to kModelNameMax.
 void set_model_name(SessionAnnounce& a, const char* name) noexcept;
 

@@ -38,11 +38,15 @@ inline constexpr const char* kQosAnnounce = "announce";
 inline constexpr const char* kQosMonitor = "monitor";
 inline constexpr const char* kQosClockSync = "clock_sync";
 inline constexpr const char* kQosPing = "ping";
+inline constexpr const char* kQosCommand = "command";  // a person's command (dashboard -> leader)
 
 struct QosProfile {
   std::map<std::string, TopicQos> topics;  // topic class -> QoS
   // Throws QosConfigError naming the class when it is missing.
   [[nodiscard]] const TopicQos& at(const std::string& topic_class) const;
+  // For a class added after profile files were written (command): the file's own section when
+  // it has one, else the built-in profile's, so older profiles keep working.
+  [[nodiscard]] TopicQos at_or_builtin(const std::string& topic_class) const;
   bool operator==(const QosProfile&) const = default;
 };
 

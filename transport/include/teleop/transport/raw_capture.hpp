@@ -65,6 +65,7 @@ class CaptureParticipant {
 [[nodiscard]] bool decode_cdr(std::span<const std::uint8_t> cdr, SessionAnnounce& out) noexcept;
 [[nodiscard]] bool decode_cdr(std::span<const std::uint8_t> cdr, MonitorReport& out) noexcept;
 [[nodiscard]] bool decode_cdr(std::span<const std::uint8_t> cdr, ClockSync& out) noexcept;
+[[nodiscard]] bool decode_cdr(std::span<const std::uint8_t> cdr, OperatorCommand& out) noexcept;
 
 namespace detail {
 std::unique_ptr<CaptureParticipant> make_fastdds_capture(const ParticipantOptions& o);

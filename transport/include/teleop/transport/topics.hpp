@@ -16,6 +16,7 @@ inline constexpr const char* kLeaderMonitor = "rt/teleop/leader/monitor";    // 
 inline constexpr const char* kFollowerMonitor = "rt/teleop/follower/monitor";
 inline constexpr const char* kClockRequest = "rt/teleop/clock/request";      // ClockSync, qos clock_sync
 inline constexpr const char* kClockReply = "rt/teleop/clock/reply";
+inline constexpr const char* kOperatorCommand = "rt/teleop/operator/command";  // OperatorCommand, qos command
 
 [[nodiscard]] inline const char* state(Role from) noexcept {
   return from == Role::leader ? kLeaderState : kFollowerState;

@@ -39,12 +39,15 @@ struct ValidationRules {
 [[nodiscard]] std::optional<RejectReason> check_content(const SessionAnnounce& s, const ValidationRules& r) noexcept;
 [[nodiscard]] std::optional<RejectReason> check_content(const MonitorReport& s, const ValidationRules& r) noexcept;
 [[nodiscard]] std::optional<RejectReason> check_content(const ClockSync& s, const ValidationRules& r) noexcept;
+// OperatorCommand carries no role: expected_role is not checked; max_abs bounds |target|.
+[[nodiscard]] std::optional<RejectReason> check_content(const OperatorCommand& s, const ValidationRules& r) noexcept;
 
 // Sequence number of a message, for the per-writer monotonic check (nullopt: not sequenced).
 [[nodiscard]] inline std::optional<std::uint64_t> sequence_of(const TaskSpaceState& s) noexcept { return s.seq; }
 [[nodiscard]] inline std::optional<std::uint64_t> sequence_of(const MonitorReport& s) noexcept { return s.seq; }
 [[nodiscard]] inline std::optional<std::uint64_t> sequence_of(const ClockSync& s) noexcept { return s.id; }
 [[nodiscard]] inline std::optional<std::uint64_t> sequence_of(const SessionAnnounce&) noexcept { return std::nullopt; }
+[[nodiscard]] inline std::optional<std::uint64_t> sequence_of(const OperatorCommand& s) noexcept { return s.seq; }
 
 // Last accepted seq per writer, for a fixed number of writers (oldest slot reused beyond that).
 class SeqTracker {
