@@ -39,3 +39,22 @@ if(TELEOP_NODE_EXE)
   target_compile_definitions(test_dashboard_input PRIVATE
     TELEOP_NODE_EXE="${TELEOP_NODE_EXE}" TELEOP_PAGE_INPUT_CHECK_JS="${CMAKE_CURRENT_SOURCE_DIR}/page_input_check.js")
 endif()
+
+# The page in a real headless browser (Debian's chromium, installed by deploy/install-deps.sh
+# from deploy/packages/dashboard.txt), driven over the DevTools protocol.
+find_program(TELEOP_CHROMIUM_EXE NAMES chromium chromium-browser)
+if(TELEOP_CHROMIUM_EXE)
+  teleop_add_gtest(test_dashboard_browser
+    SOURCES test_dashboard_browser.cpp beast_client.cpp
+    LIBS teleop::transport Boost::boost nlohmann_json::nlohmann_json
+    LABELS integration
+    TIMEOUT 120)
+  add_dependencies(test_dashboard_browser teleop_dashboard)
+  target_compile_definitions(test_dashboard_browser PRIVATE
+    TELEOP_DASHBOARD_EXE="$<TARGET_FILE:teleop_dashboard>"
+    TELEOP_CHROMIUM_EXE="${TELEOP_CHROMIUM_EXE}"
+    TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+    BOOST_ASIO_NO_DEPRECATED)
+else()
+  message(WARNING "chromium not found: the dashboard's browser test is not built (deploy/install-deps.sh installs it)")
+endif()

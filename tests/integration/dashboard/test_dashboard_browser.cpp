@@ -1,0 +1,227 @@
+// The live page in a real browser: Debian's chromium, headless, driven over the DevTools protocol
+// (its own WebSocket, spoken with the tests' Boost.Beast client). The dashboard runs against
+// in-process publishers of a session whose values move; the test waits until the page says it
+// is live, reads the values its table shows, reads them again a second later (they must have
+// changed with the session), checks that every chart drew points, and keeps a screenshot.
+#include <gtest/gtest.h>
+
+#include "../node/proc.hpp"
+#include "../record/record_support.hpp"
+#include "beast_client.hpp"
+#include "teleop/transport/participant.hpp"
+#include "teleop/transport/topics.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <thread>
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace tp = teleop::transport;
+using nlohmann::json;
+using teleop::test::Proc;
+
+constexpr int kDomain = 47;  // this test's own (the other dashboard tests use 10..39, record 200+)
+constexpr std::uint32_t kSession = 9;
+
+// A moving session: both states on a circle, the leader's monitor, at 200 Hz.
+class MovingSession {
+ public:
+  explicit MovingSession(const tp::QosProfile& qos)
+      : part_(options()),
+        ls_(part_.make_writer<tp::TaskSpaceState>(tp::topics::kLeaderState, qos.at(tp::kQosState))),
+        fs_(part_.make_writer<tp::TaskSpaceState>(tp::topics::kFollowerState, qos.at(tp::kQosState))),
+        lm_(part_.make_writer<tp::MonitorReport>(tp::topics::kLeaderMonitor, qos.at(tp::kQosMonitor))) {}
+  ~MovingSession() { stop(); }
+  void start() {
+    thread_ = std::thread([this] {
+      for (std::uint64_t k = 1; !stop_.load(); ++k) {
+        const double t = 0.005 * static_cast<double>(k);
+        (void)ls_.write(state(tp::Role::leader, k, t));
+        (void)fs_.write(state(tp::Role::follower, k, t - 0.05));
+        if (k % 20 == 0) (void)lm_.write(monitor(k / 20, t));
+        std::this_thread::sleep_for(5ms);
+      }
+    });
+  }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  static tp::ParticipantOptions options() {
+    tp::ParticipantOptions o;
+    o.vendor = tp::Vendor::cyclonedds;
+    o.domain_id = kDomain;
+    return o;
+  }
+  static tp::TaskSpaceState state(tp::Role role, std::uint64_t seq, double t) {
+    tp::TaskSpaceState s;
+    s.role = role;
+    s.session_id = kSession;
+    s.seq = seq;
+    s.stamp_ns = teleop::test::realtime_ns();
+    s.period_ns = 5'000'000;
+    s.dim = 3;
+    s.x = {0.3 * std::cos(t), 0.3 * std::sin(t), -1.0};
+    s.xdot = {-0.3 * std::sin(t), 0.3 * std::cos(t), 0.0};
+    for (std::size_t i = 0; i < s.storage.size(); ++i) s.storage[i] = 0.125 * static_cast<double>(i);
+    s.storage_count = 8;
+    return s;
+  }
+  static tp::MonitorReport monitor(std::uint64_t seq, double t) {
+    tp::MonitorReport m;
+    m.role = tp::Role::leader;
+    m.session_id = kSession;
+    m.seq = seq;
+    m.stamp_ns = teleop::test::realtime_ns();
+    m.mode = 1;  // run
+    m.storage = {0.5 + 0.1 * std::sin(t), 0.25, 0.1, 0.05, 2.0, 0.0, 3.0, 0.5};
+    m.storage_count = 8;
+    return m;
+  }
+  tp::Participant part_;
+  tp::Writer<tp::TaskSpaceState> ls_, fs_;
+  tp::Writer<tp::MonitorReport> lm_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+std::string base64_decode(const std::string& in) {
+  auto value = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    return c == '+' ? 62 : c == '/' ? 63 : -1;
+  };
+  std::string out;
+  int bits = 0, acc = 0;
+  for (char c : in) {
+    const int v = value(c);
+    if (v < 0) continue;  // '=' padding
+    acc = (acc << 6) | v;
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<char>((acc >> bits) & 0xff));
+    }
+  }
+  return out;
+}
+
+// One page of the browser, over the DevTools protocol: a command and its result.
+class DevToolsPage {
+ public:
+  DevToolsPage(std::uint16_t port, const std::string& target) : ws_(port, target, "") {}
+  json call(const std::string& method, const json& params = json::object()) {
+    const int id = ++id_;
+    ws_.send_text(json{{"id", id}, {"method", method}, {"params", params}}.dump());
+    for (;;) {  // events in between are skipped
+      const json m = json::parse(ws_.read().data);
+      if (m.value("id", 0) == id) return m;
+    }
+  }
+  // The value of a JavaScript expression in the page (a string or a number or JSON text).
+  json eval(const std::string& expression) {
+    const json r = call("Runtime.evaluate", {{"expression", expression}, {"returnByValue", true}});
+    return r.at("result").at("result").value("value", json());
+  }
+
+ private:
+  teleop::test::WsClient ws_;
+  int id_{0};
+};
+
+TEST(DashboardInChromium, PageGoesLiveShowsTheSessionsValuesAndTheyChange) {
+  const std::string dir = teleop::test::fresh_dir("chromium");
+  const std::string qos_file = teleop::test::write_test_qos(dir, 64);
+  const tp::QosProfile qos = tp::load_qos_profile(qos_file);
+  Proc dash({TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(kDomain), "--port", "0", "--qos",
+             qos_file},
+            dir + "/dashboard.log");
+  ASSERT_TRUE(teleop::test::wait_for_log(dir + "/dashboard.log", "serving on http://127.0.0.1:", 20s));
+  std::smatch m;
+  const std::string dlog = teleop::test::slurp(dir + "/dashboard.log");
+  ASSERT_TRUE(std::regex_search(dlog, m, std::regex("serving on (http://127\\.0\\.0\\.1:[0-9]+/)")));
+  const std::string url = m[1];
+  MovingSession session(qos);
+  ASSERT_TRUE(teleop::test::wait_for_log(dir + "/dashboard.log", "matched rt/teleop/leader/monitor", 20s));
+  ASSERT_TRUE(teleop::test::wait_for_log(dir + "/dashboard.log", "matched rt/teleop/follower/state", 20s));
+  session.start();
+
+  // Headless, as root (no sandbox), port 0: chromium prints the DevTools address it took.
+  Proc browser({TELEOP_CHROMIUM_EXE, "--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+                "--window-size=1400,1700", "--user-data-dir=" + dir + "/profile", "--remote-debugging-port=0",
+                "--remote-allow-origins=*", "about:blank"},
+               dir + "/chromium.log");
+  ASSERT_TRUE(teleop::test::wait_for_log(dir + "/chromium.log", "DevTools listening on ws://127.0.0.1:", 60s))
+      << teleop::test::slurp(dir + "/chromium.log");
+  const std::string clog = teleop::test::slurp(dir + "/chromium.log");
+  ASSERT_TRUE(std::regex_search(clog, m, std::regex("DevTools listening on ws://127\\.0\\.0\\.1:([0-9]+)/")));
+  const auto devtools_port = static_cast<std::uint16_t>(std::stoi(m[1]));
+  std::string page_target;
+  for (const auto& t : json::parse(teleop::test::http_get(devtools_port, "/json/list").body))
+    if (t.value("type", "") == "page") page_target = std::regex_replace(t.at("webSocketDebuggerUrl").get<std::string>(),
+                                                                        std::regex("^ws://[^/]+"), "");
+  ASSERT_FALSE(page_target.empty());
+  DevToolsPage page(devtools_port, page_target);
+  ASSERT_TRUE(page.call("Page.navigate", {{"url", url}}).contains("result"));
+
+  // Live, with samples counted, within 20 s.
+  std::string status;
+  for (auto end = std::chrono::steady_clock::now() + 20s; std::chrono::steady_clock::now() < end;) {
+    const json s = page.eval("document.getElementById('status') ? document.getElementById('status').textContent : ''");
+    status = s.is_string() ? s.get<std::string>() : "";
+    if (status.find("live") != std::string::npos && status.find("samples received: 0 ") == std::string::npos &&
+        status.find("samples received") != std::string::npos)
+      break;
+    std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_NE(status.find("live"), std::string::npos) << status;
+  ASSERT_EQ(status.find("samples received: 0 "), std::string::npos) << status;
+
+  // The table's leader seq, now and a second later: the page follows the session.
+  const std::string seq_js =
+      "(() => { for (const r of document.querySelectorAll('#now tr')) { const c = r.querySelectorAll('td');"
+      " if (c.length > 1 && c[0].textContent === 'seq') return c[1].textContent; } return ''; })()";
+  auto leader_seq = [&] {
+    const json v = page.eval(seq_js);
+    return v.is_string() && !v.get<std::string>().empty() && v.get<std::string>() != "-" ? std::stoll(v.get<std::string>()) : -1LL;
+  };
+  long long first = -1;
+  for (auto end = std::chrono::steady_clock::now() + 10s; first < 0 && std::chrono::steady_clock::now() < end;) {
+    first = leader_seq();
+    if (first < 0) std::this_thread::sleep_for(200ms);
+  }
+  ASSERT_GT(first, 0) << "the table shows the leader's seq";
+  std::this_thread::sleep_for(1s);
+  const long long second = leader_seq();
+  EXPECT_GT(second, first + 50) << "200 Hz for a second, decimated: the page moved on";
+
+  // Chart.js drew the session: points in the projections, the sync error and the storage.
+  for (const char* chart : {"xy", "xz", "sync", "storage"}) {
+    const json n = page.eval(std::string("(() => { const c = Chart.getChart('") + chart +
+                             "'); return c ? c.data.datasets.reduce((a, d) => a + d.data.length, 0) : -1; })()");
+    ASSERT_TRUE(n.is_number()) << chart;
+    EXPECT_GT(n.get<int>(), 0) << chart;
+  }
+
+  const json shot = page.call("Page.captureScreenshot", {{"format", "png"}});
+  const std::string png = base64_decode(shot.at("result").at("data").get<std::string>());
+  ASSERT_GT(png.size(), 20000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  std::ofstream(dir + "/dashboard.png", std::ios::binary) << png;
+  (void)page.call("Browser.close");
+  EXPECT_EQ(browser.wait_for(20s), 0) << teleop::test::slurp(dir + "/chromium.log");
+  session.stop();
+  dash.signal(SIGINT);
+  EXPECT_EQ(dash.wait_for(20s), 0) << teleop::test::slurp(dir + "/dashboard.log");
+}
+
+}  // namespace
