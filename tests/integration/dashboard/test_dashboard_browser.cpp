@@ -16,8 +16,10 @@
 #include <atomic>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -26,14 +28,14 @@ namespace tp = teleop::transport;
 using nlohmann::json;
 using teleop::test::Proc;
 
-constexpr int kDomain = 47;  // this test's own (the other dashboard tests use 10..39, record 200+)
+constexpr int kDomain = 47;  // this file's own (the other dashboard tests use 10..39 and 94..99)
 constexpr std::uint32_t kSession = 9;
 
 // A moving session: both states on a circle, the leader's monitor, at 200 Hz.
 class MovingSession {
  public:
-  explicit MovingSession(const tp::QosProfile& qos)
-      : part_(options()),
+  MovingSession(const tp::QosProfile& qos, int domain)
+      : part_(options(domain)),
         ls_(part_.make_writer<tp::TaskSpaceState>(tp::topics::kLeaderState, qos.at(tp::kQosState))),
         fs_(part_.make_writer<tp::TaskSpaceState>(tp::topics::kFollowerState, qos.at(tp::kQosState))),
         lm_(part_.make_writer<tp::MonitorReport>(tp::topics::kLeaderMonitor, qos.at(tp::kQosMonitor))) {}
@@ -55,10 +57,10 @@ class MovingSession {
   }
 
  private:
-  static tp::ParticipantOptions options() {
+  static tp::ParticipantOptions options(int domain) {
     tp::ParticipantOptions o;
     o.vendor = tp::Vendor::cyclonedds;
-    o.domain_id = kDomain;
+    o.domain_id = domain;
     return o;
   }
   static tp::TaskSpaceState state(tp::Role role, std::uint64_t seq, double t) {
@@ -138,53 +140,86 @@ class DevToolsPage {
   int id_{0};
 };
 
-TEST(DashboardInChromium, PageGoesLiveShowsTheSessionsValuesAndTheyChange) {
-  const std::string dir = teleop::test::fresh_dir("chromium");
-  const std::string qos_file = teleop::test::write_test_qos(dir, 64);
-  const tp::QosProfile qos = tp::load_qos_profile(qos_file);
-  Proc dash({TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(kDomain), "--port", "0", "--qos",
-             qos_file},
-            dir + "/dashboard.log");
-  ASSERT_TRUE(teleop::test::wait_for_log(dir + "/dashboard.log", "serving on http://127.0.0.1:", 20s));
-  std::smatch m;
-  const std::string dlog = teleop::test::slurp(dir + "/dashboard.log");
-  ASSERT_TRUE(std::regex_search(dlog, m, std::regex("serving on (http://127\\.0\\.0\\.1:[0-9]+/)")));
-  const std::string url = m[1];
-  MovingSession session(qos);
-  ASSERT_TRUE(teleop::test::wait_for_log(dir + "/dashboard.log", "matched rt/teleop/leader/monitor", 20s));
-  ASSERT_TRUE(teleop::test::wait_for_log(dir + "/dashboard.log", "matched rt/teleop/follower/state", 20s));
-  session.start();
-
-  // Headless, as root (no sandbox), port 0: chromium prints the DevTools address it took.
-  Proc browser({TELEOP_CHROMIUM_EXE, "--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-                "--window-size=1400,1700", "--user-data-dir=" + dir + "/profile", "--remote-debugging-port=0",
-                "--remote-allow-origins=*", "about:blank"},
-               dir + "/chromium.log");
-  ASSERT_TRUE(teleop::test::wait_for_log(dir + "/chromium.log", "DevTools listening on ws://127.0.0.1:", 60s))
-      << teleop::test::slurp(dir + "/chromium.log");
-  const std::string clog = teleop::test::slurp(dir + "/chromium.log");
-  ASSERT_TRUE(std::regex_search(clog, m, std::regex("DevTools listening on ws://127\\.0\\.0\\.1:([0-9]+)/")));
-  const auto devtools_port = static_cast<std::uint16_t>(std::stoi(m[1]));
-  std::string page_target;
-  for (const auto& t : json::parse(teleop::test::http_get(devtools_port, "/json/list").body))
-    if (t.value("type", "") == "page") page_target = std::regex_replace(t.at("webSocketDebuggerUrl").get<std::string>(),
-                                                                        std::regex("^ws://[^/]+"), "");
-  ASSERT_FALSE(page_target.empty());
-  DevToolsPage page(devtools_port, page_target);
-  ASSERT_TRUE(page.call("Page.navigate", {{"url", url}}).contains("result"));
-
-  // Live, with samples counted, within 20 s.
-  std::string status;
-  for (auto end = std::chrono::steady_clock::now() + 20s; std::chrono::steady_clock::now() < end;) {
-    const json s = page.eval("document.getElementById('status') ? document.getElementById('status').textContent : ''");
-    status = s.is_string() ? s.get<std::string>() : "";
-    if (status.find("live") != std::string::npos && status.find("samples received: 0 ") == std::string::npos &&
-        status.find("samples received") != std::string::npos)
-      break;
-    std::this_thread::sleep_for(200ms);
+// The dashboard (with `extra` options) on a port the kernel picks, fed by a moving session, and
+// headless chromium showing its page, driven over DevTools; ready once the page says it is live.
+struct LivePage {
+  LivePage(const std::string& name, int domain, const std::vector<std::string>& extra)
+      : dir(teleop::test::fresh_dir(name)),
+        qos_file(teleop::test::write_test_qos(dir, 64)),
+        qos(tp::load_qos_profile(qos_file)) {
+    open(domain, extra);  // gtest's ASSERTs return: not from a constructor
   }
-  ASSERT_NE(status.find("live"), std::string::npos) << status;
-  ASSERT_EQ(status.find("samples received: 0 "), std::string::npos) << status;
+  void open(int domain, const std::vector<std::string>& extra) {
+    std::vector<std::string> argv = {TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(domain),
+                                     "--port", "0", "--qos", qos_file};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    dash.emplace(argv, dir + "/dashboard.log");
+    const std::string log = dir + "/dashboard.log";
+    ASSERT_TRUE(teleop::test::wait_for_log(log, "serving on http://127.0.0.1:", 20s)) << teleop::test::slurp(log);
+    std::smatch m;
+    const std::string dlog = teleop::test::slurp(log);
+    ASSERT_TRUE(std::regex_search(dlog, m, std::regex("serving on (http://127\\.0\\.0\\.1:[0-9]+/)")));
+    const std::string url = m[1];
+    session.emplace(qos, domain);
+    ASSERT_TRUE(teleop::test::wait_for_log(log, "matched rt/teleop/leader/monitor", 20s));
+    ASSERT_TRUE(teleop::test::wait_for_log(log, "matched rt/teleop/follower/state", 20s));
+    session->start();
+
+    // Headless, as root (no sandbox), port 0: chromium prints the DevTools address it took.
+    browser.emplace(std::vector<std::string>{TELEOP_CHROMIUM_EXE, "--headless=new", "--no-sandbox", "--disable-gpu",
+                                             "--hide-scrollbars", "--window-size=1400,1700",
+                                             "--user-data-dir=" + dir + "/profile", "--remote-debugging-port=0",
+                                             "--remote-allow-origins=*", "about:blank"},
+                    dir + "/chromium.log");
+    ASSERT_TRUE(teleop::test::wait_for_log(dir + "/chromium.log", "DevTools listening on ws://127.0.0.1:", 60s))
+        << teleop::test::slurp(dir + "/chromium.log");
+    const std::string clog = teleop::test::slurp(dir + "/chromium.log");
+    ASSERT_TRUE(std::regex_search(clog, m, std::regex("DevTools listening on ws://127\\.0\\.0\\.1:([0-9]+)/")));
+    const auto devtools_port = static_cast<std::uint16_t>(std::stoi(m[1]));
+    std::string page_target;
+    for (const auto& t : json::parse(teleop::test::http_get(devtools_port, "/json/list").body))
+      if (t.value("type", "") == "page")
+        page_target = std::regex_replace(t.at("webSocketDebuggerUrl").get<std::string>(), std::regex("^ws://[^/]+"), "");
+    ASSERT_FALSE(page_target.empty());
+    page.emplace(devtools_port, page_target);
+    ASSERT_TRUE(page->call("Page.navigate", {{"url", url}}).contains("result"));
+
+    // Live, with samples counted, within 20 s.
+    for (auto end = std::chrono::steady_clock::now() + 20s; std::chrono::steady_clock::now() < end;) {
+      const json st = page->eval("document.getElementById('status') ? document.getElementById('status').textContent : ''");
+      status = st.is_string() ? st.get<std::string>() : "";
+      if (status.find("live") != std::string::npos && status.find("samples received") != std::string::npos &&
+          status.find("samples received: 0 ") == std::string::npos)
+        break;
+      std::this_thread::sleep_for(200ms);
+    }
+    ready = status.find("live") != std::string::npos && status.find("samples received: 0 ") == std::string::npos;
+  }
+  ~LivePage() {
+    if (page) (void)page->call("Browser.close");
+    if (browser) {
+      EXPECT_EQ(browser->wait_for(20s), 0) << teleop::test::slurp(dir + "/chromium.log");
+    }
+    if (session) session->stop();
+    if (dash) {
+      dash->signal(SIGINT);
+      EXPECT_EQ(dash->wait_for(20s), 0) << teleop::test::slurp(dir + "/dashboard.log");
+    }
+  }
+  std::string dir, qos_file;
+  tp::QosProfile qos;
+  std::optional<Proc> dash;
+  std::optional<MovingSession> session;
+  std::optional<Proc> browser;
+  std::optional<DevToolsPage> page;
+  std::string status;
+  bool ready{false};
+};
+
+TEST(DashboardInChromium, PageGoesLiveShowsTheSessionsValuesAndTheyChange) {
+  LivePage live("chromium", kDomain, {});
+  ASSERT_TRUE(live.ready) << live.status;
+  DevToolsPage& page = *live.page;
 
   // The table's leader seq, now and a second later: the page follows the session.
   const std::string seq_js =
@@ -216,12 +251,7 @@ TEST(DashboardInChromium, PageGoesLiveShowsTheSessionsValuesAndTheyChange) {
   const std::string png = base64_decode(shot.at("result").at("data").get<std::string>());
   ASSERT_GT(png.size(), 20000u);
   EXPECT_EQ(png.substr(1, 3), "PNG");
-  std::ofstream(dir + "/dashboard.png", std::ios::binary) << png;
-  (void)page.call("Browser.close");
-  EXPECT_EQ(browser.wait_for(20s), 0) << teleop::test::slurp(dir + "/chromium.log");
-  session.stop();
-  dash.signal(SIGINT);
-  EXPECT_EQ(dash.wait_for(20s), 0) << teleop::test::slurp(dir + "/dashboard.log");
+  std::ofstream(live.dir + "/dashboard.png", std::ios::binary) << png;
 }
 
 }  // namespace
