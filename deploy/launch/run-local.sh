@@ -20,6 +20,7 @@
 # the link's timing) when this user may (root, or an rtprio limit >= 85); --no-rt runs them with
 # normal scheduling. --spin-us N: the loops wake N us early and spin onto each deadline (an idle
 # host then adds ~40 us less latency; a loaded one does worse, docs/nodes.md "Spinning").
+# On a terminal it prints a progress line every 2 s (session time, sync error, lambda, modes).
 # Exit code: the follower's (0 ok; see docs/nodes.md), or 1 when a process failed to start.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -54,7 +55,7 @@ while [[ $# -gt 0 ]]; do
     --dashboard) dashboard_port="$2"; shift 2 ;;
     --input) input_args+=(--input "$2"); input_kind="$2"; shift 2 ;;
     --input-device) input_args+=(--input-device "$2"); shift 2 ;;
-    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "run-local.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -119,9 +120,30 @@ follower_pid=$!; pids+=("$follower_pid")
   "${dur_args[@]}" "${node_rt[@]}" "${input_args[@]}" "${extra[@]}" >"$out/leader.log" 2>&1 &
 leader_pid=$!; pids+=("$leader_pid")
 
+# Progress on a terminal only (quiet when piped): the follower's newest log row (flushed once a
+# second) gives session time, sync error, lambda and both supervisor modes, every 2 s.
+if [[ -t 1 ]]; then
+  (
+    modes=(sync run degraded hold fault)
+    while kill -0 "$leader_pid" 2>/dev/null; do
+      sleep 2
+      row="$(tail -n 1 "$out/follower/log.csv" 2>/dev/null || true)"
+      hdr="$(head -n 1 "$out/follower/log.csv" 2>/dev/null || true)"
+      [[ -n "$row" && "$row" != "$hdr" ]] || continue
+      awk -F, -v h="$hdr" -v total="$duration" -v m="${modes[*]}" 'BEGIN { n = split(h, c, ","); for (i = 1; i <= n; ++i) k[c[i]] = i; split(m, name, " ") }
+        { ml = $k["mode_r"] + 1; mf = $k["mode_s"] + 1
+          printf "\rteleop: t %6.1f s%s  sync error %.3f m  lambda %.2f  mode leader %s, follower %s   ",
+                 $1, (total != "" ? " of " total : ""), $k["sync_error"], $k["lambda"], name[ml], name[mf] }' <<<"$row"
+    done
+    printf '\n'
+  ) &
+  progress_pid=$!
+fi
+
 rc_l=0; rc_f=0
 wait "$leader_pid" || rc_l=$?
 wait "$follower_pid" || rc_f=$?
+[[ -n "${progress_pid:-}" ]] && wait "$progress_pid" 2>/dev/null || true
 kill -TERM "$delay_pid" 2>/dev/null || true
 wait "$delay_pid" || true
 if [[ -n "$record_pid" ]]; then
