@@ -50,11 +50,7 @@ int domain_leader() {
 }
 int domain_follower() { return domain_leader() + 1; }
 
-std::int64_t realtime_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+using teleop::test::realtime_ns;  // record_support.hpp's
 
 
 tp::TaskSpaceState make_state(tp::Role role, std::uint64_t seq) {
