@@ -76,6 +76,16 @@ struct McapWriter::State {
     return Status::success();
   }
 
+  // Starts the disk write of [from, offset) now, without waiting for it. Left to the kernel, a
+  // recording's dirty pages go out in bursts of several MiB every few seconds, and on a VM such a
+  // burst stalls every vCPU (the node loops beside the recorder missed 135 ticks per 20 s session,
+  // in 20-30 ms stalls at the flusher's period; none with the file on tmpfs). One chunk at a time
+  // keeps the disk traffic steady. Advisory: a file system without it (tmpfs, EINVAL) loses nothing.
+  void start_writeback(std::uint64_t from) const {
+    if (offset > from)
+      (void)::sync_file_range(fd, static_cast<off64_t>(from), static_cast<off64_t>(offset - from), SYNC_FILE_RANGE_WRITE);
+  }
+
   Status flush_chunk() {
     if (chunk.empty()) return Status::success();
     detail::ChunkHead head;
@@ -114,6 +124,7 @@ struct McapWriter::State {
     if (auto st = emit(scratch); !st.ok) return st;
     if (opt.sync == SyncMode::kFsync && ::fdatasync(fd) != 0)
       return fail(std::string("fdatasync failed: ") + std::strerror(errno));
+    if (opt.sync == SyncMode::kWrite) start_writeback(ci.chunk_start_offset);
 
     chunk_indexes.push_back(std::move(ci));
     ++stats.chunk_count;

@@ -30,6 +30,9 @@ import struct
 import sys
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "runtime"))
+import cyclictest_summary  # noqa: E402  (tests/bench/runtime: one reading of cyclictest's JSON)
+
 
 # ----------------------------------------------------------------------------------------- /proc
 def _stat_ticks(path):
@@ -322,6 +325,16 @@ LOOP_FIGURES = [("jitter_p50_us", "jitter p50 [us]", lambda l: l["jitter_us"]["p
                 ("missed_deadlines", "missed deadlines", lambda l: l["missed_deadlines"])]
 
 
+def cyclictest_row(path, seconds):
+    """cyclictest in the session's window, in the loop figures' keys (None when it did not run)."""
+    try:
+        c = cyclictest_summary.summary(path, seconds)
+    except (OSError, KeyError, ValueError):
+        return None
+    return {"jitter_p50_us": c["p50_us"], "jitter_p99_us": c["p99_us"], "jitter_max_us": c["max_us"],
+            "missed_deadlines": c["missed"], "ticks": c["periods"]}
+
+
 def fmt_spread(vals):
     if not vals:
         return "-"
@@ -386,6 +399,7 @@ def report(a):
             row[side] = None if summ is None else {k: f(summ["node"]["loop"]) for k, _, f in LOOP_FIGURES}
             if summ is not None:
                 row[side]["ticks"] = summ["node"]["loop"]["ticks"]
+        row["cyclictest"] = cyclictest_row(os.path.join(out, s["dir"], "cyclictest.json"), a.seconds - 3)  # its window: 2 s .. end - 1 s
         if s["cond"] == "with":
             r = load_json(os.path.join(out, s["dir"], "record.json"))
             snaps = load_snaps(os.path.join(out, s["dir"], "cpu.jsonl"))
@@ -398,17 +412,18 @@ def report(a):
         per[s["cond"]].append(row)
     figures = []
     all_pass = True
-    for side in ("follower", "leader"):
+    for side in ("follower", "leader", "cyclictest"):
         for key, label, _ in LOOP_FIGURES:
             wo = [r[side][key] for r in per["without"] if r.get(side)]
             wi = [r[side][key] for r in per["with"] if r.get(side)]
             if not wo or not wi:
-                figures.append({"side": side, "figure": key, "verdict": "no data"}); all_pass = False
+                figures.append({"side": side, "figure": key, "verdict": "no data"})
+                all_pass = all_pass and side == "cyclictest"  # the instrument is not judged
                 continue
             med = statistics.median(wi)
             if med > max(wo):
                 v = "ABOVE"
-                all_pass = False
+                all_pass = all_pass and side == "cyclictest"
             elif med < min(wo):
                 v = "below (better)"
             else:

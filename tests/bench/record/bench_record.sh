@@ -7,7 +7,9 @@
 #     both domains (without, with, without, with, ...); each node's loop jitter p50/p99/max and
 #     missed deadlines from its summary.json, per condition as median [min-max] over its sessions;
 #     a figure passes when the median of the 'with' sessions is not above the largest 'without'
-#     value (inside the 'without' spread, or below it);
+#     value (inside the 'without' spread, or below it); cyclictest runs beside the nodes in every
+#     session (one thread at the nodes' priority, tests/bench/runtime/cyclictest.sh) and reads as
+#     a third row: when it moves with the nodes' figures, the machine moved, not our loops;
 #  2. replay timing: the last 'with' session's recording, its follower-domain channels replayed by
 #     teleop_replay at 1x onto an idle domain with teleop_record there; per state sample (matched by
 #     seq) the replayed one-way delay (log time - stamp) minus the recorded one; bar: p99 < 1 ms;
@@ -89,16 +91,18 @@ if [[ -z "$machine" ]]; then
   machine="$(nproc)-core $(. /etc/os-release && echo "${NAME%% *} ${VERSION_ID:-}")"
   if command -v systemd-detect-virt >/dev/null && systemd-detect-virt -q; then machine+=" VM"; fi
 fi
-node_rt=() relay_rt=() sched="normal scheduling"
+node_rt=() relay_rt=() sched="normal scheduling" ct_prio=0
 if [[ $rt -eq 1 ]]; then
   rtprio="$(ulimit -r 2>/dev/null || echo 0)"
   if [[ $EUID -eq 0 || "$rtprio" == unlimited || "${rtprio:-0}" -ge 85 ]]; then
-    node_rt=(--fifo 80) relay_rt=(--fifo 85) sched="SCHED_FIFO 80 (nodes) / 85 (relay)"
+    node_rt=(--fifo 80) relay_rt=(--fifo 85) sched="SCHED_FIFO 80 (nodes) / 85 (relay)" ct_prio=80
   else
     echo "bench_record: normal scheduling (not root and rtprio limit $rtprio)" >&2
   fi
 fi
 node_rt+=(--spin-us 0) relay_rt+=(--spin-us 0)
+source "$root/tests/bench/runtime/cyclictest.sh"
+ct_need || exit 2
 scenario="$root/sim/scenarios/spatial_rtsbt.yaml"
 profile="$root/deploy/profiles/dissertation.yaml"
 mkdir -p "$out"
@@ -160,6 +164,8 @@ session() {
   "$D" --profile "$profile" --leader-domain "$ld" --leader-dds fastdds --follower-domain "$fd" --follower-dds cyclonedds \
     --json "$dir/delay.json" -q "${relay_rt[@]}" >"$dir/delay.log" 2>&1 &
   local dp=$!; pids+=("$dp"); snap+=("relay=$dp")
+  # cyclictest inside the nodes' loop window (they start about 1.5 s after launch): from 2 s to 1 s before the end
+  [[ $kind == loops ]] && ct_start "$dir/cyclictest.json" $((seconds - 3)) "$ct_prio" "" 2
   "$F" --config "$scenario" --dds cyclonedds --domain "$fd" --log "$dir/follower" --duration "$seconds" --no-plots \
     "${node_rt[@]}" >"$dir/follower.log" 2>&1 &
   local fp=$!; pids+=("$fp"); snap+=("follower=$fp")
@@ -174,6 +180,7 @@ session() {
   wait "$lp" || rc_l=$?
   wait "$fp" || rc_f=$?
   wait "$sp" || true
+  ct_wait
   stop "$dp"
   stop "$rec_pid"
   stop "${cl_pids[@]}" "$dash_pid"
@@ -226,4 +233,4 @@ fi
 load_end="$(load)"
 trap - EXIT
 "$py3" "$py" report --out "$out" --date "$(date -u +%F)" --machine "$machine" --load-start "$load_start" --load-end "$load_end" \
-  --sched "$sched" --build "$bt" --seconds "$seconds" --pairs "$pairs" --dash-skipped "$dash_skipped"
+  --sched "$sched" --build "$bt" --seconds "$seconds" --pairs "$pairs" --dash-skipped="$dash_skipped"

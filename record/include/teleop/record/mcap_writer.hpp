@@ -20,7 +20,7 @@
 namespace teleop::record {
 
 enum class SyncMode : std::uint8_t {
-  kWrite,  // each chunk written to the kernel: survives a crash or SIGKILL of the process
+  kWrite,  // each chunk written to the kernel (and its disk write started): survives a crash or SIGKILL
   kFsync,  // and fdatasync()ed: survives power loss too, at a disk round trip per chunk
 };
 
