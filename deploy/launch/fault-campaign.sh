@@ -12,7 +12,12 @@
 # later), cut_{0.1,1,10} (ip link set down on the follower's veth, then up), cut_asym_1 (l->f
 # only, in the relay), stop_follower_{0.05,0.2,1} and stop_leader_0.2 (SIGSTOP/SIGCONT),
 # delay_step (T_r 20 -> 80 ms), loss_50, ge_bursts, dup_reorder and bandwidth_cap (whole
-# session), disk_full (the output folder is a 64 MiB tmpfs, filled at the fault instant).
+# session), disk_full (the output folder is a 64 MiB tmpfs, filled at the fault instant),
+# clock_step_+0.5 / clock_step_-0.5 (the system clock, CLOCK_REALTIME, stepped at the fault as an
+# NTP step or date -s would, with clock_settime; both namespaces share one kernel, so it steps the
+# clock of "both machines" at once; stepped back when the session ends) and
+# clock_slew_leader_500ppm (the leader's clock runs 500 ppm fast from its start, --clock-drift-ppm:
+# one kernel clock cannot run at two rates).
 # Scenario: sim/scenarios/planar_rtsbt_exp.yaml (Tbar 0.04 / 0.04 s; the spatial follower's
 # chatter would hide a jump), link 20 / 30 ms (deploy/profiles/short.yaml). The relay cannot
 # change its profile while running, so the timed link faults are per-sample delay traces
@@ -26,7 +31,7 @@ source "$here/common.sh"
 
 all_faults=(baseline kill_follower kill_leader kill_relay cut_0.1 cut_1 cut_10 cut_asym_1 stop_follower_0.05
             stop_follower_0.2 stop_follower_1 stop_leader_0.2 delay_step loss_50 ge_bursts dup_reorder
-            bandwidth_cap disk_full)
+            bandwidth_cap disk_full clock_step_+0.5 clock_step_-0.5 clock_slew_leader_500ppm)
 out="$root/out/faults-$(date -u +%Y%m%d-%H%M%S)"
 only=""
 at_s=7
@@ -36,7 +41,7 @@ while [[ $# -gt 0 ]]; do
     --only) only="$2"; shift 2 ;;
     --at) at_s="$2"; shift 2 ;;
     --list) printf '%s\n' "${all_faults[@]}"; exit 0 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "fault-campaign.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -47,7 +52,6 @@ for f in "${faults[@]}"; do
 done
 [[ $EUID -eq 0 ]] || { echo "fault-campaign.sh: needs root (network namespaces, tmpfs)" >&2; exit 2; }
 command -v python3 >/dev/null || { echo "fault-campaign.sh: python3 is needed" >&2; exit 2; }
-
 # Build what is missing (the four binaries only), then copy them: other work may relink the build
 # tree during the campaign, and a binary replaced between two sessions would mix versions.
 bt="${TELEOP_BUILD_DIR:-$root/build}"
@@ -76,6 +80,7 @@ nl=tfc-l nf=tfc-f vl=tfc-vl vf=tfc-vf
 pids=()
 mnt=""
 cleanup() {
+  unstep_clock || true
   for p in "${pids[@]}"; do kill -CONT "$p" 2>/dev/null || true; kill -KILL "$p" 2>/dev/null || true; done
   if [[ -n "$mnt" ]]; then umount "$mnt" 2>/dev/null || umount -l "$mnt" 2>/dev/null || true; fi
   ip netns del "$nl" 2>/dev/null || true
@@ -116,8 +121,10 @@ start_follower() {
 }
 start_leader() {
   local tag="${1:-}" dur="${2:-$session_s}"; local logdir="${3:-$sdir/leader$tag}"
+  local drift=()
+  [[ "$fault" == clock_slew_leader_* ]] && drift=(--clock-drift-ppm "$(sed -E 's/.*_([0-9.]+)ppm$/\1/' <<<"$fault")")
   ip netns exec "$nl" "$bin/teleop_leader" --config "$scenario" --dds fastdds --domain 0 --log "$logdir" \
-    --duration "$dur" --fifo 80 "${node_opts[@]}" >"$sdir/leader$tag.log" 2>&1 &
+    --duration "$dur" --fifo 80 "${node_opts[@]}" "${drift[@]}" >"$sdir/leader$tag.log" 2>&1 &
   leader_pid=$!; pids+=("$leader_pid")
 }
 start_recorder() {
@@ -153,6 +160,16 @@ wait_session_time() {
   [[ $left -gt 0 ]] && sleep "$(awk -v m="$left" 'BEGIN{printf "%.3f", m/1000}')"
   return 0
 }
+# step_clock S: CLOCK_REALTIME += S seconds (clock_settime); unstep_clock undoes what is stepped.
+clock_stepped=0
+step_clock() {
+  python3 -c 'import sys, time; time.clock_settime(time.CLOCK_REALTIME, time.clock_gettime(time.CLOCK_REALTIME) + float(sys.argv[1]))' "$1"
+  clock_stepped=$(awk -v a="$clock_stepped" -v b="$1" 'BEGIN{print a + b}')
+}
+unstep_clock() {
+  [[ "$clock_stepped" == 0 ]] && return 0
+  step_clock "$(awk -v a="$clock_stepped" 'BEGIN{print -a}')"
+}
 stall() {  # stall PID SECONDS: SIGSTOP, sleep, SIGCONT
   event stop; kill -STOP "$1"; sleep "$2"; kill -CONT "$1"; event cont
 }
@@ -166,7 +183,7 @@ finish() {  # stop the relay and the recorder, note the exit codes
 }
 
 run_fault() {
-  local fault="$1"
+  fault="$1"
   sdir="$out/$fault"; rm -rf "$sdir"; mkdir -p "$sdir"; compat_ns=""
   : >"$sdir/events.txt"; : >"$sdir/rc.txt"
   local prof="$profile" logroot="$sdir"
@@ -215,10 +232,13 @@ run_fault() {
       sleep "$d"; ip -n "$nf" link set "$vf" up multicast on; event heal ;;
     stop_follower_*) { wait_session_time "$at_s" || true; }; event fault; stall "$follower_pid" "${fault#stop_follower_}" ;;
     stop_leader_*) { wait_session_time "$at_s" || true; }; event fault; stall "$leader_pid" "${fault#stop_leader_}" ;;
+    clock_step_*)
+      { wait_session_time "$at_s" || true; }; event fault; step_clock "${fault#clock_step_}"; event stepped ;;
   esac
   wait_rc "$leader_pid" 90; rc_l=$wrc
   wait_rc "$follower_pid" 60; rc_f=$wrc
   finish
+  unstep_clock
   if [[ "$fault" == disk_full ]]; then
     df -k "$mnt" >"$sdir/df.txt" || true
     rm -f "$mnt/filler"

@@ -11,9 +11,9 @@
 namespace teleop::node {
 
 namespace {
-std::int64_t realtime_ns() noexcept {
+std::int64_t read_ns(clockid_t id) noexcept {
   timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
+  clock_gettime(id, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
@@ -25,7 +25,35 @@ transport::ReaderOptions from(transport::Role role) {
 }
 }  // namespace
 
-std::int64_t SessionClock::local_ns() const noexcept { return realtime_ns() + shift_ns(); }
+SessionClock::SessionClock() noexcept {
+  // The pair read as close together as the calls allow: the smallest gap of a few tries.
+  std::int64_t best = INT64_MAX;
+  for (int i = 0; i < 5; ++i) {
+    const std::int64_t m0 = read_ns(CLOCK_MONOTONIC);
+    const std::int64_t r = read_ns(CLOCK_REALTIME);
+    const std::int64_t m1 = read_ns(CLOCK_MONOTONIC);
+    if (m1 - m0 < best) {
+      best = m1 - m0;
+      anchor_ns_ = r - (m0 + (m1 - m0) / 2);
+    }
+  }
+}
+
+void SessionClock::set_drift_ppm(double ppm) noexcept {
+  drift_from_ns_.store(read_ns(CLOCK_MONOTONIC), std::memory_order_relaxed);
+  drift_ppm_.store(ppm, std::memory_order_relaxed);
+}
+
+std::int64_t SessionClock::local_at(std::int64_t monotonic_ns) const noexcept {
+  std::int64_t t = monotonic_ns + anchor_ns_ + shift_ns();
+  const double ppm = drift_ppm_.load(std::memory_order_relaxed);
+  if (ppm != 0.0)
+    t += static_cast<std::int64_t>(
+        static_cast<double>(monotonic_ns - drift_from_ns_.load(std::memory_order_relaxed)) * ppm * 1e-6);
+  return t;
+}
+
+std::int64_t SessionClock::local_ns() const noexcept { return local_at(read_ns(CLOCK_MONOTONIC)); }
 std::int64_t SessionClock::now_ns() const noexcept { return local_ns() - offset_ns(); }
 
 ClockServer::ClockServer(transport::Participant& part, const transport::TopicQos& qos, const SessionClock& clock)

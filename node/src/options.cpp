@@ -33,6 +33,10 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--clock-shift-ms", o.clock_shift_ms,
                  "testing: run this node's clock this far ahead of CLOCK_REALTIME (a machine whose clock is off)")
       ->capture_default_str();
+  app.add_option("--clock-drift-ppm", o.clock_drift_ppm,
+                 "testing: and run it this much fast from the node's start (a machine whose oscillator is off)")
+      ->check(CLI::Range(-10000.0, 10000.0))
+      ->capture_default_str();
   app.add_option("--cpu", o.cpu, "pin the control loop to this CPU (-1: no pinning)");
   app.add_option("--peer-timeout", o.peer_timeout_s, "seconds to wait for a compatible peer before giving up (exit 4)")
       ->capture_default_str();
@@ -57,7 +61,9 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_flag("--playout", o.playout,
                "pass the peer's states through a playout buffer at the constant Tbar of that direction "
                "(the law sees exactly Tbar; clocks synchronised, or the leader with --clock-sync)");
-  app.add_flag("!--no-plots", o.plots, "skip the gnuplot PNGs");
+  // No --no-plots=VALUE: CLI11 2.1 converts a negated flag's value with std::stoll and lets its
+  // std::out_of_range escape parse() (e.g. --no-plots=99999999999999999999), ending the process.
+  app.add_flag("!--no-plots", o.plots, "skip the gnuplot PNGs")->disable_flag_override();
   app.add_flag("-q,--quiet", o.quiet, "no start-up and end messages on stdout");
   if (o.role == transport::Role::leader) {  // a person's device instead of the schedule (docs/input.md)
     app.add_option("--input", o.input,

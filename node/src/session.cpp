@@ -72,7 +72,7 @@ auto wrap_input(Fn&& fn) {
 
 struct Arrival {
   TaskSpaceState msg;
-  std::int64_t arrival_ns = 0;  // CLOCK_REALTIME on the DDS thread
+  std::int64_t arrival_ns = 0;  // the session clock (g_clock) on the DDS thread
 };
 
 struct HistoryEntry {
@@ -275,6 +275,7 @@ int run_node(const NodeOptions& o) {
   std::optional<transport::Writer<transport::MonitorReport>> monitor_writer;
   std::optional<ClockServer> clock_server;
   g_clock.set_shift_ns(static_cast<std::int64_t>(std::llround(o.clock_shift_ms * 1e6)));
+  g_clock.set_drift_ppm(o.clock_drift_ppm);
   runtime::set_inherited_priority_for_helper_threads(o.fifo_priority);  // DDS threads: FIFO below the loop
   try {
     transport::ParticipantOptions po;
@@ -482,7 +483,8 @@ int run_node(const NodeOptions& o) {
   delay::Histogram one_way(5e-6, 1000000);  // 5 us bins up to 5 s
   // Nominal tick time -> the state's write call: the sender's share of one_way (wake-up + step).
   delay::Histogram publish_lateness(1e-6, 100000);
-  InboundStream stream(period_ns, static_cast<std::int64_t>(std::llround((tbar_in + o.late_margin_s) * 1e9)));
+  InboundStream stream(period_ns, static_cast<std::int64_t>(std::llround((tbar_in + o.late_margin_s) * 1e9)),
+                       static_cast<std::int64_t>(std::llround(o.late_margin_s * 1e9)));
   GateConfig gc;
   gc.hold_timeout_s = o.hold_timeout_s;
   gc.resync_speed_m_s = o.resync_speed_m_s;
@@ -571,7 +573,6 @@ int run_node(const NodeOptions& o) {
 
   runtime::PeriodicLoop loop(period_ns);
   loop.set_wake_ahead_ns(static_cast<std::int64_t>(o.spin_us) * 1000);
-  const std::int64_t rt_off = realtime_ns() - runtime::monotonic_ns();
   loop.start();
   std::int64_t first_deadline = 0, g_prev = INT64_MIN, steps = 1;
   std::uint64_t caught_up = 0;
@@ -582,7 +583,7 @@ int run_node(const NodeOptions& o) {
     (void)loop.wait_next();
     const std::int64_t dl = loop.deadline_ns();
     if (tick == 0) first_deadline = dl;
-    const std::int64_t now_rt = dl + rt_off;  // nominal tick time: stamps sit on the grid
+    const std::int64_t now_rt = g_clock.now_at(dl);  // nominal tick time on the session clock: stamps sit on the grid
     out.seq = 1 + static_cast<std::uint64_t>((dl - first_deadline) / period_ns);
     if (leader && !have_E) {
       E = now_rt + static_cast<std::int64_t>(std::llround(preroll_s(own_ann) * 1e9));

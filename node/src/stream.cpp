@@ -1,5 +1,7 @@
 #include "teleop/node/stream.hpp"
 
+#include <limits>
+
 namespace teleop::node {
 
 const char* to_string(StreamReject r) noexcept {
@@ -7,23 +9,42 @@ const char* to_string(StreamReject r) noexcept {
     case StreamReject::duplicate_seq: return "duplicate_seq";
     case StreamReject::old_seq: return "old_seq";
     case StreamReject::too_late: return "too_late";
+    case StreamReject::from_future: return "from_future";
   }
   return "unknown";
 }
 
+namespace {
+// stamp and seq come off the wire: saturate instead of overflowing (a garbage sample must not be UB).
+constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+std::int64_t sat_sub(std::int64_t a, std::int64_t b) noexcept {
+  std::int64_t r = 0;
+  return __builtin_sub_overflow(a, b, &r) ? (b < 0 ? kMax : kMin) : r;
+}
+std::int64_t sat_add(std::int64_t a, std::int64_t b) noexcept {
+  std::int64_t r = 0;
+  return __builtin_add_overflow(a, b, &r) ? (b > 0 ? kMax : kMin) : r;
+}
+}  // namespace
+
 StreamVerdict InboundStream::accept(const transport::TaskSpaceState& s, std::int64_t arrival_ns) noexcept {
   StreamVerdict v;
-  v.age_s = static_cast<double>(arrival_ns - s.stamp_ns) * 1e-9;
+  const std::int64_t age_ns = sat_sub(arrival_ns, s.stamp_ns);
+  v.age_s = static_cast<double>(age_ns) * 1e-9;
   auto reject = [&](StreamReject r) {
     ++rejects_[static_cast<std::size_t>(r)];
     v.reason = r;
     return v;
   };
-  if (arrival_ns - s.stamp_ns > max_age_ns_) return reject(StreamReject::too_late);
+  if (age_ns > max_age_ns_) return reject(StreamReject::too_late);
+  if (age_ns < 0 && -age_ns > max_lead_ns_) return reject(StreamReject::from_future);
   if (s.seq == 0) return reject(StreamReject::old_seq);  // streams count from 1
-  const std::int64_t origin = s.stamp_ns - static_cast<std::int64_t>(s.seq - 1) * period_ns_;
+  std::int64_t back = 0;  // (seq - 1) * period: beyond int64 the origin is as early as it gets
+  const bool huge = __builtin_mul_overflow(s.seq - 1, period_ns_, &back);
+  const std::int64_t origin = huge ? kMin : sat_sub(s.stamp_ns, back);
   const std::int64_t half = period_ns_ / 2;
-  if (!started_ || origin > origin_ns_ + half) {
+  if (!started_ || origin > sat_add(origin_ns_, half)) {
     // A first or a later stream (peer restarted): it replaces the old one.
     started_ = true;
     origin_ns_ = origin;
@@ -33,7 +54,7 @@ StreamVerdict InboundStream::accept(const transport::TaskSpaceState& s, std::int
     v.new_stream = true;
     return v;
   }
-  if (origin < origin_ns_ - half) return reject(StreamReject::old_seq);  // a stale earlier stream
+  if (origin < sat_sub(origin_ns_, half)) return reject(StreamReject::old_seq);  // a stale earlier stream
   if (s.seq == last_seq_) return reject(StreamReject::duplicate_seq);
   if (s.seq < last_seq_) return reject(StreamReject::old_seq);
   last_seq_ = s.seq;

@@ -54,6 +54,9 @@ EXPECTED = {
     "cut_asym_1": "l->f state lost for 1 s (f->l intact): follower holds within T_r+hold_timeout (peer_lost), leader sees the follower's mode, both back to run",
     "dup_reorder": "whole session l->f 30 % duplicates + reordering + 0-10 ms jitter: duplicates/old samples rejected and counted, no hold, tracking as baseline",
     "bandwidth_cap": "whole session l->f capped below the stream rate (queue to 100 ms, tail drop): follower leaves run on late_rate (degraded / hold), no sample beyond Tbar + margin applied",
+    "clock_step_+0.5": "system clock (CLOCK_REALTIME) stepped +0.5 s under the running session (an NTP step; one kernel, so both nodes and the relay): the session clocks (CLOCK_MONOTONIC anchored at start) do not move: no sample rejected for its time, no hold, no torque step",
+    "clock_step_-0.5": "system clock stepped -0.5 s: as +0.5 s: nothing rejected for its time, no hold, no torque step",
+    "clock_slew_leader_500ppm": "leader's clock 500 ppm fast from its start (about 11 ms by the end): one-way delays drift 0.5 ms/s (into the follower down, into the leader up), stay inside Tbar + late margin: no hold, no divergence",
     "disk_full": "log folder full at the fault: control unaffected (no hold), the write error named on stderr with exit 8 (a summary cannot be written on a full disk), log.csv parseable up to the fault",
 }
 
@@ -265,6 +268,7 @@ def side_report(summary, fault_ns):
         "lambda_min": (summary.get("monitor") or {}).get("lambda_min_applied"),
         "rejects": {k: v for k, v in ((summary.get("node") or {}).get("rejects") or {}).items() if v},
         "max_delay_s": ((summary.get("node") or {}).get("one_way_delay_s") or {}).get("max"),
+        "min_delay_s": ((summary.get("node") or {}).get("one_way_delay_s") or {}).get("min"),
         "tip_speed_resync": ((summary.get("node") or {}).get("max_tip_speed_m_s") or {}).get("resync"),
         "holds": (summary.get("node") or {}).get("holds"),
         "caught_up": ((summary.get("node") or {}).get("loop") or {}).get("caught_up_ticks"),
@@ -505,6 +509,27 @@ def judge(fault, sdir, exe):
         safe = max((x for x in lat if x is not None), default=None)
         if (r.get("final_mode") or {}).get("follower") == "fault":
             problems.append("fault latched under bursts")
+    elif fault.startswith("clock_step_"):
+        exit_ok("leader", "follower")
+        for sd in ("leader", "follower"):
+            r = sides[sd]
+            timed = {k: v for k, v in (r.get("rejects") or {}).items() if k in ("too_late", "from_future")}
+            if timed:
+                problems.append(f"{sd}: samples rejected for their time after the step ({timed})")
+            if r.get("first_hold_s") is not None:
+                problems.append(f"{sd}: hold +{r['first_hold_s']:.3f} s after the step (" + " ".join(r.get("gate", [])[:2]) + ")")
+            mn, mx = r.get("min_delay_s"), r.get("max_delay_s")
+            if mn is not None and mn < 0.0:
+                problems.append(f"{sd} accepted a sample stamped {-mn:.3f} s in its future (its clock moved under it)")
+            if mn is not None and mx is not None:
+                notes.append(f"{sd}: one-way delay {mn * 1e3:.1f}-{mx * 1e3:.1f} ms")
+    elif fault.startswith("clock_slew_"):
+        exit_ok("leader", "follower")
+        for sd in ("leader", "follower"):
+            if sides[sd].get("first_hold_s") is not None:
+                problems.append(f"{sd}: hold under a 500 ppm slew (" + " ".join(sides[sd].get("gate", [])[:2]) + ")")
+            if sides[sd].get("min_delay_s") is not None and sides[sd].get("max_delay_s") is not None:
+                notes.append(f"{sd}: one-way delay {sides[sd]['min_delay_s'] * 1e3:.1f}-{sides[sd]['max_delay_s'] * 1e3:.1f} ms")
     elif fault == "disk_full":
         for s in ("leader", "follower"):  # exit 8: the nodes' "log folder could not be written"
             if rc.get(s, 0) not in (0, 8):

@@ -40,6 +40,17 @@ TEST(InboundStream, TooLateSamplesAreRejected) {
   EXPECT_TRUE(st.accept(at(11), at(11).stamp_ns + 499 * kP).accepted);
 }
 
+TEST(InboundStream, SamplesFromBeyondTheMarginInTheFutureAreRejected) {
+  // A peer whose clock is 0.5 s ahead (or a receiver whose clock stepped back): its samples would
+  // be applied 0.5 s before their time. Within the margin they are a clock offset, and pass.
+  node::InboundStream st(kP, 500 * kP, 100 * kP);
+  EXPECT_FALSE(st.accept(at(10), at(10).stamp_ns - 480 * kP).accepted);
+  EXPECT_EQ(st.rejected(node::StreamReject::from_future), 1u);
+  EXPECT_FALSE(st.started());  // a rejected sample does not start a stream
+  EXPECT_TRUE(st.accept(at(11), at(11).stamp_ns - 99 * kP).accepted);
+  EXPECT_EQ(st.rejected(node::StreamReject::too_late), 0u);
+}
+
 TEST(InboundStream, ARestartedPeerIsANewStreamAndItsLowSeqIsAccepted) {
   node::InboundStream st(kP, 500 * kP);
   ASSERT_TRUE(st.accept(at(5000), at(5000).stamp_ns).accepted);

@@ -13,21 +13,38 @@
 
 namespace teleop::node {
 
-// CLOCK_REALTIME + shift (--clock-shift-ms: a test stand-in for a machine whose clock is off)
-// - offset (local - follower, measured). Read from the loop and the DDS threads: atomics only.
+// The node's clock: CLOCK_MONOTONIC + anchor, the anchor being CLOCK_REALTIME - CLOCK_MONOTONIC
+// read once, when the clock is made. A step of the system clock mid-session (an NTP step, date -s)
+// does not move it: read directly, such a step made every sample of the peer look 0.5 s late (or
+// early) at once. NTP's frequency corrections still reach it, as they reach CLOCK_MONOTONIC.
+// Then + shift (--clock-shift-ms) and + drift (--clock-drift-ppm): test stand-ins for a machine
+// whose clock is off or whose oscillator runs fast; - offset (local - follower, measured).
+// Read from the loop and the DDS threads: atomics only.
 class SessionClock {
  public:
+  SessionClock() noexcept;
   [[nodiscard]] std::int64_t now_ns() const noexcept;
   // The local clock before the offset correction (what the exchange measures).
   [[nodiscard]] std::int64_t local_ns() const noexcept;
+  // local_ns() and now_ns() at a given CLOCK_MONOTONIC reading (a loop deadline, say).
+  [[nodiscard]] std::int64_t local_at(std::int64_t monotonic_ns) const noexcept;
+  [[nodiscard]] std::int64_t now_at(std::int64_t monotonic_ns) const noexcept {
+    return local_at(monotonic_ns) - offset_ns();
+  }
   void set_shift_ns(std::int64_t ns) noexcept { shift_ns_.store(ns, std::memory_order_relaxed); }
   void set_offset_ns(std::int64_t ns) noexcept { offset_ns_.store(ns, std::memory_order_relaxed); }
+  // Runs the clock fast by ppm from now on (0: at the rate of CLOCK_MONOTONIC).
+  void set_drift_ppm(double ppm) noexcept;
   [[nodiscard]] std::int64_t shift_ns() const noexcept { return shift_ns_.load(std::memory_order_relaxed); }
   [[nodiscard]] std::int64_t offset_ns() const noexcept { return offset_ns_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::int64_t anchor_ns() const noexcept { return anchor_ns_; }
 
  private:
+  std::int64_t anchor_ns_ = 0;  // CLOCK_REALTIME - CLOCK_MONOTONIC at construction
   std::atomic<std::int64_t> shift_ns_{0};
   std::atomic<std::int64_t> offset_ns_{0};
+  std::atomic<double> drift_ppm_{0.0};
+  std::atomic<std::int64_t> drift_from_ns_{0};  // CLOCK_MONOTONIC when the drift began
 };
 
 // Follower: answers the leader's ClockSync requests from the DDS listener thread with its

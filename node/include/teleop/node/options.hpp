@@ -26,10 +26,11 @@ struct NodeOptions {
   int fifo_priority = 0;
   bool mlock = false;
   int cpu = -1;
-  int spin_us = 0;
+  int spin_us = 0;  // wake this long before each deadline and spin to it (0: sleep)
   bool clock_sync = false;            // leader: measure the offset to the follower's clock at the handshake
   int clock_sync_exchanges = 50;      // ClockSync requests (at 50 Hz) for that estimate
-  double clock_shift_ms = 0.0;        // testing: this node's clock runs this far ahead of CLOCK_REALTIME                    // wake this long before each deadline and spin to it (0: sleep)
+  double clock_shift_ms = 0.0;        // testing: this node's clock runs this far ahead of CLOCK_REALTIME
+  double clock_drift_ppm = 0.0;       // testing: and this much faster, from the node's start
   double peer_timeout_s = 30.0;       // waiting for a compatible peer before the session
   std::uint32_t session_id = 0;       // 0: accept any
   std::string input = "scenario";     // leader: scenario | spacemouse | gamepad | browser (teleop_dashboard --allow-input)
