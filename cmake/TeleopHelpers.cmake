@@ -27,6 +27,29 @@ function(teleop_add_gtest name)
     PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
 
+# teleop_flaky(<test> LABELS <labels...> REASON <why>): a test known to fail under load for a
+# stated reason. It keeps its labels and gains `flaky`; deploy/run-tests.sh retries only these
+# (up to three runs), every other test must pass on its first run. For a test of add_test() call
+# it after that; a test gtest_discover_tests creates at ctest time gets the label from an include
+# file ctest reads after the discovery file, so call it after teleop_add_gtest in the same folder.
+function(teleop_flaky test)
+  cmake_parse_arguments(F "" "REASON" "LABELS" ${ARGN})
+  if(NOT F_REASON)
+    message(FATAL_ERROR "teleop_flaky(${test}): REASON is required (what fails, and under which load)")
+  endif()
+  list(APPEND F_LABELS flaky)
+  if(TEST ${test})
+    # add_test() in this folder: known now (ctest reads include files before these tests exist)
+    set_tests_properties(${test} PROPERTIES LABELS "${F_LABELS}")
+  else()
+    string(MAKE_C_IDENTIFIER "${test}" _id)
+    set(_file ${CMAKE_CURRENT_BINARY_DIR}/flaky_${_id}.cmake)
+    file(WRITE ${_file} "# ${F_REASON}\nset_tests_properties(\"${test}\" PROPERTIES LABELS \"${F_LABELS}\")\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_file})
+  endif()
+  set_property(GLOBAL APPEND PROPERTY TELEOP_FLAKY_TESTS "${test}: ${F_REASON}")
+endfunction()
+
 # teleop_libfuzzer_tests(<suite> <name> <fuzzer binary> <seed corpus dir> <seconds>)
 # The two tests of a libFuzzer binary: <suite>.<name>.ReplaysCorpus runs the committed
 # seeds once; <suite>.<name>.ShortRun fuzzes for <seconds>. New inputs go to the build

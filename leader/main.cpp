@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
       "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --duration 20 --fifo 80 --mlock --log out/l\n"
       "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --input spacemouse --duration 120 --log out/l\n"
       "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --input gamepad --input-device /dev/input/event5\n"
-      "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --input browser   # with teleop_dashboard --allow-input\n"
+      "  teleop_leader --config sim/scenarios/spatial_rtsbt.yaml --input browser   # with teleop_dashboard "
+      "--allow-input\n"
       "Exit codes: 0 done (or SIGINT/SIGTERM), 1 internal error, 2 bad command line or config,\n"
       "  3 incompatible peer (mismatch named), 4 no compatible peer within --peer-timeout,\n"
       "  5 device unavailable, 6 DDS failure, 7 diverged, 8 the log folder could not be written (disk full).");

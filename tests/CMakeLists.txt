@@ -17,3 +17,19 @@ foreach(kind unit integration fuzz bench)
     endif()
   endforeach()
 endforeach()
+
+# Tests labelled `flaky` (teleop_flaky) are the only ones deploy/run-tests.sh retries.
+get_property(_flaky GLOBAL PROPERTY TELEOP_FLAKY_TESTS)
+list(LENGTH _flaky _n_flaky)
+message(STATUS "tests labelled flaky (retried up to 3 runs): ${_n_flaky}")
+foreach(t IN LISTS _flaky)
+  message(STATUS "  ${t}")
+endforeach()
+
+# Layout: every C/C++ file in git matches .clang-format (clang-format 14, Debian 12).
+find_program(TELEOP_CLANG_FORMAT clang-format)
+if(TELEOP_CLANG_FORMAT AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME Style.EverySourceFileMatchesClangFormat
+    COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/lint.sh --format)
+  set_tests_properties(Style.EverySourceFileMatchesClangFormat PROPERTIES LABELS unit TIMEOUT 300)
+endif()

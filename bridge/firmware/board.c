@@ -62,8 +62,7 @@ static void send_telemetry(tpu_board* b, uint32_t now_ms) {
   m.body.telemetry.last_applied_seq = b->last_applied_seq;
   m.body.telemetry.fault_bits = b->fault_bits;
   m.body.telemetry.crc_errors = (uint16_t)b->rx.crc_errors;
-  m.body.telemetry.frame_errors =
-      (uint16_t)(b->rx.cobs_errors + b->rx.overflow_errors + b->rx.short_errors);
+  m.body.telemetry.frame_errors = (uint16_t)(b->rx.cobs_errors + b->rx.overflow_errors + b->rx.short_errors);
   m.body.telemetry.count = b->cfg.segments;
   for (i = 0; i < b->cfg.segments; ++i) {
     m.body.telemetry.duty[i] = b->applied[i];
@@ -92,8 +91,7 @@ static void vent(tpu_board* b, uint16_t fault) {
   write_outputs(b);
 }
 
-void tpu_board_init(tpu_board* b, uint8_t reset_cause, uint32_t now_ms, tpu_write_fn write,
-                    void* ctx) {
+void tpu_board_init(tpu_board* b, uint8_t reset_cause, uint32_t now_ms, tpu_write_fn write, void* ctx) {
   memset(b, 0, sizeof(*b));
   tpu_board_default_config(&b->cfg);
   tpu_deframer_init(&b->rx);
@@ -118,10 +116,14 @@ static int16_t clamp_duty(int16_t d, uint16_t limit) {
 
 static uint8_t nack_reason(tpu_status s) {
   switch (s) {
-    case TPU_ERR_VERSION: return TPU_NACK_BAD_VERSION;
-    case TPU_ERR_TYPE: return TPU_NACK_UNKNOWN_TYPE;
-    case TPU_ERR_VALUE: return TPU_NACK_BAD_VALUE;
-    default: return TPU_NACK_BAD_LENGTH;
+    case TPU_ERR_VERSION:
+      return TPU_NACK_BAD_VERSION;
+    case TPU_ERR_TYPE:
+      return TPU_NACK_UNKNOWN_TYPE;
+    case TPU_ERR_VALUE:
+      return TPU_NACK_BAD_VALUE;
+    default:
+      return TPU_NACK_BAD_LENGTH;
   }
 }
 
@@ -196,8 +198,7 @@ static int16_t slew(int16_t applied, int16_t target, uint16_t step) {
 
 void tpu_board_poll(tpu_board* b, uint32_t now_ms) {
   uint8_t i;
-  if (b->armed && !(b->fault_bits & TPU_FAULT_HOST_SILENT) &&
-      (uint32_t)(now_ms - b->last_rx_ms) > b->cfg.watchdog_ms) {
+  if (b->armed && !(b->fault_bits & TPU_FAULT_HOST_SILENT) && (uint32_t)(now_ms - b->last_rx_ms) > b->cfg.watchdog_ms) {
     vent(b, TPU_FAULT_HOST_SILENT);
   }
   for (i = 0; i < 2 * b->cfg.segments; ++i) {

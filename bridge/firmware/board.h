@@ -51,8 +51,7 @@ typedef struct {
 void tpu_board_default_config(tpu_configure* cfg);
 
 /* Starts the board vented and sends HELLO. reset_cause: TPU_RESET_* (MCUSR bits). */
-void tpu_board_init(tpu_board* b, uint8_t reset_cause, uint32_t now_ms, tpu_write_fn write,
-                    void* ctx);
+void tpu_board_init(tpu_board* b, uint8_t reset_cause, uint32_t now_ms, tpu_write_fn write, void* ctx);
 
 /* One received byte; complete frames are handled at once (ACK/NACK sent from here). */
 void tpu_board_rx_byte(tpu_board* b, uint8_t byte, uint32_t now_ms);

@@ -48,7 +48,7 @@ ISR(USART0_RX_vect) {
 
 ISR(USART0_UDRE_vect) {
   if (tx_head == tx_tail) {
-    UCSR0B &= (uint8_t)~(1 << UDRIE0);
+    UCSR0B &= (uint8_t) ~(1 << UDRIE0);
     return;
   }
   UDR0 = tx_buf[tx_tail];
@@ -108,10 +108,22 @@ static void pwm_init(uint16_t hz) {
   /* COMnA1|COMnB1|COMnC1: non-inverting on all three channels; WGMn1 + WGMn3|WGMn2 = mode 14. */
   const uint8_t a = (1 << COM1A1) | (1 << COM1B1) | (1 << COM1C1) | (1 << WGM11);
   const uint8_t b = (1 << WGM13) | (1 << WGM12) | (1 << CS11);
-  TCCR1A = a; TCCR1B = b; ICR1 = top; OCR1A = OCR1B = OCR1C = 0;
-  TCCR3A = a; TCCR3B = b; ICR3 = top; OCR3A = OCR3B = OCR3C = 0;
-  TCCR4A = a; TCCR4B = b; ICR4 = top; OCR4A = OCR4B = OCR4C = 0;
-  TCCR5A = a; TCCR5B = b; ICR5 = top; OCR5A = OCR5B = OCR5C = 0;
+  TCCR1A = a;
+  TCCR1B = b;
+  ICR1 = top;
+  OCR1A = OCR1B = OCR1C = 0;
+  TCCR3A = a;
+  TCCR3B = b;
+  ICR3 = top;
+  OCR3A = OCR3B = OCR3C = 0;
+  TCCR4A = a;
+  TCCR4B = b;
+  ICR4 = top;
+  OCR4A = OCR4B = OCR4C = 0;
+  TCCR5A = a;
+  TCCR5B = b;
+  ICR5 = top;
+  OCR5A = OCR5B = OCR5C = 0;
   /* OC1A/B/C = PB5/6/7 (D11-13), OC3A/B/C = PE3/4/5 (D5, D2, D3),
    * OC4A/B/C = PH3/4/5 (D6-8), OC5A/B/C = PL3/4/5 (D46, D45, D44). */
   DDRB |= (1 << PB5) | (1 << PB6) | (1 << PB7);
@@ -122,7 +134,10 @@ static void pwm_init(uint16_t hz) {
 
 static void pwm_set_top(uint16_t hz) {
   const uint16_t top = top_for(hz);
-  ICR1 = top; ICR3 = top; ICR4 = top; ICR5 = top;
+  ICR1 = top;
+  ICR3 = top;
+  ICR4 = top;
+  ICR5 = top;
 }
 
 static void pwm_write(const uint16_t* duty) {
@@ -130,22 +145,39 @@ static void pwm_write(const uint16_t* duty) {
   uint16_t ocr[TPU_CHANNELS];
   uint8_t i;
   for (i = 0; i < TPU_CHANNELS; ++i) ocr[i] = (uint16_t)((duty[i] * top1) / TPU_DUTY_FULL);
-  OCR1A = ocr[0]; OCR1B = ocr[1]; OCR1C = ocr[2];
-  OCR3A = ocr[3]; OCR3B = ocr[4]; OCR3C = ocr[5];
-  OCR4A = ocr[6]; OCR4B = ocr[7]; OCR4C = ocr[8];
-  OCR5A = ocr[9]; OCR5B = ocr[10]; OCR5C = ocr[11];
+  OCR1A = ocr[0];
+  OCR1B = ocr[1];
+  OCR1C = ocr[2];
+  OCR3A = ocr[3];
+  OCR3B = ocr[4];
+  OCR3C = ocr[5];
+  OCR4A = ocr[6];
+  OCR4B = ocr[7];
+  OCR4C = ocr[8];
+  OCR5A = ocr[9];
+  OCR5B = ocr[10];
+  OCR5C = ocr[11];
 }
 
 /* Supply valve on PA0 (D22): high = open. */
-static void supply_init(void) { DDRA |= (1 << PA0); PORTA &= (uint8_t)~(1 << PA0); }
+static void supply_init(void) {
+  DDRA |= (1 << PA0);
+  PORTA &= (uint8_t) ~(1 << PA0);
+}
 static void supply_write(uint8_t open) {
-  if (open) PORTA |= (1 << PA0); else PORTA &= (uint8_t)~(1 << PA0);
+  if (open)
+    PORTA |= (1 << PA0);
+  else
+    PORTA &= (uint8_t) ~(1 << PA0);
 }
 
 static uint8_t adc_channel;
 static void adc_start(uint8_t ch) {
   ADMUX = (1 << REFS0) | (ch & 0x07); /* AVcc reference */
-  if (ch & 0x08) ADCSRB |= (1 << MUX5); else ADCSRB &= (uint8_t)~(1 << MUX5);
+  if (ch & 0x08)
+    ADCSRB |= (1 << MUX5);
+  else
+    ADCSRB &= (uint8_t) ~(1 << MUX5);
   ADCSRA |= (1 << ADSC);
 }
 static void adc_init(void) {

@@ -13,6 +13,4 @@ uint16_t tpu_crc16_update(uint16_t crc, const uint8_t* data, size_t len) {
   return crc;
 }
 
-uint16_t tpu_crc16(const uint8_t* data, size_t len) {
-  return tpu_crc16_update(TPU_CRC16_INIT, data, len);
-}
+uint16_t tpu_crc16(const uint8_t* data, size_t len) { return tpu_crc16_update(TPU_CRC16_INIT, data, len); }

@@ -148,8 +148,8 @@ tpu_status tpu_parse(const uint8_t* raw, size_t len, tpu_message* m) {
       c->duty_slew = get_u16(b + 8);
       c->segments = b[10];
       if (c->pwm_hz < 31 || c->pwm_hz > 2000 || c->watchdog_ms < 20 || c->watchdog_ms > 2000 ||
-          c->duty_limit > TPU_DUTY_FULL || c->duty_slew < 1 || c->duty_slew > TPU_DUTY_FULL ||
-          c->segments < 1 || c->segments > TPU_MAX_SEGMENTS) {
+          c->duty_limit > TPU_DUTY_FULL || c->duty_slew < 1 || c->duty_slew > TPU_DUTY_FULL || c->segments < 1 ||
+          c->segments > TPU_MAX_SEGMENTS) {
         return TPU_ERR_VALUE;
       }
       return TPU_OK;

@@ -20,7 +20,7 @@ extern "C" {
 #define TPU_MAX_BODY 64u
 #define TPU_MAX_RAW (TPU_HEADER_BYTES + TPU_MAX_BODY + TPU_CRC_BYTES)
 #define TPU_MAX_WIRE (TPU_COBS_MAX_ENCODED(TPU_MAX_RAW) + 1u) /* + 0x00 delimiter */
-#define TPU_DUTY_FULL 10000 /* duties in units of 1e-4 (0.01 %) */
+#define TPU_DUTY_FULL 10000                                   /* duties in units of 1e-4 (0.01 %) */
 
 typedef enum {
   /* host -> board */
@@ -39,11 +39,11 @@ typedef enum {
 
 /* Fault bits, latched on the board until CLEAR_FAULT. */
 enum {
-  TPU_FAULT_HOST_SILENT = 0x0001,   /* no valid frame within the watchdog timeout */
-  TPU_FAULT_OVER_PRESSURE = 0x0002, /* a compartment exceeded the pressure limit */
-  TPU_FAULT_WDT_RESET = 0x0004,     /* the AVR hardware watchdog reset the board */
-  TPU_FAULT_VENT_COMMANDED = 0x0008,/* the host sent VENT_ALL */
-  TPU_FAULT_BROWN_OUT = 0x0010      /* brown-out reset */
+  TPU_FAULT_HOST_SILENT = 0x0001,    /* no valid frame within the watchdog timeout */
+  TPU_FAULT_OVER_PRESSURE = 0x0002,  /* a compartment exceeded the pressure limit */
+  TPU_FAULT_WDT_RESET = 0x0004,      /* the AVR hardware watchdog reset the board */
+  TPU_FAULT_VENT_COMMANDED = 0x0008, /* the host sent VENT_ALL */
+  TPU_FAULT_BROWN_OUT = 0x0010       /* brown-out reset */
 };
 
 /* Reset cause in HELLO: the AVR MCUSR bits. */
@@ -77,17 +77,17 @@ typedef enum {
 } tpu_status;
 
 typedef struct {
-  uint8_t count;                      /* segments, 1..TPU_MAX_SEGMENTS */
-  int16_t duty[TPU_MAX_SEGMENTS];     /* signed: > 0 compartment A, < 0 compartment B */
+  uint8_t count;                  /* segments, 1..TPU_MAX_SEGMENTS */
+  int16_t duty[TPU_MAX_SEGMENTS]; /* signed: > 0 compartment A, < 0 compartment B */
 } tpu_set_duties;
 
 typedef struct {
-  uint16_t pwm_hz;           /* 31..2000 */
-  uint16_t watchdog_ms;      /* host-silence timeout, 20..2000 */
-  uint16_t pressure_limit;   /* 0.1 kPa units; over it the board vents and latches */
-  uint16_t duty_limit;       /* 0..TPU_DUTY_FULL, clamp on |duty| */
-  uint16_t duty_slew;        /* max |duty| change per 10 ms, 1..TPU_DUTY_FULL */
-  uint8_t segments;          /* active segments, 1..TPU_MAX_SEGMENTS */
+  uint16_t pwm_hz;         /* 31..2000 */
+  uint16_t watchdog_ms;    /* host-silence timeout, 20..2000 */
+  uint16_t pressure_limit; /* 0.1 kPa units; over it the board vents and latches */
+  uint16_t duty_limit;     /* 0..TPU_DUTY_FULL, clamp on |duty| */
+  uint16_t duty_slew;      /* max |duty| change per 10 ms, 1..TPU_DUTY_FULL */
+  uint8_t segments;        /* active segments, 1..TPU_MAX_SEGMENTS */
 } tpu_configure;
 
 typedef struct {
@@ -111,8 +111,8 @@ typedef struct {
   uint16_t crc_errors;   /* frames the board dropped for a bad CRC (wrapping) */
   uint16_t frame_errors; /* COBS/overflow/short frames the board dropped (wrapping) */
   uint8_t count;
-  int16_t duty[TPU_MAX_SEGMENTS];           /* applied (clamped, rate limited) */
-  uint16_t pressure[2 * TPU_MAX_SEGMENTS];  /* 0.1 kPa; [2i] compartment A, [2i+1] B */
+  int16_t duty[TPU_MAX_SEGMENTS];          /* applied (clamped, rate limited) */
+  uint16_t pressure[2 * TPU_MAX_SEGMENTS]; /* 0.1 kPa; [2i] compartment A, [2i+1] B */
 } tpu_telemetry;
 
 typedef struct {
@@ -139,8 +139,8 @@ typedef struct {
   uint8_t wire[TPU_MAX_WIRE];
   uint8_t raw[TPU_MAX_RAW];
   uint16_t wire_len;
-  uint16_t raw_len;     /* valid after tpu_deframer_push returned 1 */
-  uint8_t discarding;   /* overflowed: drop bytes until the next delimiter */
+  uint16_t raw_len;   /* valid after tpu_deframer_push returned 1 */
+  uint8_t discarding; /* overflowed: drop bytes until the next delimiter */
   uint32_t frames_ok;
   uint32_t crc_errors;
   uint32_t cobs_errors;

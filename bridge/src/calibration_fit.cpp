@@ -58,7 +58,8 @@ std::vector<StepSample> read_step_csv(const std::string& path, double duty_scale
       continue;
     }
     const int need = std::max({col_seg, col_comp, col_duty, col_curv}) + 1;
-    if (static_cast<int>(cells.size()) < need) throw std::runtime_error(where("expected " + std::to_string(need) + " columns"));
+    if (static_cast<int>(cells.size()) < need)
+      throw std::runtime_error(where("expected " + std::to_string(need) + " columns"));
     StepSample s;
     try {
       std::size_t used = 0;
@@ -69,11 +70,15 @@ std::vector<StepSample> read_step_csv(const std::string& path, double duty_scale
       throw std::runtime_error(where("segment, duty and curvature must be numbers"));
     }
     const std::string c = cells[static_cast<std::size_t>(col_comp)];
-    if (c == "a" || c == "A") s.compartment = 'a';
-    else if (c == "b" || c == "B") s.compartment = 'b';
-    else throw std::runtime_error(where("compartment must be a or b, got '" + c + "'"));
+    if (c == "a" || c == "A")
+      s.compartment = 'a';
+    else if (c == "b" || c == "B")
+      s.compartment = 'b';
+    else
+      throw std::runtime_error(where("compartment must be a or b, got '" + c + "'"));
     if (s.segment < 0) throw std::runtime_error(where("segment must be >= 0"));
-    if (!(s.duty >= 0 && s.duty <= 1)) throw std::runtime_error(where("duty outside [0, 1] (use --duty-percent for %)"));
+    if (!(s.duty >= 0 && s.duty <= 1))
+      throw std::runtime_error(where("duty outside [0, 1] (use --duty-percent for %)"));
     if (!std::isfinite(s.curvature)) throw std::runtime_error(where("curvature not finite"));
     out.push_back(s);
   }

@@ -9,9 +9,7 @@ namespace {
 
 Eigen::Vector3d to_vec(const std::array<float, 3>& p) { return {p[0], p[1], p[2]}; }
 
-double wrap_near(double angle, double ref) noexcept {
-  return ref + std::remainder(angle - ref, 2.0 * M_PI);
-}
+double wrap_near(double angle, double ref) noexcept { return ref + std::remainder(angle - ref, 2.0 * M_PI); }
 
 }  // namespace
 

@@ -55,8 +55,9 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
   c.keys(root, "", {"serial", "natnet", "calibration", "estimator", "command_rate_hz"});
   const YAML::Node s = root["serial"];
   if (!s || !s.IsMap()) c.fail("serial", "missing or not a map");
-  c.keys(s, "serial", {"device", "baud", "pressure_limit_kpa", "duty_limit", "duty_slew_per_10ms", "pwm_hz", "watchdog_ms",
-                       "heartbeat_ms"});
+  c.keys(s, "serial",
+         {"device", "baud", "pressure_limit_kpa", "duty_limit", "duty_slew_per_10ms", "pwm_hz", "watchdog_ms",
+          "heartbeat_ms"});
   h.serial.device = c.need<std::string>(s, "device", "serial.device");
   h.serial.baud = c.get<int>(s, "baud", "serial.baud", 115200);
   const double pressure_kpa = c.get<double>(s, "pressure_limit_kpa", "serial.pressure_limit_kpa", 145.0);
@@ -103,8 +104,9 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
 
   const YAML::Node e = root["estimator"];
   if (!e || !e.IsMap()) c.fail("estimator", "missing or not a map");
-  c.keys(e, "estimator", {"kind", "clusters", "lateral_side", "rigid_bodies", "rigid_body_names", "alignment",
-                       "chart", "hold_s", "alpha", "beta"});
+  c.keys(e, "estimator",
+         {"kind", "clusters", "lateral_side", "rigid_bodies", "rigid_body_names", "alignment", "chart", "hold_s",
+          "alpha", "beta"});
   const std::string kind = c.need<std::string>(e, "kind", "estimator.kind");
   if (kind == "planar") {
     PlanarEstimatorConfig p;
@@ -162,7 +164,8 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
         const std::string f = "estimator.alignment[" + std::to_string(i) + "]";
         if (!al[i].IsSequence() || al[i].size() != 4) c.fail(f, "expected [qx, qy, qz, qw]");
         try {
-          Eigen::Quaterniond q(al[i][3].as<double>(), al[i][0].as<double>(), al[i][1].as<double>(), al[i][2].as<double>());
+          Eigen::Quaterniond q(al[i][3].as<double>(), al[i][0].as<double>(), al[i][1].as<double>(),
+                               al[i][2].as<double>());
           if (!(q.norm() > 0.5)) c.fail(f, "not a rotation (norm ~0)");
           p.body_to_backbone.push_back(q.normalized());
         } catch (const YAML::Exception&) {
@@ -173,8 +176,10 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
     // The follower model's chart: bend_angle = (theta, phi) (spatial2_sim), bend_vector =
     // theta (cos phi, sin phi) (spatial2_sim_cv).
     const std::string chart = c.get<std::string>(e, "chart", "estimator.chart", "bend_angle");
-    if (chart == "bend_vector") p.chart = model::PccChart::kBendVector;
-    else if (chart != "bend_angle") c.fail("estimator.chart", "must be bend_angle or bend_vector, got '" + chart + "'");
+    if (chart == "bend_vector")
+      p.chart = model::PccChart::kBendVector;
+    else if (chart != "bend_angle")
+      c.fail("estimator.chart", "must be bend_angle or bend_vector, got '" + chart + "'");
     h.estimator = p;
   } else {
     c.fail("estimator.kind", "must be planar or spatial, got '" + kind + "'");
@@ -221,9 +226,9 @@ bool HardwarePlant::start(Clock::time_point deadline) {
       if (!rb) {
         std::string known;
         for (const auto& d : defs.rigid_bodies) known += (known.empty() ? "" : ", ") + d.name;
-        throw std::runtime_error("estimator.rigid_body_names[" + std::to_string(i) + "]: '" + cfg_.rigid_body_names[i] +
-                                 "' is not a rigid body in Motive's model definitions (it has: " +
-                                 (known.empty() ? "none" : known) + ")");
+        throw std::runtime_error(
+            "estimator.rigid_body_names[" + std::to_string(i) + "]: '" + cfg_.rigid_body_names[i] +
+            "' is not a rigid body in Motive's model definitions (it has: " + (known.empty() ? "none" : known) + ")");
       }
       spatial.rigid_bodies[i] = rb->id;
     }
@@ -248,9 +253,12 @@ void HardwarePlant::step(Clock::time_point now, std::span<const double> tau) noe
   status_.mocap = estimate_.status;
   status_.mocap_age_s = estimate_.age_s;
   if (now < next_command_) return;
-  next_command_ = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.command_rate_hz));
+  next_command_ =
+      now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.command_rate_hz));
   const int n = map_.segments();
-  for (int i = 0; i < n; ++i) duty_[static_cast<std::size_t>(i)] = i < static_cast<int>(tau.size()) ? map_.duty(i, tau[static_cast<std::size_t>(i)]) : 0.0;
+  for (int i = 0; i < n; ++i)
+    duty_[static_cast<std::size_t>(i)] =
+        i < static_cast<int>(tau.size()) ? map_.duty(i, tau[static_cast<std::size_t>(i)]) : 0.0;
   if (link_.send_duties({duty_.data(), static_cast<std::size_t>(n)}, now) == LinkError::kOk) ++status_.duty_frames_sent;
 }
 

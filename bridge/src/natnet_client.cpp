@@ -48,8 +48,9 @@ void NatNetClient::open() {
   natnet::require_supported(cfg_.assumed_version, "natnet: assumed_version", true);
   natnet::require_supported(cfg_.requested_version, "natnet: requested_version", true);
   if (cfg_.multicast && cfg_.requested_version.major != 0)
-    throw std::invalid_argument("natnet: requested_version: Motive switches the stream version for unicast "
-                                "clients only (multicast listeners share one stream)");
+    throw std::invalid_argument(
+        "natnet: requested_version: Motive switches the stream version for unicast "
+        "clients only (multicast listeners share one stream)");
   stream_ = cfg_.assumed_version;
   bitstream_ = BitstreamState::kNotRequested;
   server_info_.reset();
@@ -246,8 +247,8 @@ void NatNetClient::connect(Clock::time_point deadline, bool want_model_definitio
       (void)poll_once(*scratch, std::chrono::milliseconds(5), true);
     }
   };
-  wait_for([&] { return server_info_.has_value(); },
-           "no SERVERINFO from " + cfg_.server_address + ":" + std::to_string(cfg_.command_port) + " (is Motive streaming?)");
+  wait_for([&] { return server_info_.has_value(); }, "no SERVERINFO from " + cfg_.server_address + ":" +
+                                                         std::to_string(cfg_.command_port) + " (is Motive streaming?)");
   wait_for([&] { return bitstream_ != BitstreamState::kPending; },
            "no answer to Bitstream," + natnet::to_text(cfg_.requested_version));
   if (bitstream_ == BitstreamState::kRefused)

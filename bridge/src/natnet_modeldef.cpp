@@ -7,7 +7,7 @@ namespace teleop::bridge::natnet {
 namespace {
 
 // Smallest encodings, so a count is checked against the bytes left before anything is reserved.
-constexpr std::size_t kMinRigidBodyBytes = 1 + 4 + 4 + 12 + 4;  // "", id, parent, offset, marker count
+constexpr std::size_t kMinRigidBodyBytes = 1 + 4 + 4 + 12 + 4;    // "", id, parent, offset, marker count
 constexpr std::size_t kForcePlateFixedFloats = 2 + 3 + 144 + 12;  // size, origin, 12x12 calibration, 4 corners
 
 bool read_names(Reader& r, std::vector<std::string>* out) noexcept {
@@ -76,13 +76,24 @@ bool walk_camera(Reader& r) { return r.skip_string() && r.skip(12 + 16); }  // n
 // One dataset body; before 4.1 nothing says how long an unknown one is, so it is an error.
 bool read_dataset(Reader& r, std::int32_t type, Version v, ModelDefinitions& out) {
   switch (type) {
-    case kMarkerSetDataset: return read_marker_set(r, out.marker_sets.emplace_back());
-    case kRigidBodyDataset: return read_rigid_body(r, v, out.rigid_bodies.emplace_back());
-    case kSkeletonDataset: ++out.other_datasets; return walk_skeleton(r, v);
-    case kForcePlateDataset: ++out.other_datasets; return walk_force_plate(r);
-    case kDeviceDataset: ++out.other_datasets; return walk_device(r);
-    case kCameraDataset: ++out.other_datasets; return walk_camera(r);
-    default: return r.fail(ParseError::kUnknownDataset);
+    case kMarkerSetDataset:
+      return read_marker_set(r, out.marker_sets.emplace_back());
+    case kRigidBodyDataset:
+      return read_rigid_body(r, v, out.rigid_bodies.emplace_back());
+    case kSkeletonDataset:
+      ++out.other_datasets;
+      return walk_skeleton(r, v);
+    case kForcePlateDataset:
+      ++out.other_datasets;
+      return walk_force_plate(r);
+    case kDeviceDataset:
+      ++out.other_datasets;
+      return walk_device(r);
+    case kCameraDataset:
+      ++out.other_datasets;
+      return walk_camera(r);
+    default:
+      return r.fail(ParseError::kUnknownDataset);
   }
 }
 

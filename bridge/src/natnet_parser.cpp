@@ -11,15 +11,24 @@ static_assert(std::endian::native == std::endian::little, "NatNet is little-endi
 
 const char* to_string(ParseError e) noexcept {
   switch (e) {
-    case ParseError::kOk: return "ok";
-    case ParseError::kTruncated: return "truncated";
-    case ParseError::kBadHeader: return "bad header";
-    case ParseError::kWrongMessage: return "wrong message";
-    case ParseError::kBadCount: return "bad count";
-    case ParseError::kSectionSizeMismatch: return "section size mismatch";
-    case ParseError::kUnsupportedVersion: return "unsupported version";
-    case ParseError::kUnterminatedString: return "unterminated string";
-    case ParseError::kUnknownDataset: return "unknown dataset type";
+    case ParseError::kOk:
+      return "ok";
+    case ParseError::kTruncated:
+      return "truncated";
+    case ParseError::kBadHeader:
+      return "bad header";
+    case ParseError::kWrongMessage:
+      return "wrong message";
+    case ParseError::kBadCount:
+      return "bad count";
+    case ParseError::kSectionSizeMismatch:
+      return "section size mismatch";
+    case ParseError::kUnsupportedVersion:
+      return "unsupported version";
+    case ParseError::kUnterminatedString:
+      return "unterminated string";
+    case ParseError::kUnknownDataset:
+      return "unknown dataset type";
   }
   return "?";
 }
@@ -83,8 +92,7 @@ bool skip_skeletons(Reader& r, bool sized) noexcept {
   if (sized) return r.skip(static_cast<std::size_t>(bytes));
   for (std::int32_t i = 0; i < n; ++i) {
     std::int32_t id = 0, bodies = 0;
-    if (!(r.get(id) && r.count(bodies, kRigidBodyBytes) &&
-          r.skip(kRigidBodyBytes * static_cast<std::size_t>(bodies))))
+    if (!(r.get(id) && r.count(bodies, kRigidBodyBytes) && r.skip(kRigidBodyBytes * static_cast<std::size_t>(bodies))))
       return false;
   }
   return true;
@@ -158,8 +166,10 @@ ParseError parse_frame(std::span<const std::uint8_t> payload, Version v, FrameOf
     for (std::int32_t i = 0; i < n; ++i) {
       RigidBody rb;
       if (!read_rigid_body(r, rb)) return r.error();
-      if (out.rigid_body_count < kMaxRigidBodies) out.rigid_bodies[out.rigid_body_count++] = rb;
-      else ++out.rigid_bodies_dropped;
+      if (out.rigid_body_count < kMaxRigidBodies)
+        out.rigid_bodies[out.rigid_body_count++] = rb;
+      else
+        ++out.rigid_bodies_dropped;
     }
     if (!section_end(r, start, bytes)) return r.error();
   }
@@ -174,8 +184,10 @@ ParseError parse_frame(std::span<const std::uint8_t> payload, Version v, FrameOf
     for (std::int32_t i = 0; i < n; ++i) {
       LabeledMarker m;
       if (!read_labeled_marker(r, m)) return r.error();
-      if (out.labeled_marker_count < kMaxLabeledMarkers) out.labeled_markers[out.labeled_marker_count++] = m;
-      else ++out.labeled_markers_dropped;
+      if (out.labeled_marker_count < kMaxLabeledMarkers)
+        out.labeled_markers[out.labeled_marker_count++] = m;
+      else
+        ++out.labeled_markers_dropped;
     }
     if (!section_end(r, start, bytes)) return r.error();
   }
@@ -184,8 +196,7 @@ ParseError parse_frame(std::span<const std::uint8_t> payload, Version v, FrameOf
 
   std::int32_t end_of_data = 0;
   if (!(r.get(out.timecode) && r.get(out.timecode_subframe) && r.get(out.timestamp_s) &&
-        r.get(out.camera_mid_exposure_ticks) && r.get(out.camera_data_received_ticks) &&
-        r.get(out.transmit_ticks)))
+        r.get(out.camera_mid_exposure_ticks) && r.get(out.camera_data_received_ticks) && r.get(out.transmit_ticks)))
     return r.error();
   if (sized && !(r.get(out.precision_timestamp_s) && r.get(out.precision_timestamp_fraction))) return r.error();
   if (!(r.get(out.params) && r.get(end_of_data))) return r.error();

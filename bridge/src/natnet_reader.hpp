@@ -45,8 +45,7 @@ class Reader {
   [[nodiscard]] bool count(std::int32_t& n, std::size_t min_item) noexcept {
     if (!get(n)) return false;
     if (n < 0) return fail(ParseError::kBadCount);
-    if (min_item > 0 && static_cast<std::size_t>(n) > (d_.size() - off_) / min_item)
-      return fail(ParseError::kBadCount);
+    if (min_item > 0 && static_cast<std::size_t>(n) > (d_.size() - off_) / min_item) return fail(ParseError::kBadCount);
     return true;
   }
   [[nodiscard]] bool fail(ParseError e) noexcept {

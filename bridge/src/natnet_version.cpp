@@ -32,8 +32,8 @@ std::string to_text(Version v) { return std::to_string(v.major) + "." + std::to_
 Version parse_supported_version(std::string_view text, const std::string& field) {
   Version v;
   if (!parse_version_text(text, v))
-    throw std::invalid_argument(field + ": expected MAJOR.MINOR, got '" + std::string(text) + "' (supported: " +
-                                kSupportedVersionsText + ")");
+    throw std::invalid_argument(field + ": expected MAJOR.MINOR, got '" + std::string(text) +
+                                "' (supported: " + kSupportedVersionsText + ")");
   require_supported(v, field, false);
   return v;
 }

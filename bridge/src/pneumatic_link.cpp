@@ -6,11 +6,16 @@ namespace teleop::bridge {
 
 const char* to_string(LinkState s) noexcept {
   switch (s) {
-    case LinkState::kDisconnected: return "disconnected";
-    case LinkState::kAwaitingHello: return "awaiting-hello";
-    case LinkState::kConfiguring: return "configuring";
-    case LinkState::kReady: return "ready";
-    case LinkState::kRejected: return "rejected";
+    case LinkState::kDisconnected:
+      return "disconnected";
+    case LinkState::kAwaitingHello:
+      return "awaiting-hello";
+    case LinkState::kConfiguring:
+      return "configuring";
+    case LinkState::kReady:
+      return "ready";
+    case LinkState::kRejected:
+      return "rejected";
   }
   return "?";
 }
@@ -39,14 +44,16 @@ LinkError PneumaticLink::send(tpu_message& m, Clock::time_point now) noexcept {
   const IoResult r = port_.write_all(frame, now + cfg_.write_timeout);
   last_tx_ = now;
   switch (r.status) {
-    case IoStatus::kOk: return LinkError::kOk;
+    case IoStatus::kOk:
+      return LinkError::kOk;
     case IoStatus::kTimeout:
       ++stats_.write_timeouts;  // a torn frame is dropped by the board's CRC; next one resyncs
       return LinkError::kTimeout;
     case IoStatus::kUnplugged:
       drop_connection();
       return LinkError::kUnplugged;
-    default: return LinkError::kIo;
+    default:
+      return LinkError::kIo;
   }
 }
 
@@ -70,8 +77,7 @@ void PneumaticLink::handle(const tpu_message& m, Clock::time_point now) noexcept
       if (state_ != LinkState::kRejected) send_configure(now);  // a reset forgets the config
       return;
     case TPU_ACK:
-      if (state_ == LinkState::kConfiguring && m.body.ack.type == TPU_CONFIGURE &&
-          m.body.ack.seq == configure_seq_) {
+      if (state_ == LinkState::kConfiguring && m.body.ack.type == TPU_CONFIGURE && m.body.ack.seq == configure_seq_) {
         state_ = LinkState::kReady;
         state_since_ = now;
       }

@@ -13,11 +13,16 @@ namespace teleop::bridge {
 
 const char* to_string(IoStatus s) noexcept {
   switch (s) {
-    case IoStatus::kOk: return "ok";
-    case IoStatus::kTimeout: return "timeout";
-    case IoStatus::kUnplugged: return "unplugged";
-    case IoStatus::kClosed: return "closed";
-    case IoStatus::kError: return "error";
+    case IoStatus::kOk:
+      return "ok";
+    case IoStatus::kTimeout:
+      return "timeout";
+    case IoStatus::kUnplugged:
+      return "unplugged";
+    case IoStatus::kClosed:
+      return "closed";
+    case IoStatus::kError:
+      return "error";
   }
   return "?";
 }
@@ -26,16 +31,26 @@ namespace {
 
 speed_t to_speed(int baud) {
   switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 1000000: return B1000000;
-    default: return 0;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 500000:
+      return B500000;
+    case 1000000:
+      return B1000000;
+    default:
+      return 0;
   }
 }
 
@@ -51,8 +66,7 @@ int ms_until(Clock::time_point deadline) {
 
 SerialPort::~SerialPort() { close(); }
 
-SerialPort::SerialPort(SerialPort&& other) noexcept
-    : fd_(std::exchange(other.fd_, -1)), errno_(other.errno_) {}
+SerialPort::SerialPort(SerialPort&& other) noexcept : fd_(std::exchange(other.fd_, -1)), errno_(other.errno_) {}
 
 SerialPort& SerialPort::operator=(SerialPort&& other) noexcept {
   if (this != &other) {

@@ -141,7 +141,8 @@ TorqueToPwm::Table TorqueToPwm::build(const CompartmentCalibration& c, const cha
 TorqueToPwm::TorqueToPwm(const Calibration& c) : deadband_(c.torque_deadband) {
   if (c.segments.empty()) throw std::runtime_error("segments: empty");
   for (std::size_t i = 0; i < c.segments.size(); ++i) {
-    tables_.push_back({build(c.segments[i].a, "a", static_cast<int>(i)), build(c.segments[i].b, "b", static_cast<int>(i))});
+    tables_.push_back(
+        {build(c.segments[i].a, "a", static_cast<int>(i)), build(c.segments[i].b, "b", static_cast<int>(i))});
   }
 }
 

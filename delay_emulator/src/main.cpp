@@ -3,8 +3,8 @@
 // reordering, bandwidth; per topic and direction, seeded). Samples are forwarded unchanged
 // (source stamps and sequence numbers preserved); the listener threads stamp each arrival
 // and hand it over lock-free; one relay thread releases samples at their scheduled times.
-#include <algorithm>
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -88,16 +88,28 @@ class Channel final : public ChannelBase {
             {"write_failures", write_failures_},
             {"reader_rejects", reader_->rejects().total_rejected()},
             {"loss_rate", c.loss_rate()},
-            {"configured", {{"delay_s", link_.delay_s}, {"mean_delay_s", delay::expected_mean_delay_s(link_)},
-                            {"loss_rate", delay::expected_loss_rate(link_.loss)}, {"duplicate_p", link_.duplicate_p},
-                            {"reorder", link_.allow_reorder}, {"seed", link_.seed}}},
-            {"scheduled_delay_s", {{"mean", num(h.count() ? h.mean() : NAN)}, {"p50", num(h.percentile(0.5))},
-                                   {"p99", num(h.percentile(0.99))}, {"max", num(h.max())}, {"stddev", h.stddev()}}},
-            {"delivered_delay_s", {{"mean", num(in_flight_.count() ? in_flight_.mean() : NAN)},
-                                   {"p50", num(in_flight_.percentile(0.5))}, {"p99", num(in_flight_.percentile(0.99))},
-                                   {"max", num(in_flight_.max())}}},
-            {"release_lateness_us", {{"p50", num(lateness_.percentile(0.5) * 1e6)},
-                                     {"p99", num(lateness_.percentile(0.99) * 1e6)}, {"max", num(lateness_.max() * 1e6)}}}};
+            {"configured",
+             {{"delay_s", link_.delay_s},
+              {"mean_delay_s", delay::expected_mean_delay_s(link_)},
+              {"loss_rate", delay::expected_loss_rate(link_.loss)},
+              {"duplicate_p", link_.duplicate_p},
+              {"reorder", link_.allow_reorder},
+              {"seed", link_.seed}}},
+            {"scheduled_delay_s",
+             {{"mean", num(h.count() ? h.mean() : NAN)},
+              {"p50", num(h.percentile(0.5))},
+              {"p99", num(h.percentile(0.99))},
+              {"max", num(h.max())},
+              {"stddev", h.stddev()}}},
+            {"delivered_delay_s",
+             {{"mean", num(in_flight_.count() ? in_flight_.mean() : NAN)},
+              {"p50", num(in_flight_.percentile(0.5))},
+              {"p99", num(in_flight_.percentile(0.99))},
+              {"max", num(in_flight_.max())}}},
+            {"release_lateness_us",
+             {{"p50", num(lateness_.percentile(0.5) * 1e6)},
+              {"p99", num(lateness_.percentile(0.99) * 1e6)},
+              {"max", num(lateness_.max() * 1e6)}}}};
   }
 
  private:
@@ -115,17 +127,18 @@ class Channel final : public ChannelBase {
 };
 
 void print_table(const nlohmann::json& chans) {
-  std::printf("%-26s %8s %9s %6s %5s %7s %10s %10s %10s %9s\n", "channel", "sent", "delivered", "lost", "dup",
-              "loss%", "cfg_ms", "sched_p50", "deliv_p99", "late_p99us");
+  std::printf("%-26s %8s %9s %6s %5s %7s %10s %10s %10s %9s\n", "channel", "sent", "delivered", "lost", "dup", "loss%",
+              "cfg_ms", "sched_p50", "deliv_p99", "late_p99us");
   for (const auto& c : chans) {
     auto g = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };
-    std::printf("%-26s %8llu %9llu %6llu %5llu %7.3f %10.3f %10.3f %10.3f %9.1f\n", c["channel"].get<std::string>().c_str(),
-                static_cast<unsigned long long>(c["sent"].get<std::uint64_t>()),
-                static_cast<unsigned long long>(c["delivered"].get<std::uint64_t>()),
-                static_cast<unsigned long long>(c["lost"].get<std::uint64_t>()),
-                static_cast<unsigned long long>(c["duplicated"].get<std::uint64_t>()), 100.0 * c["loss_rate"].get<double>(),
-                1e3 * c["configured"]["mean_delay_s"].get<double>(), 1e3 * g(c["scheduled_delay_s"]["p50"]),
-                1e3 * g(c["delivered_delay_s"]["p99"]), g(c["release_lateness_us"]["p99"]));
+    std::printf(
+        "%-26s %8llu %9llu %6llu %5llu %7.3f %10.3f %10.3f %10.3f %9.1f\n", c["channel"].get<std::string>().c_str(),
+        static_cast<unsigned long long>(c["sent"].get<std::uint64_t>()),
+        static_cast<unsigned long long>(c["delivered"].get<std::uint64_t>()),
+        static_cast<unsigned long long>(c["lost"].get<std::uint64_t>()),
+        static_cast<unsigned long long>(c["duplicated"].get<std::uint64_t>()), 100.0 * c["loss_rate"].get<double>(),
+        1e3 * c["configured"]["mean_delay_s"].get<double>(), 1e3 * g(c["scheduled_delay_s"]["p50"]),
+        1e3 * g(c["delivered_delay_s"]["p99"]), g(c["release_lateness_us"]["p99"]));
   }
   std::fflush(stdout);
 }
@@ -133,8 +146,9 @@ void print_table(const nlohmann::json& chans) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"teleop_delay: DDS relay between the leader's and the follower's domains that injects delay, "
-               "jitter, loss, duplication and reordering from one profile file."};
+  CLI::App app{
+      "teleop_delay: DDS relay between the leader's and the follower's domains that injects delay, "
+      "jitter, loss, duplication and reordering from one profile file."};
   app.footer(
       "Examples:\n"
       "  teleop_delay --profile deploy/profiles/dissertation.yaml --leader-domain 0 --leader-dds fastdds \\\n"
@@ -147,16 +161,22 @@ int main(int argc, char** argv) {
   double duration_s = 0.0, stats_interval_s = 0.0;
   std::optional<std::uint64_t> seed;
   bool quiet = false;
-  app.add_option("--profile", profile_file, "link profile YAML (deploy/profiles/)")->required()->check(CLI::ExistingFile);
+  app.add_option("--profile", profile_file, "link profile YAML (deploy/profiles/)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--leader-domain", leader_domain, "DDS domain of the leader")->capture_default_str();
   app.add_option("--follower-domain", follower_domain, "DDS domain of the follower")->capture_default_str();
   app.add_option("--leader-dds", leader_dds, "vendor on the leader's domain")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
+      ->capture_default_str();
   app.add_option("--follower-dds", follower_dds, "vendor on the follower's domain")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
+      ->capture_default_str();
   app.add_option("--seed", seed, "override the profile's seed (every direction derives its own from it)");
-  app.add_option("--duration", duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")->capture_default_str();
-  app.add_option("--stats-interval", stats_interval_s, "print the statistics table every S seconds (0: only at the end)");
+  app.add_option("--duration", duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")
+      ->capture_default_str();
+  app.add_option("--stats-interval", stats_interval_s,
+                 "print the statistics table every S seconds (0: only at the end)");
   app.add_option("--json", json_file, "write the final statistics as JSON to this file");
   app.add_option("--fifo", fifo, "SCHED_FIFO priority of the relay thread (0: normal)")->check(CLI::Range(0, 99));
   app.add_option("--spin-us", spin_us,
@@ -202,11 +222,14 @@ int main(int argc, char** argv) {
         transport::Participant& dst = l2f ? *pf : *pl;
         const std::string name = cls + (l2f ? " leader->follower" : " follower->leader");
         if (cls == "state")
-          chans.push_back(std::make_unique<Channel<transport::TaskSpaceState>>(name, lp, src, dst, transport::topics::state(from), link.qos));
+          chans.push_back(std::make_unique<Channel<transport::TaskSpaceState>>(
+              name, lp, src, dst, transport::topics::state(from), link.qos));
         else if (cls == "announce")
-          chans.push_back(std::make_unique<Channel<transport::SessionAnnounce>>(name, lp, src, dst, transport::topics::announce(from), link.qos));
+          chans.push_back(std::make_unique<Channel<transport::SessionAnnounce>>(
+              name, lp, src, dst, transport::topics::announce(from), link.qos));
         else if (cls == "monitor")
-          chans.push_back(std::make_unique<Channel<transport::MonitorReport>>(name, lp, src, dst, transport::topics::monitor(from), link.qos));
+          chans.push_back(std::make_unique<Channel<transport::MonitorReport>>(
+              name, lp, src, dst, transport::topics::monitor(from), link.qos));
         else if (cls == "clock")  // requests travel from the leader's side, replies back to it
           chans.push_back(std::make_unique<Channel<transport::ClockSync>>(
               name, lp, src, dst, l2f ? transport::topics::kClockRequest : transport::topics::kClockReply, link.qos));
@@ -221,9 +244,10 @@ int main(int argc, char** argv) {
   const auto rtr = runtime::apply_realtime(rto);
   if (!rtr.problems.empty()) std::cerr << "teleop_delay: warning: " << rtr.problems << "\n";
   if (!quiet)
-    std::printf("teleop_delay: profile %s (%s), seed %llu, leader %s domain %d <-> follower %s domain %d, %zu channels\n",
-                prof.name.c_str(), profile_file.c_str(), static_cast<unsigned long long>(prof.seed), leader_dds.c_str(),
-                leader_domain, follower_dds.c_str(), follower_domain, chans.size());
+    std::printf(
+        "teleop_delay: profile %s (%s), seed %llu, leader %s domain %d <-> follower %s domain %d, %zu channels\n",
+        prof.name.c_str(), profile_file.c_str(), static_cast<unsigned long long>(prof.seed), leader_dds.c_str(),
+        leader_domain, follower_dds.c_str(), follower_domain, chans.size());
   std::fflush(stdout);
 
   // The relay thread: wake at the earliest scheduled release, or every 100 us to take in

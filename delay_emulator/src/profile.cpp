@@ -30,7 +30,8 @@ EmulatorProfile load_profile(const std::string& file, std::optional<std::uint64_
   }
   if (seed_override) p.seed = *seed_override;
   const YAML::Node topics = root["topics"];
-  if (!topics || !topics.IsMap() || topics.size() == 0) throw fail("topics", "missing or empty (a map: state, announce, monitor, clock)");
+  if (!topics || !topics.IsMap() || topics.size() == 0)
+    throw fail("topics", "missing or empty (a map: state, announce, monitor, clock)");
   std::uint64_t index = 0;
   for (const auto& kv : topics) {
     const auto cls = kv.first.as<std::string>();
@@ -55,11 +56,13 @@ EmulatorProfile load_profile(const std::string& file, std::optional<std::uint64_
     try {
       const std::uint64_t s = p.seed + 2 * index;
       if (t["leader_to_follower"])
-        link.links.leader_to_follower = delay::parse_link_profile(t["leader_to_follower"], file, where + ".leader_to_follower", s);
+        link.links.leader_to_follower =
+            delay::parse_link_profile(t["leader_to_follower"], file, where + ".leader_to_follower", s);
       else
         link.links.leader_to_follower.seed = s;
       if (t["follower_to_leader"])
-        link.links.follower_to_leader = delay::parse_link_profile(t["follower_to_leader"], file, where + ".follower_to_leader", s + 1);
+        link.links.follower_to_leader =
+            delay::parse_link_profile(t["follower_to_leader"], file, where + ".follower_to_leader", s + 1);
       else
         link.links.follower_to_leader.seed = s + 1;
     } catch (const ProfileError&) {

@@ -22,8 +22,17 @@ constexpr int kMaxProto = 1;
 enum : int { kUevMotion = 0, kUevPress = 1, kUevRelease = 2, kUevDev = 3 };
 enum : unsigned { kMaskMotion = 0x01, kMaskButton = 0x02, kMaskDev = 0x04 };
 enum : int {
-  kReqSetName = 0x1000, kReqSetSens, kReqGetSens, kReqSetEvmask, kReqGetEvmask,
-  kReqDevName = 0x2000, kReqDevPath, kReqDevNaxes, kReqDevNbuttons, kReqDevUsbid, kReqDevType
+  kReqSetName = 0x1000,
+  kReqSetSens,
+  kReqGetSens,
+  kReqSetEvmask,
+  kReqGetEvmask,
+  kReqDevName = 0x2000,
+  kReqDevPath,
+  kReqDevNaxes,
+  kReqDevNbuttons,
+  kReqDevUsbid,
+  kReqDevType
 };
 constexpr int kDevSpaceNavigator = 0x206;  // DEV_SNAV
 constexpr const char* kDevName = "3Dconnexion SpaceNavigator (teleop emulator)";
@@ -44,7 +53,8 @@ void write_all(int fd, const void* p, std::size_t n) {
 SpacenavdEmulator::SpacenavdEmulator(std::string socket_path, int max_protocol)
     : path_(std::move(socket_path)), max_proto_(max_protocol) {
   sockaddr_un addr{};
-  if (path_.size() >= sizeof addr.sun_path) throw std::runtime_error("spacenavd emulator: socket path too long: " + path_);
+  if (path_.size() >= sizeof addr.sun_path)
+    throw std::runtime_error("spacenavd emulator: socket path too long: " + path_);
   listen_fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (listen_fd_ < 0) throw std::runtime_error(std::string("spacenavd emulator: socket: ") + std::strerror(errno));
   ::unlink(path_.c_str());
@@ -144,19 +154,40 @@ void SpacenavdEmulator::serve(Client& c) {
         last_name_ = name;
         break;  // spacenavd does not answer SET_NAME
       }
-      case kReqSetSens: answer(c, rr, 0); break;
+      case kReqSetSens:
+        answer(c, rr, 0);
+        break;
       case kReqGetSens: {
         const float one = 1.0f;
         std::memcpy(&rr[1], &one, 4);
         answer(c, rr, 0);
         break;
       }
-      case kReqSetEvmask: c.evmask = static_cast<unsigned>(rr[1]); answer(c, rr, 0); break;
-      case kReqGetEvmask: rr[1] = static_cast<int>(c.evmask); answer(c, rr, 0); break;
-      case kReqDevNaxes: rr[1] = 6; answer(c, rr, 0); break;
-      case kReqDevNbuttons: rr[1] = 2; answer(c, rr, 0); break;
-      case kReqDevType: rr[1] = kDevSpaceNavigator; answer(c, rr, 0); break;
-      case kReqDevUsbid: rr[1] = 0x046d; rr[2] = 0xc626; answer(c, rr, 0); break;
+      case kReqSetEvmask:
+        c.evmask = static_cast<unsigned>(rr[1]);
+        answer(c, rr, 0);
+        break;
+      case kReqGetEvmask:
+        rr[1] = static_cast<int>(c.evmask);
+        answer(c, rr, 0);
+        break;
+      case kReqDevNaxes:
+        rr[1] = 6;
+        answer(c, rr, 0);
+        break;
+      case kReqDevNbuttons:
+        rr[1] = 2;
+        answer(c, rr, 0);
+        break;
+      case kReqDevType:
+        rr[1] = kDevSpaceNavigator;
+        answer(c, rr, 0);
+        break;
+      case kReqDevUsbid:
+        rr[1] = 0x046d;
+        rr[2] = 0xc626;
+        answer(c, rr, 0);
+        break;
       case kReqDevName:
       case kReqDevPath: {
         const std::size_t n = std::strlen(kDevName);
@@ -165,7 +196,8 @@ void SpacenavdEmulator::serve(Client& c) {
         write_all(c.fd, kDevName, n);
         break;
       }
-      default: answer(c, rr, -1);
+      default:
+        answer(c, rr, -1);
     }
   }
 }

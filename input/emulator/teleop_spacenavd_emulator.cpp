@@ -18,7 +18,7 @@ namespace {
 
 struct Step {
   double at_s = 0.0;
-  std::string what;       // motion | press | release | remove | add | drop | end
+  std::string what;  // motion | press | release | remove | add | drop | end
   std::array<int, 6> v{};
   int button = 0;
 };
@@ -33,7 +33,8 @@ std::vector<Step> load_script(const std::string& file) {
     std::istringstream ls(line);
     Step s;
     if (!(ls >> s.at_s)) continue;
-    if (!(ls >> s.what)) throw std::runtime_error(file + ":" + std::to_string(n) + ": expected an action after the time");
+    if (!(ls >> s.what))
+      throw std::runtime_error(file + ":" + std::to_string(n) + ": expected an action after the time");
     bool ok = true;
     if (s.what == "motion") {
       for (int& x : s.v) ok = ok && static_cast<bool>(ls >> x);
@@ -61,8 +62,9 @@ int main(int argc, char** argv) {
   int repeat_ms = 0;
   app.add_option("--socket", socket, "socket path to listen on (libspnav finds it through SPNAV_SOCKET)")
       ->capture_default_str();
-  app.add_option("--script", script, "motion script: lines '<t_s> motion x y z rx ry rz | press N | release N | "
-                                     "remove | add | drop | end', t from the first client's connection")
+  app.add_option("--script", script,
+                 "motion script: lines '<t_s> motion x y z rx ry rz | press N | release N | "
+                 "remove | add | drop | end', t from the first client's connection")
       ->check(CLI::ExistingFile);
   app.add_option("--wait-client", wait_client_s, "seconds to wait for the first client (exit 4 if none)")
       ->capture_default_str();
@@ -104,15 +106,23 @@ int main(int argc, char** argv) {
       const double t = std::chrono::duration<double>(clock::now() - t0).count();
       for (; next < steps.size() && steps[next].at_s <= t; ++next) {
         const Step& s = steps[next];
-        if (s.what == "motion") emu.motion(s.v), last = s.v, last_sent = clock::now();
-        else if (s.what == "press") emu.button(s.button, true);
-        else if (s.what == "release") emu.button(s.button, false);
-        else if (s.what == "remove") emu.device(false);
-        else if (s.what == "add") emu.device(true);
-        else if (s.what == "drop") emu.drop_clients();
-        else if (s.what == "end") return 0;
+        if (s.what == "motion")
+          emu.motion(s.v), last = s.v, last_sent = clock::now();
+        else if (s.what == "press")
+          emu.button(s.button, true);
+        else if (s.what == "release")
+          emu.button(s.button, false);
+        else if (s.what == "remove")
+          emu.device(false);
+        else if (s.what == "add")
+          emu.device(true);
+        else if (s.what == "drop")
+          emu.drop_clients();
+        else if (s.what == "end")
+          return 0;
       }
-      if (repeat_ms > 0 && last != std::array<int, 6>{} && clock::now() - last_sent >= std::chrono::milliseconds(repeat_ms)) {
+      if (repeat_ms > 0 && last != std::array<int, 6>{} &&
+          clock::now() - last_sent >= std::chrono::milliseconds(repeat_ms)) {
         emu.motion(last);
         last_sent = clock::now();
       }

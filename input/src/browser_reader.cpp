@@ -23,7 +23,8 @@ BrowserReader::BrowserReader(ReaderOptions o, BrowserLink browser, int task_dim)
     po.name = "teleop_leader_browser_input";
     participant_.emplace(po);
     reader_.emplace(participant_->make_reader<transport::OperatorCommand>(
-        transport::topics::kOperatorCommand, link.qos, ro, [this](const transport::OperatorCommand& c) { on_command(c); }));
+        transport::topics::kOperatorCommand, link.qos, ro,
+        [this](const transport::OperatorCommand& c) { on_command(c); }));
   } catch (const transport::TransportError& e) {
     throw std::runtime_error(e.what());
   }

@@ -10,9 +10,12 @@ using model::VecX;
 
 const char* to_string(DeviceState s) noexcept {
   switch (s) {
-    case DeviceState::idle: return "idle";
-    case DeviceState::engaged: return "engaged";
-    case DeviceState::lost: return "lost";
+    case DeviceState::idle:
+      return "idle";
+    case DeviceState::engaged:
+      return "engaged";
+    case DeviceState::lost:
+      return "lost";
   }
   return "?";
 }

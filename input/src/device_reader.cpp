@@ -30,9 +30,11 @@ void DeviceReader::publish(DeviceSample s) noexcept {
   published_.fetch_add(1, std::memory_order_relaxed);
 }
 
-std::unique_ptr<DeviceReader> open_device_reader(const DeviceSetup& setup, ReaderOptions o, const BrowserLink& browser) {
+std::unique_ptr<DeviceReader> open_device_reader(const DeviceSetup& setup, ReaderOptions o,
+                                                 const BrowserLink& browser) {
   if (setup.kind == DeviceKind::spacemouse) return std::make_unique<SpacemouseReader>(std::move(o), setup.full_scale);
-  if (setup.kind == DeviceKind::browser) return std::make_unique<BrowserReader>(std::move(o), browser, setup.shaper.task_dim);
+  if (setup.kind == DeviceKind::browser)
+    return std::make_unique<BrowserReader>(std::move(o), browser, setup.shaper.task_dim);
   return std::make_unique<GamepadReader>(std::move(o), setup);
 }
 

@@ -60,7 +60,8 @@ void map_device_axes(const sim::InputSpec& spec, DeviceKind kind, int n, DeviceS
     if (!(d.full_scale > 0.0)) fail(dev + ".full_scale", "must be > 0 (raw count at full deflection, e.g. 350)");
   } else {
     const int code = libevdev_event_code_from_name(EV_KEY, map.engage_button.c_str());
-    if (code < 0) fail(dev + ".engage_button", "unknown button '" + map.engage_button + "' (an EV_KEY name such as BTN_TL)");
+    if (code < 0)
+      fail(dev + ".engage_button", "unknown button '" + map.engage_button + "' (an EV_KEY name such as BTN_TL)");
     d.key_codes.push_back(static_cast<unsigned>(code));
     c.engage_bit = 0;
   }
@@ -68,7 +69,8 @@ void map_device_axes(const sim::InputSpec& spec, DeviceKind kind, int n, DeviceS
 
 }  // namespace
 
-DeviceSetup resolve_device(const sim::InputSpec& spec, DeviceKind kind, const model::VecX& X0, const std::string& where) {
+DeviceSetup resolve_device(const sim::InputSpec& spec, DeviceKind kind, const model::VecX& X0,
+                           const std::string& where) {
   auto fail = [&](const std::string& key, const std::string& why) {
     throw std::invalid_argument(where + "." + key + ": " + why);
   };
@@ -96,13 +98,15 @@ DeviceSetup resolve_device(const sim::InputSpec& spec, DeviceKind kind, const mo
     c.workspace_max = X0.array() + spec.workspace_half_m;
   } else {
     if (static_cast<int>(spec.workspace_min.size()) != n)
-      fail("workspace_min", "expected " + std::to_string(n) + " entries, got " + std::to_string(spec.workspace_min.size()));
+      fail("workspace_min",
+           "expected " + std::to_string(n) + " entries, got " + std::to_string(spec.workspace_min.size()));
     c.workspace_min = model::VecX::Zero(n);
     c.workspace_max = model::VecX::Zero(n);
     for (int i = 0; i < n; ++i) {
       c.workspace_min[i] = spec.workspace_min[static_cast<std::size_t>(i)];
       c.workspace_max[i] = spec.workspace_max[static_cast<std::size_t>(i)];
-      if (!(c.workspace_max[i] > c.workspace_min[i])) fail("workspace_max", "must be above workspace_min on every axis");
+      if (!(c.workspace_max[i] > c.workspace_min[i]))
+        fail("workspace_max", "must be above workspace_min on every axis");
     }
   }
   return d;

@@ -15,7 +15,8 @@
 
 namespace teleop::input {
 
-GamepadReader::GamepadReader(ReaderOptions o, DeviceSetup setup) : DeviceReader(std::move(o)), setup_(std::move(setup)) {
+GamepadReader::GamepadReader(ReaderOptions o, DeviceSetup setup)
+    : DeviceReader(std::move(o)), setup_(std::move(setup)) {
   if (opt_.device.empty()) throw std::runtime_error("gamepad: --input-device /dev/input/eventN is required");
   start();
 }
@@ -54,7 +55,9 @@ void GamepadReader::run() {
       // The state the device reports now, so a stick already deflected is not read as centred.
       for (std::size_t i = 0; i < setup_.abs_codes.size(); ++i)
         if (libevdev_has_event_code(dev, EV_ABS, setup_.abs_codes[i]))
-          map->apply(input_event{{}, EV_ABS, static_cast<__u16>(setup_.abs_codes[i]),
+          map->apply(input_event{{},
+                                 EV_ABS,
+                                 static_cast<__u16>(setup_.abs_codes[i]),
                                  libevdev_get_event_value(dev, EV_ABS, setup_.abs_codes[i])});
       for (unsigned code : setup_.key_codes)
         map->apply(input_event{{}, EV_KEY, static_cast<__u16>(code), libevdev_get_event_value(dev, EV_KEY, code)});

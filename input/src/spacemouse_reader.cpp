@@ -2,13 +2,13 @@
 
 // spnav_config.h enables the X11 half of spnav.h; this reader speaks only the AF_UNIX protocol.
 #define SPNAV_CONFIG_H_
-#include <spnav.h>
 #include <poll.h>
+#include <spnav.h>
 #include <sys/socket.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <stdexcept>
@@ -20,7 +20,8 @@ namespace {
 std::atomic<bool> g_in_use{false};
 }
 
-SpacemouseReader::SpacemouseReader(ReaderOptions o, double full_scale) : DeviceReader(std::move(o)), full_scale_(full_scale) {
+SpacemouseReader::SpacemouseReader(ReaderOptions o, double full_scale)
+    : DeviceReader(std::move(o)), full_scale_(full_scale) {
   if (g_in_use.exchange(true)) throw std::runtime_error("spacemouse: libspnav allows one connection per process");
   // libspnav 1.0 reads the socket path from SPNAV_SOCKET first (then /etc/spnavrc, then
   // /var/run/spnav.sock), so a non-default daemon needs no mount namespace.

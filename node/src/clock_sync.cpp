@@ -48,8 +48,8 @@ std::int64_t SessionClock::local_at(std::int64_t monotonic_ns) const noexcept {
   std::int64_t t = monotonic_ns + anchor_ns_ + shift_ns();
   const double ppm = drift_ppm_.load(std::memory_order_relaxed);
   if (ppm != 0.0)
-    t += static_cast<std::int64_t>(
-        static_cast<double>(monotonic_ns - drift_from_ns_.load(std::memory_order_relaxed)) * ppm * 1e-6);
+    t += static_cast<std::int64_t>(static_cast<double>(monotonic_ns - drift_from_ns_.load(std::memory_order_relaxed)) *
+                                   ppm * 1e-6);
   return t;
 }
 
@@ -81,15 +81,18 @@ ClockProbeResult probe_clock_offset(transport::Participant& part, const transpor
       transport::topics::kClockReply, qos, from(transport::Role::follower), [&](const transport::ClockSync& r) {
         const std::int64_t t4 = clock.local_ns();
         std::lock_guard lock(m);
-        if (est.add(r.t1_ns, r.t2_ns, r.t3_ns, t4) == delay::OffsetSampleStatus::kAccepted) ++replies;
-        else ++rejected;
+        if (est.add(r.t1_ns, r.t2_ns, r.t3_ns, t4) == delay::OffsetSampleStatus::kAccepted)
+          ++replies;
+        else
+          ++rejected;
       });
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while ((writer.matched() == 0 || reader.matched() == 0) && std::chrono::steady_clock::now() < end)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (writer.matched() == 0 || reader.matched() == 0) return res;
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the reply path's discovery settles too
-  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
+  const auto period =
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate_hz));
   auto next = std::chrono::steady_clock::now();
   for (int i = 0; i < exchanges; ++i) {
     transport::ClockSync rq{};

@@ -39,7 +39,8 @@ std::string num(double v) {
 bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)}); }
 }  // namespace
 
-std::optional<Mismatch> check_compatible(const transport::SessionAnnounce& own, const transport::SessionAnnounce& peer) {
+std::optional<Mismatch> check_compatible(const transport::SessionAnnounce& own,
+                                         const transport::SessionAnnounce& peer) {
   if (own.protocol_version != peer.protocol_version)
     return Mismatch{"protocol_version", std::to_string(own.protocol_version), std::to_string(peer.protocol_version)};
   if (peer.role == own.role || peer.role == transport::Role::unknown)

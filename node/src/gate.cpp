@@ -7,26 +7,40 @@ namespace teleop::node {
 
 const char* to_string(GateMode m) noexcept {
   switch (m) {
-    case GateMode::sync: return "sync";
-    case GateMode::run: return "run";
-    case GateMode::hold: return "hold";
-    case GateMode::resync: return "resync";
+    case GateMode::sync:
+      return "sync";
+    case GateMode::run:
+      return "run";
+    case GateMode::hold:
+      return "hold";
+    case GateMode::resync:
+      return "resync";
   }
   return "unknown";
 }
 
 const char* to_string(GateCause c) noexcept {
   switch (c) {
-    case GateCause::none: return "none";
-    case GateCause::session_start: return "session_start";
-    case GateCause::peer_silent: return "peer_silent";
-    case GateCause::peer_unmatched: return "peer_unmatched";
-    case GateCause::peer_not_alive: return "peer_not_alive";
-    case GateCause::peer_back: return "peer_back";
-    case GateCause::resync_done: return "resync_done";
-    case GateCause::shutdown: return "shutdown";
-    case GateCause::supervisor: return "supervisor";
-    case GateCause::late_join: return "late_join";
+    case GateCause::none:
+      return "none";
+    case GateCause::session_start:
+      return "session_start";
+    case GateCause::peer_silent:
+      return "peer_silent";
+    case GateCause::peer_unmatched:
+      return "peer_unmatched";
+    case GateCause::peer_not_alive:
+      return "peer_not_alive";
+    case GateCause::peer_back:
+      return "peer_back";
+    case GateCause::resync_done:
+      return "resync_done";
+    case GateCause::shutdown:
+      return "shutdown";
+    case GateCause::supervisor:
+      return "supervisor";
+    case GateCause::late_join:
+      return "late_join";
   }
   return "unknown";
 }
@@ -49,8 +63,10 @@ void HoldGate::start(const model::VecX& own_X, bool joined_late) noexcept {
   held_ = own_X;
   out_.X_ref = own_X;
   out_.Xdot_ref.setZero();
-  if (joined_late) enter(GateMode::hold, GateCause::late_join);
-  else enter(GateMode::run, GateCause::session_start);
+  if (joined_late)
+    enter(GateMode::hold, GateCause::late_join);
+  else
+    enter(GateMode::run, GateCause::session_start);
 }
 
 const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
@@ -66,7 +82,7 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
   const bool live = in.silence_s <= c_.hold_timeout_s && in.peer_matched && in.peer_alive && have_remote;
   const bool couple = live && in.coupling_allowed;
   if (out_.mode != GateMode::hold && (!couple || in.shutdown)) {
-    const GateCause why = in.shutdown ? GateCause::shutdown
+    const GateCause why = in.shutdown        ? GateCause::shutdown
                           : !in.peer_matched ? GateCause::peer_unmatched
                           : !in.peer_alive   ? GateCause::peer_not_alive
                           : !live            ? GateCause::peer_silent
@@ -123,7 +139,8 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
       out_.X_ref = held_;
       break;
     }
-    case GateMode::sync: break;
+    case GateMode::sync:
+      break;
   }
   return out_;
 }

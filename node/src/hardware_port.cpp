@@ -8,10 +8,14 @@ namespace teleop::node {
 
 const char* to_string(HardwareFailure f) noexcept {
   switch (f) {
-    case HardwareFailure::kNone: return "none";
-    case HardwareFailure::kBoardFault: return "pneumatic board latched a fault";
-    case HardwareFailure::kBoardLost: return "pneumatic board not ready (unplugged?)";
-    case HardwareFailure::kMocapLost: return "motion capture stale";
+    case HardwareFailure::kNone:
+      return "none";
+    case HardwareFailure::kBoardFault:
+      return "pneumatic board latched a fault";
+    case HardwareFailure::kBoardLost:
+      return "pneumatic board not ready (unplugged?)";
+    case HardwareFailure::kMocapLost:
+      return "motion capture stale";
   }
   return "?";
 }
@@ -57,8 +61,8 @@ HardwarePort::~HardwarePort() {
 }
 
 bool HardwarePort::start(double timeout_s, std::string& why) {
-  const auto deadline = bridge::Clock::now() + std::chrono::duration_cast<bridge::Clock::duration>(
-                                                   std::chrono::duration<double>(timeout_s));
+  const auto deadline = bridge::Clock::now() +
+                        std::chrono::duration_cast<bridge::Clock::duration>(std::chrono::duration<double>(timeout_s));
   if (!plant_->start(deadline)) {
     why = "the pneumatic board did not become ready within " + std::to_string(timeout_s) + " s";
     return false;

@@ -42,7 +42,8 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
       ->capture_default_str();
   app.add_option("--session-id", o.session_id, "session id announced and required of the peer (0: any)")
       ->capture_default_str();
-  app.add_option("--hold-timeout", o.hold_timeout_s, "peer silence (s) that puts the node in hold")->capture_default_str();
+  app.add_option("--hold-timeout", o.hold_timeout_s, "peer silence (s) that puts the node in hold")
+      ->capture_default_str();
   app.add_option("--resync-speed", o.resync_speed_m_s, "max reference speed (m/s) when a peer comes back")
       ->capture_default_str();
   app.add_option("--late-margin", o.late_margin_s, "samples older than Tbar + this (s) are rejected as too late")
@@ -76,7 +77,8 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
                    "/var/run/spnav.sock); --input gamepad: the evdev node, e.g. /dev/input/event5");
   }
   if (o.role == transport::Role::follower) {  // --plant hardware (docs/hil.md)
-    app.add_option("--serial", o.serial, "--plant hardware: serial device of the pneumatic board (default: the config's)");
+    app.add_option("--serial", o.serial,
+                   "--plant hardware: serial device of the pneumatic board (default: the config's)");
     app.add_option("--natnet", o.natnet, "--plant hardware: NatNet server (Motive) address (default: the config's)");
     app.add_option("--hardware-config", o.hardware_config,
                    "--plant hardware: bridge YAML (default: bridge/config/rig_emulated.yaml of the source tree)")

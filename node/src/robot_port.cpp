@@ -28,7 +28,12 @@ class SimulatedRobot final : public RobotPort {
   enum class Kind { leader, follower };
   SimulatedRobot(Kind kind, std::unique_ptr<sim::Plant> plant, std::unique_ptr<sim::Actuator> act,
                  std::unique_ptr<sim::TipForce> tip, const sim::Scenario& sc, input::DeviceOperator* device = nullptr)
-      : kind_(kind), plant_(std::move(plant)), act_(std::move(act)), tip_(std::move(tip)), walls_(sc.walls), device_(device) {
+      : kind_(kind),
+        plant_(std::move(plant)),
+        act_(std::move(act)),
+        tip_(std::move(tip)),
+        walls_(sc.walls),
+        device_(device) {
     sub_ = std::max(1, static_cast<int>(std::lround(sc.plant_rate_hz / sc.control_rate_hz)));
     force_ = VecX::Zero(plant_->model().task_dim());
     plant_->update_kinematics();
@@ -111,7 +116,8 @@ SideSetup make_simulated_leader(const sim::Scenario& sc) {
   if (!sc.leader) throw sim::ScenarioError(sc.file + ": leader: missing (a node session needs teleoperation mode)");
   Built b = build(*sc.leader, "leader", sc);
   SideSetup s;
-  s.side = wrap(sc, "leader", [&] { return std::make_unique<control::LeaderSide>(*b.controller_model, sc.leader->law); });
+  s.side =
+      wrap(sc, "leader", [&] { return std::make_unique<control::LeaderSide>(*b.controller_model, sc.leader->law); });
   s.controller_model = std::move(b.controller_model);
   s.robot = std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::leader, std::move(b.plant), std::move(b.actuator),
                                              std::make_unique<sim::Operator>(sc.op), sc);
@@ -122,7 +128,8 @@ SideSetup make_device_leader(const sim::Scenario& sc, std::unique_ptr<input::Dev
   if (!sc.leader) throw sim::ScenarioError(sc.file + ": leader: missing (a node session needs teleoperation mode)");
   Built b = build(*sc.leader, "leader", sc);
   SideSetup s;
-  s.side = wrap(sc, "leader", [&] { return std::make_unique<control::LeaderSide>(*b.controller_model, sc.leader->law); });
+  s.side =
+      wrap(sc, "leader", [&] { return std::make_unique<control::LeaderSide>(*b.controller_model, sc.leader->law); });
   s.controller_model = std::move(b.controller_model);
   input::DeviceOperator* device = op.get();
   s.robot = std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::leader, std::move(b.plant), std::move(b.actuator),
@@ -144,9 +151,9 @@ SideSetup make_simulated_follower(const sim::Scenario& sc) {
     return std::make_unique<control::FollowerSide>(*b.controller_model, sc.follower.law, sc.follower.subtasks);
   });
   s.controller_model = std::move(b.controller_model);
-  s.robot = std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::follower, std::move(b.plant), std::move(b.actuator),
-                                             std::make_unique<sim::FollowerTipForce>(sc.walls, sc.follower.disturbance),
-                                             sc);
+  s.robot =
+      std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::follower, std::move(b.plant), std::move(b.actuator),
+                                       std::make_unique<sim::FollowerTipForce>(sc.walls, sc.follower.disturbance), sc);
   return s;
 }
 

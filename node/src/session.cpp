@@ -11,8 +11,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -37,8 +37,8 @@
 #include "teleop/node/supervision.hpp"
 #include "teleop/runtime/periodic_loop.hpp"
 #include "teleop/runtime/realtime.hpp"
-#include "teleop/runtime/shutdown.hpp"
 #include "teleop/runtime/shm_hygiene.hpp"
+#include "teleop/runtime/shutdown.hpp"
 #include "teleop/sim/log_writer.hpp"
 #include "teleop/sim/model_factory.hpp"
 #include "teleop/sim/plots.hpp"
@@ -99,7 +99,8 @@ VecX to_vecx(const std::array<double, transport::kTaskDimMax>& a, int n) {
 }
 
 void fill(std::array<double, transport::kTaskDimMax>& a, const VecX& v) {
-  for (Eigen::Index i = 0; i < v.size() && i < static_cast<Eigen::Index>(a.size()); ++i) a[static_cast<std::size_t>(i)] = v[i];
+  for (Eigen::Index i = 0; i < v.size() && i < static_cast<Eigen::Index>(a.size()); ++i)
+    a[static_cast<std::size_t>(i)] = v[i];
 }
 
 void write_own_history(const std::string& path, const std::vector<HistoryEntry>& history, double dt) {
@@ -171,7 +172,8 @@ int run_node(const NodeOptions& o) {
   }
   transport::TopicQos state_qos, announce_qos, monitor_qos, clock_qos, command_qos;
   try {
-    const transport::QosProfile qos = o.qos_file.empty() ? transport::default_qos_profile() : transport::load_qos_profile(o.qos_file);
+    const transport::QosProfile qos =
+        o.qos_file.empty() ? transport::default_qos_profile() : transport::load_qos_profile(o.qos_file);
     state_qos = qos.at(transport::kQosState);
     announce_qos = qos.at(transport::kQosAnnounce);
     monitor_qos = qos.at(transport::kQosMonitor);
@@ -201,7 +203,8 @@ int run_node(const NodeOptions& o) {
                                      : o.input == "browser" ? input::DeviceKind::browser
                                                             : input::DeviceKind::spacemouse;
       const VecX X0 = simulated_leader_start(sc);
-      const input::DeviceSetup ds = wrap_input([&] { return input::resolve_device(sc.op.input, kind, X0, sc.file + ": operator.input"); });
+      const input::DeviceSetup ds =
+          wrap_input([&] { return input::resolve_device(sc.op.input, kind, X0, sc.file + ": operator.input"); });
       if (ds.shaper.kind == input::CommandKind::target && !(sc.op.stiffness > 0.0))
         throw sim::ScenarioError(sc.file + ": operator.stiffness: must be > 0 for a device's target command");
       input::ReaderOptions ro;
@@ -289,24 +292,28 @@ int run_node(const NodeOptions& o) {
     ro.rules.max_abs = o.max_abs;
     ro.rules.check_seq = false;  // per-stream sequence checks are the node's (stream.hpp): a restarted peer
     ro.queue = false;
-    state_reader.emplace(part->make_reader<TaskSpaceState>(
-        transport::topics::state(peer_role), state_qos, ro, [&arrivals, &arrival_drops](const TaskSpaceState& m) {
-          if (!arrivals.try_push(Arrival{m, realtime_ns()})) arrival_drops.fetch_add(1, std::memory_order_relaxed);
-        }));
+    state_reader.emplace(part->make_reader<TaskSpaceState>(transport::topics::state(peer_role), state_qos, ro,
+                                                           [&arrivals, &arrival_drops](const TaskSpaceState& m) {
+                                                             if (!arrivals.try_push(Arrival{m, realtime_ns()}))
+                                                               arrival_drops.fetch_add(1, std::memory_order_relaxed);
+                                                           }));
     state_writer.emplace(part->make_writer<TaskSpaceState>(transport::topics::state(o.role), state_qos));
     transport::ReaderOptions ra;
     ra.rules.expected_role = peer_role;
     ra.rules.check_seq = false;
     announce_reader.emplace(
         part->make_reader<transport::SessionAnnounce>(transport::topics::announce(peer_role), announce_qos, ra));
-    announce_writer.emplace(part->make_writer<transport::SessionAnnounce>(transport::topics::announce(o.role), announce_qos));
+    announce_writer.emplace(
+        part->make_writer<transport::SessionAnnounce>(transport::topics::announce(o.role), announce_qos));
     transport::ReaderOptions rm;
     rm.rules.expected_role = peer_role;
     rm.rules.check_seq = false;
     monitor_reader.emplace(
         part->make_reader<transport::MonitorReport>(transport::topics::monitor(peer_role), monitor_qos, rm));
-    monitor_writer.emplace(part->make_writer<transport::MonitorReport>(transport::topics::monitor(o.role), monitor_qos));
-    if (!leader) clock_server.emplace(*part, clock_qos, g_clock);  // a --clock-sync leader asks; costs nothing otherwise
+    monitor_writer.emplace(
+        part->make_writer<transport::MonitorReport>(transport::topics::monitor(o.role), monitor_qos));
+    if (!leader)
+      clock_server.emplace(*part, clock_qos, g_clock);  // a --clock-sync leader asks; costs nothing otherwise
   } catch (const transport::TransportError& e) {
     err(std::string("transport: ") + e.what());
     return kExitTransport;
@@ -369,7 +376,8 @@ int run_node(const NodeOptions& o) {
     robot.measure(0.0);  // hardware: heartbeats keep the board's watchdog (200 ms) quiet
     if (std::chrono::steady_clock::now() > wait_until) {
       std::string missing = !have_ann ? "no announce" : !matched ? "state topic not matched" : "no state sample";
-      err(std::string("no compatible ") + peer_name + " within " + std::to_string(o.peer_timeout_s) + " s (" + missing + ")");
+      err(std::string("no compatible ") + peer_name + " within " + std::to_string(o.peer_timeout_s) + " s (" + missing +
+          ")");
       return kExitNoPeer;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -401,8 +409,9 @@ int run_node(const NodeOptions& o) {
     clock_discarded += arrival_drops.exchange(0);
     char line[160];
     std::snprintf(line, sizeof line, "clock offset to the follower %+.3f ms +- %.3f ms (%zu of %llu exchanges)",
-                  static_cast<double>(clock_probe.estimate->offset_ns) * 1e-6, clock_probe.estimate->uncertainty_s * 1e3,
-                  clock_probe.estimate->samples, static_cast<unsigned long long>(clock_probe.requests));
+                  static_cast<double>(clock_probe.estimate->offset_ns) * 1e-6,
+                  clock_probe.estimate->uncertainty_s * 1e3, clock_probe.estimate->samples,
+                  static_cast<unsigned long long>(clock_probe.requests));
     say(line);
   }
 
@@ -412,8 +421,8 @@ int run_node(const NodeOptions& o) {
   try {
     if (!o.log_dir.empty()) {
       std::filesystem::create_directories(o.log_dir);
-      csv = std::make_unique<sim::CsvLog>(o.log_dir + "/log.csv", leader ? ndof : peer_dof, leader ? peer_dof : ndof, nx,
-                                          true);
+      csv = std::make_unique<sim::CsvLog>(o.log_dir + "/log.csv", leader ? ndof : peer_dof, leader ? peer_dof : ndof,
+                                          nx, true);
       header = csv->header();
     }
   } catch (const std::exception& e) {
@@ -422,7 +431,8 @@ int run_node(const NodeOptions& o) {
   }
   sim::SummaryBuilder summary(sc.name, sim::full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(),
                               !sc.walls.empty());
-  const auto log_every = static_cast<std::int64_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
+  const auto log_every =
+      static_cast<std::int64_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
 
   // Rows are assembled in the loop (own history + the peer's sample of the same instant)
   // and summarised / written by this thread, so file I/O never stalls a tick.
@@ -462,8 +472,8 @@ int run_node(const NodeOptions& o) {
   if (!rtr.problems.empty()) err("warning: " + rtr.problems);
 
   // ---- loop state, all allocated here
-  const auto H = static_cast<std::size_t>(std::ceil((std::max(sc.delay_leader_to_follower_s, sc.delay_follower_to_leader_s) +
-                                                     o.late_margin_s + 1.0) / dt));
+  const auto H = static_cast<std::size_t>(
+      std::ceil((std::max(sc.delay_leader_to_follower_s, sc.delay_follower_to_leader_s) + o.late_margin_s + 1.0) / dt));
   std::vector<HistoryEntry> history(H);
   for (auto& h : history) {
     h.rec.q = VecQ::Zero(ndof);
@@ -504,7 +514,8 @@ int run_node(const NodeOptions& o) {
   transport::MonitorReport report{};
   report.role = o.role;
   report.session_id = o.session_id;
-  const auto report_every = static_cast<std::uint64_t>(std::max(1.0, std::round(sc.control_rate_hz / o.monitor_rate_hz)));
+  const auto report_every =
+      static_cast<std::uint64_t>(std::max(1.0, std::round(sc.control_rate_hz / o.monitor_rate_hz)));
   std::uint64_t reports_sent = 0, peer_reports = 0;
   VecX rX = VecX::Zero(nx), rXdot = VecX::Zero(nx), rF = VecX::Zero(nx);
   bool have_remote = false;
@@ -528,8 +539,10 @@ int run_node(const NodeOptions& o) {
   double late_start_s = 0.0, t = 0.0, shutdown_t = 0.0;
   std::string divergence_reason;
   auto record_event = [&](GateMode to, GateCause cause, double silence) {
-    if (n_events < events.size()) events[n_events++] = ModeEvent{t, realtime_ns(), to, cause, silence};
-    else ++events_dropped;
+    if (n_events < events.size())
+      events[n_events++] = ModeEvent{t, realtime_ns(), to, cause, silence};
+    else
+      ++events_dropped;
   };
   // A peer sample can arrive before this node's own tick of the same instant (a direct link,
   // delay below a period, loops out of phase): it waits here for that tick instead of being lost,
@@ -540,7 +553,8 @@ int run_node(const NodeOptions& o) {
   std::int64_t own_grid = INT64_MIN;  // newest instant in the own history
   std::uint64_t rows_early = 0;
   auto assemble = [&](const TaskSpaceState& m) {
-    const auto g = static_cast<std::int64_t>(std::llround(static_cast<double>(m.stamp_ns - E) / static_cast<double>(period_ns)));
+    const auto g =
+        static_cast<std::int64_t>(std::llround(static_cast<double>(m.stamp_ns - E) / static_cast<double>(period_ns)));
     const double ts = static_cast<double>(g) * dt;
     if (g < 0 || ts >= sc.duration_s - 0.5 * dt) return;
     const HistoryEntry& h = history[static_cast<std::size_t>(g) % H];
@@ -611,8 +625,9 @@ int run_node(const NodeOptions& o) {
       last_arrival_ns = a.arrival_ns;
       // Delayed assembly (as teleop_sim): the peer's terms for its stamp meet ours of that instant.
       supervision.on_peer_energy(a.msg.energy_in);
-      if (session) (void)supervision.on_peer_state(static_cast<double>(a.msg.stamp_ns - E) * 1e-9, v.age_s, rX,
-                                                   a.msg.storage, a.msg.storage_count);
+      if (session)
+        (void)supervision.on_peer_state(static_cast<double>(a.msg.stamp_ns - E) * 1e-9, v.age_s, rX, a.msg.storage,
+                                        a.msg.storage_count);
       if (have_E) assemble(a.msg);
     }
     if (tick % 10 == 0) {
@@ -665,7 +680,10 @@ int run_node(const NodeOptions& o) {
     // Ticks the loop had to skip (overrun) are caught up here, each a full closed-loop control
     // tick with the newest peer state, so the simulated plant stays on the wall clock and the
     // loop never runs open (up to 100 ticks; beyond that time is lost and counted as missed).
-    const auto g_now = have_E ? static_cast<std::int64_t>(std::llround(static_cast<double>(now_rt - E) / static_cast<double>(period_ns))) : 0;
+    const auto g_now =
+        have_E
+            ? static_cast<std::int64_t>(std::llround(static_cast<double>(now_rt - E) / static_cast<double>(period_ns)))
+            : 0;
     steps = session ? std::clamp<std::int64_t>(g_prev == INT64_MIN ? 1 : g_now - g_prev, 1, 100) : 1;
     if (session) g_prev = g_now;
     if (steps > 1) caught_up += static_cast<std::uint64_t>(steps - 1);
@@ -767,9 +785,14 @@ int run_node(const NodeOptions& o) {
   j["monitor"] = supervision.summary(transport::role_name(o.role));
   if (device_op != nullptr) {
     const input::CommandShaper& cs = device_op->shaper();
-    j["input"] = {{"device", o.input}, {"samples", device_op->samples()}, {"connects", device_reader->connects()},
-                  {"engagements", cs.engagements()}, {"losses", cs.losses()}, {"engaged_s", cs.engaged_s()},
-                  {"silence_timeout_s", cs.config().silence_timeout_s}, {"final_state", input::to_string(cs.state())}};
+    j["input"] = {{"device", o.input},
+                  {"samples", device_op->samples()},
+                  {"connects", device_reader->connects()},
+                  {"engagements", cs.engagements()},
+                  {"losses", cs.losses()},
+                  {"engaged_s", cs.engaged_s()},
+                  {"silence_timeout_s", cs.config().silence_timeout_s},
+                  {"final_state", input::to_string(cs.state())}};
   }
   const runtime::LoopStats& ls = loop.stats();
   nlohmann::json rej;
@@ -794,7 +817,10 @@ int run_node(const NodeOptions& o) {
     const ModeEvent& e = events[i];
     holds += e.to == GateMode::hold ? 1 : 0;
     resyncs += e.to == GateMode::resync ? 1 : 0;
-    ev.push_back({{"t_s", e.t_s}, {"realtime_ns", e.rt_ns}, {"to", to_string(e.to)}, {"cause", to_string(e.cause)},
+    ev.push_back({{"t_s", e.t_s},
+                  {"realtime_ns", e.rt_ns},
+                  {"to", to_string(e.to)},
+                  {"cause", to_string(e.cause)},
                   {"silence_ms", e.silence_s * 1e3}});
   }
   auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
@@ -802,20 +828,30 @@ int run_node(const NodeOptions& o) {
     if (!playout) return nullptr;
     const delay::PlayoutCounters& pc = playout->counters();
     const delay::Histogram& ed = playout->effective_delay();
-    return {{"tbar_s", playout->tbar_s()}, {"received", pc.received}, {"late", pc.late},
-            {"discarded_late", pc.discarded_late}, {"fresh", pc.fresh}, {"held", pc.held},
-            {"effective_delay_s", {{"count", ed.count()}, {"p50", finite_or_null(ed.percentile(0.5))},
-                                   {"p99", finite_or_null(ed.percentile(0.99))}, {"max", finite_or_null(ed.max())}}}};
+    return {{"tbar_s", playout->tbar_s()},
+            {"received", pc.received},
+            {"late", pc.late},
+            {"discarded_late", pc.discarded_late},
+            {"fresh", pc.fresh},
+            {"held", pc.held},
+            {"effective_delay_s",
+             {{"count", ed.count()},
+              {"p50", finite_or_null(ed.percentile(0.5))},
+              {"p99", finite_or_null(ed.percentile(0.99))},
+              {"max", finite_or_null(ed.max())}}}};
   };
   auto clock_json = [&]() -> nlohmann::json {
-    nlohmann::json c = {{"sync", leader && o.clock_sync}, {"shift_s", static_cast<double>(g_clock.shift_ns()) * 1e-9},
+    nlohmann::json c = {{"sync", leader && o.clock_sync},
+                        {"shift_s", static_cast<double>(g_clock.shift_ns()) * 1e-9},
                         {"offset_s", static_cast<double>(g_clock.offset_ns()) * 1e-9}};
     if (clock_server) c["answered"] = clock_server->answered();
     if (clock_probe.estimate) {
       c["uncertainty_s"] = clock_probe.estimate->uncertainty_s;
       c["round_trip_s"] = clock_probe.estimate->round_trip_s;
-      c["exchanges"] = {{"requests", clock_probe.requests}, {"replies", clock_probe.replies},
-                        {"rejected", clock_probe.rejected}, {"in_window", clock_probe.estimate->samples}};
+      c["exchanges"] = {{"requests", clock_probe.requests},
+                        {"replies", clock_probe.replies},
+                        {"rejected", clock_probe.rejected},
+                        {"in_window", clock_probe.estimate->samples}};
       c["states_discarded_before_sync"] = clock_discarded;
     }
     return c;
@@ -825,25 +861,49 @@ int run_node(const NodeOptions& o) {
       {"dds", o.dds},
       {"domain", o.domain},
       {"session_id", o.session_id},
-      {"session", {{"epoch_realtime_ns", E}, {"preroll_s", preroll_s(own_ann)}, {"late_start_ms", late_start_s * 1e3},
-                   {"started", session}, {"end_t_s", t}, {"tail_s", tail_s}}},
-      {"loop", {{"rate_hz", sc.control_rate_hz}, {"ticks", ls.count()}, {"jitter_us", {{"p50", ls.percentile_us(0.5)},
-                {"p99", ls.percentile_us(0.99)}, {"max", ls.max_us()}, {"mean", ls.mean_us()}}},
-                {"missed_deadlines", ls.missed()}, {"overruns", ls.overruns()}, {"caught_up_ticks", caught_up},
-                {"missed_fraction", ls.count() ? static_cast<double>(ls.missed()) / static_cast<double>(ls.count() + ls.missed()) : 0.0}}},
-      {"realtime", {{"fifo", rtr.fifo}, {"mlock", rtr.memory_locked}, {"pinned", rtr.pinned},
-                    {"timer_slack_1ns", rtr.timer_slack_set}, {"problems", rtr.problems}}},
+      {"session",
+       {{"epoch_realtime_ns", E},
+        {"preroll_s", preroll_s(own_ann)},
+        {"late_start_ms", late_start_s * 1e3},
+        {"started", session},
+        {"end_t_s", t},
+        {"tail_s", tail_s}}},
+      {"loop",
+       {{"rate_hz", sc.control_rate_hz},
+        {"ticks", ls.count()},
+        {"jitter_us",
+         {{"p50", ls.percentile_us(0.5)},
+          {"p99", ls.percentile_us(0.99)},
+          {"max", ls.max_us()},
+          {"mean", ls.mean_us()}}},
+        {"missed_deadlines", ls.missed()},
+        {"overruns", ls.overruns()},
+        {"caught_up_ticks", caught_up},
+        {"missed_fraction",
+         ls.count() ? static_cast<double>(ls.missed()) / static_cast<double>(ls.count() + ls.missed()) : 0.0}}},
+      {"realtime",
+       {{"fifo", rtr.fifo},
+        {"mlock", rtr.memory_locked},
+        {"pinned", rtr.pinned},
+        {"timer_slack_1ns", rtr.timer_slack_set},
+        {"problems", rtr.problems}}},
       {"rejects", rej},
       {"accepted", accepted},
       {"peer_streams", stream.streams()},
       {"incompatible_announces", incompatible_announces},
-      {"one_way_delay_s", {{"count", one_way.count()}, {"mean", finite_or_null(one_way.count() ? one_way.mean() : NAN)},
-                           {"min", finite_or_null(one_way.min())}, {"p50", finite_or_null(one_way.percentile(0.5))},
-                           {"p99", finite_or_null(one_way.percentile(0.99))}, {"max", finite_or_null(one_way.max())},
-                           {"configured_s", tbar_in}}},
-      {"publish_lateness_s", {{"count", publish_lateness.count()}, {"p50", finite_or_null(publish_lateness.percentile(0.5))},
-                              {"p99", finite_or_null(publish_lateness.percentile(0.99))},
-                              {"max", finite_or_null(publish_lateness.max())}}},
+      {"one_way_delay_s",
+       {{"count", one_way.count()},
+        {"mean", finite_or_null(one_way.count() ? one_way.mean() : NAN)},
+        {"min", finite_or_null(one_way.min())},
+        {"p50", finite_or_null(one_way.percentile(0.5))},
+        {"p99", finite_or_null(one_way.percentile(0.99))},
+        {"max", finite_or_null(one_way.max())},
+        {"configured_s", tbar_in}}},
+      {"publish_lateness_s",
+       {{"count", publish_lateness.count()},
+        {"p50", finite_or_null(publish_lateness.percentile(0.5))},
+        {"p99", finite_or_null(publish_lateness.percentile(0.99))},
+        {"max", finite_or_null(publish_lateness.max())}}},
       {"holds", holds},
       {"resyncs", resyncs},
       {"hold_time_s", hold_time_s},
@@ -852,8 +912,11 @@ int run_node(const NodeOptions& o) {
       {"hold_timeout_s", o.hold_timeout_s},
       {"mode_changes", ev},
       {"mode_changes_dropped", events_dropped},
-      {"rows", {{"written", rows_written}, {"unassembled", rows_unassembled}, {"dropped", rows_dropped},
-                {"peer_first", rows_early}}},
+      {"rows",
+       {{"written", rows_written},
+        {"unassembled", rows_unassembled},
+        {"dropped", rows_dropped},
+        {"peer_first", rows_early}}},
       {"supervisor", supervision.applying()
                          ? "core/monitor Supervisor (applied: hold and re-coupling through the HoldGate's reference, "
                            "leader damping, lambda scheduler)"
@@ -864,9 +927,12 @@ int run_node(const NodeOptions& o) {
   };
   if (hw) {
     const bridge::HardwareStatus& hs = hw->status();
-    j["node"]["hardware"] = {{"link_ready", hs.link == bridge::LinkState::kReady}, {"fault_bits", hs.fault_bits},
-                             {"duty_frames_sent", hs.duty_frames_sent}, {"mocap_latency_s", hs.mocap_latency_s},
-                             {"estimate_rejected_frames", hw->estimate().rejected}, {"failure", to_string(hw->failure())}};
+    j["node"]["hardware"] = {{"link_ready", hs.link == bridge::LinkState::kReady},
+                             {"fault_bits", hs.fault_bits},
+                             {"duty_frames_sent", hs.duty_frames_sent},
+                             {"mocap_latency_s", hs.mocap_latency_s},
+                             {"estimate_rejected_frames", hw->estimate().rejected},
+                             {"failure", to_string(hw->failure())}};
   }
   std::string output_error;  // a log folder that could not be written (disk full) is an error, never silent
   if (!o.log_dir.empty()) {

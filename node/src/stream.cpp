@@ -6,10 +6,14 @@ namespace teleop::node {
 
 const char* to_string(StreamReject r) noexcept {
   switch (r) {
-    case StreamReject::duplicate_seq: return "duplicate_seq";
-    case StreamReject::old_seq: return "old_seq";
-    case StreamReject::too_late: return "too_late";
-    case StreamReject::from_future: return "from_future";
+    case StreamReject::duplicate_seq:
+      return "duplicate_seq";
+    case StreamReject::old_seq:
+      return "old_seq";
+    case StreamReject::too_late:
+      return "too_late";
+    case StreamReject::from_future:
+      return "from_future";
   }
   return "unknown";
 }

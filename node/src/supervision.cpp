@@ -32,8 +32,8 @@ struct NodeSupervision::Impl {
   std::optional<monitor::Supervisor> sup;
   std::optional<monitor::LambdaScheduler> sched;
   double tbar_in = 0.0, tbar_out = 0.0;
-  double peak_in_s = 0.0;     // decaying peak of the inbound delays (scheduler input)
-  double peer_factor = 1.0;   // the peer supervisor's lambda factor (from its report's mode)
+  double peak_in_s = 0.0;       // decaying peak of the inbound delays (scheduler input)
+  double peer_factor = 1.0;     // the peer supervisor's lambda factor (from its report's mode)
   double peer_peak_in_s = 0.0;  // the peer's measured inbound peak = our outbound direction (its report)
   double lambda_now = 0.0, lambda_dot_now = 0.0, lambda_min_applied = 0.0;
   bool ever_coupled = false;
@@ -179,12 +179,14 @@ double NodeSupervision::energy_in() const noexcept { return p_->pass.e_in(); }
 void NodeSupervision::on_peer_report(const transport::MonitorReport& r) noexcept {
   peer_mode_ = r.mode;
   p_->peer_peak_in_s = r.inbound_delay_peak_s;
-  p_->peer_factor = r.mode == static_cast<std::uint8_t>(monitor::Mode::kDegraded) ? p_->sup_cfg.degrade_lambda_factor : 1.0;
+  p_->peer_factor =
+      r.mode == static_cast<std::uint8_t>(monitor::Mode::kDegraded) ? p_->sup_cfg.degrade_lambda_factor : 1.0;
 }
 
 const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(double t, const control::LawOutput& law,
                                                                               const VecQ& q, const VecQ& qdot,
-                                                                              const VecX& force_in, const PeerStatus& peer,
+                                                                              const VecX& force_in,
+                                                                              const PeerStatus& peer,
                                                                               VecQ& tau) noexcept {
   Impl& m = *p_;
   const bool nf = !tau.allFinite() || !q.allFinite() || !qdot.allFinite();
@@ -196,8 +198,10 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   }
   const monitor::SupervisorOutputs& so = m.sup->step(t, m.dt, in);
   if (so.mode == monitor::Mode::kRun || so.mode == monitor::Mode::kDegraded) m.ever_coupled = true;
-  if (!opt_.apply) m.last_uncoupled_t = -1e300;
-  else if (so.ramp < 1.0) m.last_uncoupled_t = t;
+  if (!opt_.apply)
+    m.last_uncoupled_t = -1e300;
+  else if (so.ramp < 1.0)
+    m.last_uncoupled_t = t;
   if (opt_.apply) {
     // Hold and re-coupling act through the gate's reference (coupling_allowed): the follower's
     // law regulates to its hold point, the leader's reference follows its own tip (gravity
@@ -238,8 +242,9 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   if (opt_.apply && so.actuators_off) tau.setZero();
   m.peak_in_s = std::max(0.0, m.peak_in_s - 0.1 * m.dt);  // about 1 s per 0.1 s of excess, as teleop_sim
 
-  const double u = opt_.apply ? monitor::applied_unmodelled_power(law.s, tau, law.tau_raw, m.have_prev ? &m.tau_prev : nullptr)
-                              : law.unmodelled_power;
+  const double u = opt_.apply
+                       ? monitor::applied_unmodelled_power(law.s, tau, law.tau_raw, m.have_prev ? &m.tau_prev : nullptr)
+                       : law.unmodelled_power;
   m.nominal->compute_dynamics(m.d_nom, q, qdot);
   // The s-block of Q is K_i alone: B >= 0, and the nominal beta (3x the true one on 4.5) would
   // overstate the dissipation the plant provides.
@@ -265,8 +270,7 @@ void NodeSupervision::fill_report(transport::MonitorReport& r) const noexcept {
   r.violation_flags = v.violation_flags;
   r.violation_count = v.violation_count;
   r.transition_count = static_cast<std::uint32_t>(m.sup->transitions());
-  r.last_transition_cause =
-      m.sup->log_size() ? static_cast<std::uint8_t>(m.sup->log(m.sup->log_size() - 1).cause) : 0;
+  r.last_transition_cause = m.sup->log_size() ? static_cast<std::uint8_t>(m.sup->log(m.sup->log_size() - 1).cause) : 0;
   r.inbound_delay_peak_s = m.peak_in_s;
 }
 
@@ -277,42 +281,46 @@ nlohmann::json NodeSupervision::summary(const char* side_name) const {
   json changes = json::array();
   for (std::size_t i = 0; i < m.sup->log_size(); ++i) {
     const auto& tr = m.sup->log(i);
-    changes.push_back({{"t_s", tr.t}, {"side", side_name}, {"from", std::string(monitor::to_string(tr.from))},
+    changes.push_back({{"t_s", tr.t},
+                       {"side", side_name},
+                       {"from", std::string(monitor::to_string(tr.from))},
                        {"to", std::string(monitor::to_string(tr.to))},
                        {"cause", std::string(monitor::to_string(tr.cause))}});
   }
   auto finite_or_null = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return json{{"model", "nominal"},
-              {"v1_max", s.v1_max},
-              {"dissipation_violations", s.dissipation_violations},
-              {"bound_violations", s.bound_violations},
-              {"precondition_violations", s.precondition_violations},
-              {"late_samples", s.late_samples},
-              {"mode_changes", changes},
-              {"mode_changes_total", m.sup->transitions()},
-              {"supervised", opt_.apply},
-              {"xi", m.params.xi},
-              {"lambda_min_applied", m.lambda_min_applied},
-              {"final_mode", {{side_name, std::string(monitor::to_string(m.sup->mode()))}}},
-              {"peer_final_mode", peer_mode_ < 0 ? json(nullptr)
-                                                 : json(std::string(monitor::to_string(static_cast<monitor::Mode>(peer_mode_))))},
-              {"assembled", s.assembled},
-              {"dissipation_windows", s.dissipation_windows},
-              {"dissipation_windows_violated", s.dissipation_windows_violated},
-              {"dissipation_worst_ratio", s.dissipation_worst_ratio},
-              {"bound_radius", finite_or_null(s.bound_radius)},
-              {"bound_max_ratio", s.bound_max_ratio},
-              {"history_truncated", s.history_truncated},
-              {"checks", sim::monitor_checks_json(s, m.bound_with_forces)},
-              {"passivity", {{"control", m.pass_control},
-                             {"min_observed_w", std::isfinite(m.pass.min_observed()) ? m.pass.min_observed() : 0.0},
-                             {"dissipated_J", m.pass.dissipated()},
-                             {"active_steps", m.pass.active_steps()},
-                             {"energy_in_J", m.pass.e_in()},
-                             {"energy_out_J", m.pass.e_out()},
-                             {"peer_energy_in_J", m.e_in_peer}}},
-              {"delay_uncertainty_s", opt_.delay_uncertainty_s},
-              {"peer_timeout_s", opt_.peer_timeout_s}};
+  return json{
+      {"model", "nominal"},
+      {"v1_max", s.v1_max},
+      {"dissipation_violations", s.dissipation_violations},
+      {"bound_violations", s.bound_violations},
+      {"precondition_violations", s.precondition_violations},
+      {"late_samples", s.late_samples},
+      {"mode_changes", changes},
+      {"mode_changes_total", m.sup->transitions()},
+      {"supervised", opt_.apply},
+      {"xi", m.params.xi},
+      {"lambda_min_applied", m.lambda_min_applied},
+      {"final_mode", {{side_name, std::string(monitor::to_string(m.sup->mode()))}}},
+      {"peer_final_mode",
+       peer_mode_ < 0 ? json(nullptr) : json(std::string(monitor::to_string(static_cast<monitor::Mode>(peer_mode_))))},
+      {"assembled", s.assembled},
+      {"dissipation_windows", s.dissipation_windows},
+      {"dissipation_windows_violated", s.dissipation_windows_violated},
+      {"dissipation_worst_ratio", s.dissipation_worst_ratio},
+      {"bound_radius", finite_or_null(s.bound_radius)},
+      {"bound_max_ratio", s.bound_max_ratio},
+      {"history_truncated", s.history_truncated},
+      {"checks", sim::monitor_checks_json(s, m.bound_with_forces)},
+      {"passivity",
+       {{"control", m.pass_control},
+        {"min_observed_w", std::isfinite(m.pass.min_observed()) ? m.pass.min_observed() : 0.0},
+        {"dissipated_J", m.pass.dissipated()},
+        {"active_steps", m.pass.active_steps()},
+        {"energy_in_J", m.pass.e_in()},
+        {"energy_out_J", m.pass.e_out()},
+        {"peer_energy_in_J", m.e_in_peer}}},
+      {"delay_uncertainty_s", opt_.delay_uncertainty_s},
+      {"peer_timeout_s", opt_.peer_timeout_s}};
 }
 
 }  // namespace teleop::node

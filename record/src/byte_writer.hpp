@@ -34,9 +34,13 @@ class ByteWriter {
   }
   // Map<K, V> and Array<Tuple<A, B>> share a form: a uint32 byte length, then the pairs.
   template <class K, class V>
-  void put(const std::map<K, V>& m) { pairs(m); }
+  void put(const std::map<K, V>& m) {
+    pairs(m);
+  }
   template <class A, class B>
-  void put(const std::vector<std::pair<A, B>>& a) { pairs(a); }
+  void put(const std::vector<std::pair<A, B>>& a) {
+    pairs(a);
+  }
   // A record's fields in order (see fields() in record_codec.hpp).
   template <class... F>
   void put_all(const std::tuple<F&...>& fields) {

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "byte_source.hpp"
-#include "record_codec.hpp"
 #include "compression.hpp"
+#include "record_codec.hpp"
 
 namespace teleop::record::detail {
 

@@ -6,9 +6,12 @@ namespace teleop::record {
 
 std::string_view compression_name(Compression c) noexcept {
   switch (c) {
-    case Compression::kZstd: return "zstd";
-    case Compression::kLz4: return "lz4";
-    case Compression::kNone: break;
+    case Compression::kZstd:
+      return "zstd";
+    case Compression::kLz4:
+      return "lz4";
+    case Compression::kNone:
+      break;
   }
   return "";
 }
@@ -16,10 +19,14 @@ std::string_view compression_name(Compression c) noexcept {
 namespace detail {
 
 bool parse_compression(std::string_view name, Compression& out) noexcept {
-  if (name.empty()) out = Compression::kNone;
-  else if (name == "zstd") out = Compression::kZstd;
-  else if (name == "lz4") out = Compression::kLz4;
-  else return false;
+  if (name.empty())
+    out = Compression::kNone;
+  else if (name == "zstd")
+    out = Compression::kZstd;
+  else if (name == "lz4")
+    out = Compression::kLz4;
+  else
+    return false;
   return true;
 }
 
@@ -105,8 +112,7 @@ Status Decompressor::lz4(std::span<const std::uint8_t> in, std::uint64_t size, s
   // One chunk may hold several concatenated frames; decode until the input is used up.
   while (in_pos < in.size()) {
     std::size_t dst = out.size() - out_pos, src = in.size() - in_pos;
-    const std::size_t hint =
-        LZ4F_decompress(lz4_.get(), out.data() + out_pos, &dst, in.data() + in_pos, &src, nullptr);
+    const std::size_t hint = LZ4F_decompress(lz4_.get(), out.data() + out_pos, &dst, in.data() + in_pos, &src, nullptr);
     if (LZ4F_isError(hint)) return lz4_error(hint);
     in_pos += src;
     out_pos += dst;

@@ -14,19 +14,32 @@ namespace {
 
 const char* record_name(std::uint8_t op) {
   switch (static_cast<Opcode>(op)) {
-    case Opcode::kHeader: return "Header";
-    case Opcode::kFooter: return "Footer";
-    case Opcode::kSchema: return "Schema";
-    case Opcode::kChannel: return "Channel";
-    case Opcode::kMessage: return "Message";
-    case Opcode::kChunk: return "Chunk";
-    case Opcode::kMessageIndex: return "Message Index";
-    case Opcode::kChunkIndex: return "Chunk Index";
-    case Opcode::kAttachment: return "Attachment";
-    case Opcode::kStatistics: return "Statistics";
-    case Opcode::kMetadata: return "Metadata";
-    case Opcode::kDataEnd: return "Data End";
-    default: return "unknown";
+    case Opcode::kHeader:
+      return "Header";
+    case Opcode::kFooter:
+      return "Footer";
+    case Opcode::kSchema:
+      return "Schema";
+    case Opcode::kChannel:
+      return "Channel";
+    case Opcode::kMessage:
+      return "Message";
+    case Opcode::kChunk:
+      return "Chunk";
+    case Opcode::kMessageIndex:
+      return "Message Index";
+    case Opcode::kChunkIndex:
+      return "Chunk Index";
+    case Opcode::kAttachment:
+      return "Attachment";
+    case Opcode::kStatistics:
+      return "Statistics";
+    case Opcode::kMetadata:
+      return "Metadata";
+    case Opcode::kDataEnd:
+      return "Data End";
+    default:
+      return "unknown";
   }
 }
 
@@ -150,8 +163,8 @@ void scan_records(ByteSource& src, std::uint64_t data_start, const ReaderOptions
       break;
     }
     if (size - pos < kRecordPrefixBytes) {
-      report.stop_reason = at_byte(pos, "file ends inside a record prefix (" + std::to_string(size - pos) +
-                                            " of 9 bytes): cut short");
+      report.stop_reason =
+          at_byte(pos, "file ends inside a record prefix (" + std::to_string(size - pos) + " of 9 bytes): cut short");
       break;
     }
     if (auto rd = src.read(pos, kRecordPrefixBytes, prefix); !rd.ok) {
@@ -168,9 +181,9 @@ void scan_records(ByteSource& src, std::uint64_t data_start, const ReaderOptions
       break;
     }
     if (len > size - pos - kRecordPrefixBytes) {
-      report.stop_reason = at_byte(pos, std::string(record_name(op)) + " record declares " + std::to_string(len) +
-                                            " bytes, the file holds " +
-                                            std::to_string(size - pos - kRecordPrefixBytes) + ": cut short");
+      report.stop_reason =
+          at_byte(pos, std::string(record_name(op)) + " record declares " + std::to_string(len) +
+                           " bytes, the file holds " + std::to_string(size - pos - kRecordPrefixBytes) + ": cut short");
       break;
     }
     if (op == static_cast<std::uint8_t>(Opcode::kDataEnd)) {
@@ -188,8 +201,8 @@ void scan_records(ByteSource& src, std::uint64_t data_start, const ReaderOptions
       // beyond the limit is passed over without reading it into memory.
       constexpr std::uint64_t kSlack = 1u << 20;
       if (op == static_cast<std::uint8_t>(Opcode::kChunk) && len > kSlack && (len - kSlack) / 2 > opt.max_chunk_bytes) {
-        report.skipped.push_back(at_byte(pos, "Chunk record of " + std::to_string(len) +
-                                                  " bytes is beyond the reader's limit: passed over"));
+        report.skipped.push_back(at_byte(
+            pos, "Chunk record of " + std::to_string(len) + " bytes is beyond the reader's limit: passed over"));
       } else if (auto rd = src.read(pos + kRecordPrefixBytes, len, content); !rd.ok) {
         report.stop_reason = rd.error;
         break;

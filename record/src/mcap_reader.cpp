@@ -113,9 +113,7 @@ const std::map<std::uint16_t, Channel>& McapReader::channels() const {
 const std::optional<Statistics>& McapReader::statistics() const {
   return (s_ ? *s_ : empty_state()).contents.statistics;
 }
-const std::vector<ChunkIndex>& McapReader::chunk_indexes() const {
-  return (s_ ? *s_ : empty_state()).contents.chunks;
-}
+const std::vector<ChunkIndex>& McapReader::chunk_indexes() const { return (s_ ? *s_ : empty_state()).contents.chunks; }
 const ReadReport& McapReader::report() const { return (s_ ? *s_ : empty_state()).report; }
 
 }  // namespace teleop::record

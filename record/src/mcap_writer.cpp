@@ -83,7 +83,8 @@ struct McapWriter::State {
   // keeps the disk traffic steady. Advisory: a file system without it (tmpfs, EINVAL) loses nothing.
   void start_writeback(std::uint64_t from) const {
     if (offset > from)
-      (void)::sync_file_range(fd, static_cast<off64_t>(from), static_cast<off64_t>(offset - from), SYNC_FILE_RANGE_WRITE);
+      (void)::sync_file_range(fd, static_cast<off64_t>(from), static_cast<off64_t>(offset - from),
+                              SYNC_FILE_RANGE_WRITE);
   }
 
   Status flush_chunk() {
@@ -209,8 +210,10 @@ auto guarded(F&& f) -> decltype(f()) {
     return f();
   } catch (const std::exception& e) {
     decltype(f()) r{};
-    if constexpr (std::is_same_v<decltype(r), Status>) r = Status::failure(e.what());
-    else r.status = Status::failure(e.what());
+    if constexpr (std::is_same_v<decltype(r), Status>)
+      r = Status::failure(e.what());
+    else
+      r.status = Status::failure(e.what());
     return r;
   }
 }
@@ -260,8 +263,7 @@ Status McapWriter::open(const std::string& path, const WriterOptions& options) {
 
 Result<std::uint16_t> McapWriter::add_schema(const std::string& name, const std::string& idl_text,
                                              const std::string& encoding) {
-  return add_schema(name, std::span(reinterpret_cast<const std::uint8_t*>(idl_text.data()), idl_text.size()),
-                    encoding);
+  return add_schema(name, std::span(reinterpret_cast<const std::uint8_t*>(idl_text.data()), idl_text.size()), encoding);
 }
 
 Result<std::uint16_t> McapWriter::add_schema(const std::string& name, std::span<const std::uint8_t> data,

@@ -110,10 +110,9 @@ struct MessageCursor::Impl {
       // The merge trusts each chunk's declared time range: a message outside it could
       // come out of order, so such a chunk is an error rather than a silent misorder.
       if (m.log_time < b.start_time || m.log_time > b.end_time) {
-        status = Status::failure(detail::at_byte(b.offset, "chunk holds a message at log time " +
-                                                               std::to_string(m.log_time) + ", outside the [" +
-                                                               std::to_string(b.start_time) + ", " +
-                                                               std::to_string(b.end_time) + "] its index declares"));
+        status = Status::failure(detail::at_byte(
+            b.offset, "chunk holds a message at log time " + std::to_string(m.log_time) + ", outside the [" +
+                          std::to_string(b.start_time) + ", " + std::to_string(b.end_time) + "] its index declares"));
         return false;
       }
       if (wanted.count(m.channel_id) == 0 || m.log_time < filter.start_ns || m.log_time >= filter.end_ns) return true;

@@ -16,9 +16,7 @@ void write_chunk_head(ByteWriter& w, const ChunkHead& h) {
   w.put_all(fields(h));
 }
 
-bool parse_message(ByteCursor& c, MessageRecord& m) {
-  return parse_record(c, m) && c.bytes(c.remaining(), m.data);
-}
+bool parse_message(ByteCursor& c, MessageRecord& m) { return parse_record(c, m) && c.bytes(c.remaining(), m.data); }
 
 bool parse_chunk(ByteCursor& c, ChunkHead& h, std::span<const std::uint8_t>& records) {
   return parse_record(c, h) && c.bytes(h.compressed_size, records, "chunk records");
@@ -32,8 +30,8 @@ Status for_each_record(std::span<const std::uint8_t> bytes, std::uint64_t base_o
     r.offset = c.offset();
     RecordPrefix p;
     if (c.remaining() < kRecordPrefixBytes || !parse_record(c, p))
-      return Status::failure(at_byte(r.offset, "record prefix cut short (" + std::to_string(c.remaining()) +
-                                                   " of 9 bytes)"));
+      return Status::failure(
+          at_byte(r.offset, "record prefix cut short (" + std::to_string(c.remaining()) + " of 9 bytes)"));
     r.opcode = p.opcode;
     if (r.opcode == 0) return Status::failure(at_byte(r.offset, "opcode 0 is not a record"));
     if (p.length > c.remaining())

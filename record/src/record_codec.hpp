@@ -23,7 +23,10 @@
 namespace teleop::record::detail {
 
 // What starts every record: its opcode and its content length.
-struct RecordPrefix { std::uint8_t opcode = 0; std::uint64_t length = 0; };
+struct RecordPrefix {
+  std::uint8_t opcode = 0;
+  std::uint64_t length = 0;
+};
 
 // A Message record; `data` runs to the end of the record.
 struct MessageRecord {
@@ -49,9 +52,17 @@ struct MessageIndex {
   std::vector<std::pair<std::uint64_t, std::uint64_t>> entries;  // (log_time, offset in the uncompressed chunk)
 };
 
-struct SummaryOffset { std::uint8_t group_opcode = 0; std::uint64_t group_start = 0, group_length = 0; };
-struct Footer { std::uint64_t summary_start = 0, summary_offset_start = 0; std::uint32_t summary_crc = 0; };
-struct DataEnd { std::uint32_t data_section_crc = 0; };
+struct SummaryOffset {
+  std::uint8_t group_opcode = 0;
+  std::uint64_t group_start = 0, group_length = 0;
+};
+struct Footer {
+  std::uint64_t summary_start = 0, summary_offset_start = 0;
+  std::uint32_t summary_crc = 0;
+};
+struct DataEnd {
+  std::uint32_t data_section_crc = 0;
+};
 
 // R or const R: writing takes the record const, parsing fills it.
 template <class S, class R>
@@ -77,8 +88,8 @@ inline auto fields(RecordOf<ChunkIndex> auto& r) {
                   r.uncompressed_size);
 }
 inline auto fields(RecordOf<Statistics> auto& r) {
-  return std::tie(r.message_count, r.schema_count, r.channel_count, r.attachment_count, r.metadata_count,
-                  r.chunk_count, r.message_start_time, r.message_end_time, r.channel_message_counts);
+  return std::tie(r.message_count, r.schema_count, r.channel_count, r.attachment_count, r.metadata_count, r.chunk_count,
+                  r.message_start_time, r.message_end_time, r.channel_message_counts);
 }
 inline auto fields(RecordOf<SummaryOffset> auto& r) { return std::tie(r.group_opcode, r.group_start, r.group_length); }
 inline auto fields(RecordOf<Footer> auto& r) {

@@ -50,14 +50,14 @@ Status load_summary(ByteSource& src, std::uint64_t data_start, Contents& out) {
   if (auto st = read_footer(src, data_start, f, footer_offset); !st.ok) return st;
   if (f.summary_start == 0) return Status::failure(at_byte(footer_offset, "footer says there is no summary"));
   if (f.summary_start < data_start + kDataEndRecordBytes || f.summary_start > footer_offset)
-    return Status::failure(at_byte(footer_offset, "footer's summary_start " + std::to_string(f.summary_start) +
-                                                      " is outside the file"));
+    return Status::failure(
+        at_byte(footer_offset, "footer's summary_start " + std::to_string(f.summary_start) + " is outside the file"));
   std::uint64_t records_end = footer_offset;
   if (f.summary_offset_start != 0) {
     if (f.summary_offset_start < f.summary_start || f.summary_offset_start > footer_offset)
-      return Status::failure(at_byte(footer_offset, "footer's summary_offset_start " +
-                                                        std::to_string(f.summary_offset_start) +
-                                                        " is outside the summary"));
+      return Status::failure(at_byte(
+          footer_offset,
+          "footer's summary_offset_start " + std::to_string(f.summary_offset_start) + " is outside the summary"));
     records_end = f.summary_offset_start;
   }
   // summary_crc covers the summary through the footer's summary_offset_start field.
@@ -108,7 +108,8 @@ Status load_summary(ByteSource& src, std::uint64_t data_start, Contents& out) {
         }
         break;
       }
-      default: break;  // attachment / metadata indexes and private records: not needed here
+      default:
+        break;  // attachment / metadata indexes and private records: not needed here
     }
     if (!parsed) problem = Status::failure(c.error());
     return parsed;

@@ -14,9 +14,7 @@ void LoopStats::record(std::int64_t lateness_ns, std::int64_t period_ns) noexcep
   if (late > period_ns) ++overruns_;
 }
 
-double LoopStats::mean_us() const noexcept {
-  return count_ == 0 ? 0.0 : sum_ns_ / static_cast<double>(count_) * 1e-3;
-}
+double LoopStats::mean_us() const noexcept { return count_ == 0 ? 0.0 : sum_ns_ / static_cast<double>(count_) * 1e-3; }
 
 double LoopStats::percentile_us(double q) const noexcept {
   if (count_ == 0) return 0.0;

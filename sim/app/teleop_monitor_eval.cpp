@@ -87,7 +87,8 @@ int main(int argc, char** argv) {
     for (const auto& c : suite.cases)
       if (std::find(only.begin(), only.end(), c.name) != only.end()) keep.push_back(c);
     if (keep.size() != only.size()) {
-      std::fprintf(stderr, "teleop_monitor_eval: %s: --case names a case the suite does not have\n", suite_file.c_str());
+      std::fprintf(stderr, "teleop_monitor_eval: %s: --case names a case the suite does not have\n",
+                   suite_file.c_str());
       return 2;
     }
     suite.cases = keep;

@@ -1,10 +1,10 @@
 // teleop_sim: runs one scenario file in simulated time as fast as it can and writes
 // DIR/log.csv, DIR/summary.json and DIR/*.png. Exit code 0 on a finished run, 1 on a
 // bad scenario, 2 when the run diverged.
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
-#include <unistd.h>
 
 #include "teleop/sim/continuous_reference.hpp"
 #include "teleop/sim/runner.hpp"
@@ -16,7 +16,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   bool no_plots = false, no_log = false, quiet = false, continuous = false;
   double continuous_rate_hz = teleop::sim::kContinuousReferenceRateHz;
-  app.add_option("--scenario", scenario_file, "scenario YAML (see sim/scenarios/)")->required()->check(CLI::ExistingFile);
+  app.add_option("--scenario", scenario_file, "scenario YAML (see sim/scenarios/)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--out", out_dir, "output directory (created)")->required();
   app.add_option("--set", sets, "override a scenario key: dotted.key=value (YAML value), repeatable");
   app.add_flag("--no-plots", no_plots, "skip the gnuplot PNGs");

@@ -56,9 +56,7 @@ EvalSuite parse_eval_suite(const std::string& text, const std::string& file) {
   return s;
 }
 
-EvalSuite load_eval_suite(const std::string& file) {
-  return parse_eval_suite(detail::read_text_file(file), file);
-}
+EvalSuite load_eval_suite(const std::string& file) { return parse_eval_suite(detail::read_text_file(file), file); }
 
 namespace {
 
@@ -149,7 +147,8 @@ EvalRun run_eval_case(const EvalSuite& suite, const EvalCase& c, int start, bool
       const std::string side = ch["side"], to = ch["to"], cause = ch["cause"];
       const bool was = alarmed[side];
       alarmed[side] = alarm_mode(to);
-      if (shown++ < 8) modes << (shown > 1 ? " " : "") << side[0] << ":" << to << "(" << cause << ")@" << fmt(t, "%.2f");
+      if (shown++ < 8)
+        modes << (shown > 1 ? " " : "") << side[0] << ":" << to << "(" << cause << ")@" << fmt(t, "%.2f");
       if (!alarm_mode(to) || was) continue;
       (t < suite.transient_s ? out.startup_alarms : out.alarms) += 1;
       if (std::isnan(out.first_alarm_t_s) && t >= c.fault_at_s) {
@@ -193,12 +192,23 @@ EvalRun run_eval_case(const EvalSuite& suite, const EvalCase& c, int start, bool
 }
 
 json to_json(const EvalRun& r) {
-  json j{{"case", r.case_name}, {"nominal", r.nominal}, {"start", r.start}, {"supervised", r.supervised},
-         {"sim_time_s", r.sim_time_s}, {"diverged", r.diverged}, {"divergence_t_s", num(r.divergence_t_s)},
-         {"divergence_reason", r.divergence_reason}, {"first_alarm_t_s", num(r.first_alarm_t_s)},
-         {"first_alarm", r.first_alarm}, {"startup_alarms", r.startup_alarms}, {"alarms", r.alarms},
-         {"modes", r.modes}, {"checked_fraction", r.checked_fraction}, {"windows_checked", r.windows_checked},
-         {"assembled", r.assembled}, {"chatter_worst_ratio", r.chatter_worst_ratio},
+  json j{{"case", r.case_name},
+         {"nominal", r.nominal},
+         {"start", r.start},
+         {"supervised", r.supervised},
+         {"sim_time_s", r.sim_time_s},
+         {"diverged", r.diverged},
+         {"divergence_t_s", num(r.divergence_t_s)},
+         {"divergence_reason", r.divergence_reason},
+         {"first_alarm_t_s", num(r.first_alarm_t_s)},
+         {"first_alarm", r.first_alarm},
+         {"startup_alarms", r.startup_alarms},
+         {"alarms", r.alarms},
+         {"modes", r.modes},
+         {"checked_fraction", r.checked_fraction},
+         {"windows_checked", r.windows_checked},
+         {"assembled", r.assembled},
+         {"chatter_worst_ratio", r.chatter_worst_ratio},
          {"law_covered", r.law_covered},
          {"sync_rms_m", r.sync_rms_m}};
   if (r.diverged) {
@@ -230,8 +240,10 @@ EvalTotals eval_totals(const std::vector<EvalRun>& runs) {
     if (r.nominal) {
       ++t.nominal_runs;
       t.nominal_hours += r.sim_time_s / 3600.0;
-      if (r.law_covered) t.min_checked_fraction = std::min(t.min_checked_fraction, r.checked_fraction);
-      else ++t.nominal_not_covered;
+      if (r.law_covered)
+        t.min_checked_fraction = std::min(t.min_checked_fraction, r.checked_fraction);
+      else
+        ++t.nominal_not_covered;
       if (r.diverged) ++t.nominal_diverged;
       t.nominal_alarms += r.alarms;
       if (r.alarms) ++t.nominal_with_alarm;
@@ -306,20 +318,20 @@ std::string eval_markdown(const EvalSuite& suite, const std::vector<EvalRun>& ru
   o << "| | |\n|---|---|\n";
   o << "| nominal runs (unsupervised) | " << t.nominal_runs << " (" << fmt(t.nominal_hours, "%.2f") << " h simulated), "
     << t.nominal_diverged << " diverged |\n";
-  o << "| false alarms after start-up | " << t.nominal_alarms << " in " << t.nominal_with_alarm << " runs: "
-    << fmt(t.nominal_hours > 0 ? t.nominal_alarms / t.nominal_hours : 0.0, "%.1f") << " per hour |\n";
+  o << "| false alarms after start-up | " << t.nominal_alarms << " in " << t.nominal_with_alarm
+    << " runs: " << fmt(t.nominal_hours > 0 ? t.nominal_alarms / t.nominal_hours : 0.0, "%.1f") << " per hour |\n";
   o << "| smallest checked fraction (windows checked / assembled) | " << fmt(100.0 * t.min_checked_fraction, "%.1f %%")
     << (t.nominal_not_covered ? " (RTSBT runs; " + std::to_string(t.nominal_not_covered) +
                                     " ATSBT runs check no window: the law is not covered)"
                               : std::string())
     << " |\n";
-  o << "| failing runs (diverged, unsupervised) | " << t.failing << ", detected before divergence: " << t.detected << " ("
-    << pct(t.detected, t.failing) << ") |\n";
+  o << "| failing runs (diverged, unsupervised) | " << t.failing << ", detected before divergence: " << t.detected
+    << " (" << pct(t.detected, t.failing) << ") |\n";
   o << "| lead time, median / smallest | "
     << (std::isnan(t.median_lead_s) ? std::string("-") : fmt(t.median_lead_s, "%.2f s")) << " / "
     << (std::isnan(t.min_lead_s) ? std::string("-") : fmt(t.min_lead_s, "%.2f s")) << " |\n";
-  o << "| fault runs that stayed bounded | " << t.fault_bounded << " of " << t.fault_runs << ", alarmed: "
-    << t.fault_bounded_alarmed << " |\n";
+  o << "| fault runs that stayed bounded | " << t.fault_bounded << " of " << t.fault_runs
+    << ", alarmed: " << t.fault_bounded_alarmed << " |\n";
   o << "| failing runs kept bounded by the supervisor | " << t.supervised_saved << " of " << t.supervised_failing_pairs
     << " |\n";
   o << "| nominal sync rms, unsupervised / supervised (mean) | " << fmt(t.nominal_sync_rms_unsupervised, "%.4f m")
@@ -367,8 +379,8 @@ std::string eval_markdown(const EvalSuite& suite, const std::vector<EvalRun>& ru
       << " | " << n << " | " << div << (div ? " (first " + fmt(tdiv, "%.2f s") + ")" : "") << " | "
       << (std::isnan(first) ? std::string("none") : fmt(first, "%.2f s") + " " + first_what) << " | "
       << (std::isnan(lead_min) ? std::string("-") : ">= " + fmt(lead_min, "%.2f s")) << " | " << al << " | "
-      << (covered ? fmt(100.0 * chk, "%.0f %%") : std::string("not covered (ATSBT)")) << " | " << sdiv << " of " << ns << " | " << fmt(n ? rms_u / n : 0.0, "%.3f")
-      << " / " << fmt(ns ? rms_s / ns : 0.0, "%.3f") << " |\n";
+      << (covered ? fmt(100.0 * chk, "%.0f %%") : std::string("not covered (ATSBT)")) << " | " << sdiv << " of " << ns
+      << " | " << fmt(n ? rms_u / n : 0.0, "%.3f") << " / " << fmt(ns ? rms_s / ns : 0.0, "%.3f") << " |\n";
   }
   return o.str();
 }

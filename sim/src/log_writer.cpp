@@ -33,7 +33,8 @@ CsvLog::CsvLog(const std::string& path, int leader_dof, int follower_dof, int ta
   for (const char* c : {"sync_error", "min_clearance", "penetration", "robust_inside_r", "robust_inside_s"})
     header_.push_back(c);
   if (mon_)  // docs/monitoring_in_sim.md
-    for (const char* c : {"V_1", "V_1_bound", "V_2", "V_2_bound", "z_norm", "bound_radius", "lambda", "mode_r", "mode_s", "passivity_W_s"})
+    for (const char* c : {"V_1", "V_1_bound", "V_2", "V_2_bound", "z_norm", "bound_radius", "lambda", "mode_r",
+                          "mode_s", "passivity_W_s"})
       header_.push_back(c);
   for (std::size_t i = 0; i < header_.size(); ++i) std::fprintf(f_, i ? ",%s" : "%s", header_[i].c_str());
   std::fputc('\n', f_);

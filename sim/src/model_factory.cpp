@@ -24,59 +24,76 @@ std::mutex& registry_mutex() {
 // Options a scenario may set on a core/model preset (fields of its parameter struct).
 std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std::string& where) {
   auto unknown = [&](const std::string& key, const std::string& known) {
-    throw ScenarioError(where + ".options." + key + ": unknown option for preset '" + spec.preset + "' (known: " +
-                        (known.empty() ? std::string("none") : known) + ")");
+    throw ScenarioError(where + ".options." + key + ": unknown option for preset '" + spec.preset +
+                        "' (known: " + (known.empty() ? std::string("none") : known) + ")");
   };
   if (spec.preset == "elbow3_sim") {
     auto p = model::elbow3_sim_params();
     for (const auto& [k, v] : spec.options) {
-      if (k == "link_radius") p.link_radius = v;
-      else if (k == "alpha_base") p.alpha_base = v;
-      else if (k == "phi_base") p.phi_base = v;
-      else unknown(k, "link_radius, alpha_base, phi_base");
+      if (k == "link_radius")
+        p.link_radius = v;
+      else if (k == "alpha_base")
+        p.alpha_base = v;
+      else if (k == "phi_base")
+        p.phi_base = v;
+      else
+        unknown(k, "link_radius, alpha_base, phi_base");
     }
     return std::make_unique<model::Elbow3>(spec.preset, p);
   }
   if (spec.preset == "spatial2_sim" || spec.preset == "spatial2_sim_cv") {
     auto p = spec.preset == "spatial2_sim" ? model::spatial2_sim_params() : model::spatial2_sim_cv_params();
     for (const auto& [k, v] : spec.options) {
-      if (k == "quadrature_order") p.quadrature_order = static_cast<int>(v);
-      else if (k == "alpha_base") p.alpha_base = v;
-      else if (k == "phi_base") p.phi_base = v;
+      if (k == "quadrature_order")
+        p.quadrature_order = static_cast<int>(v);
+      else if (k == "alpha_base")
+        p.alpha_base = v;
+      else if (k == "phi_base")
+        p.phi_base = v;
       else if (k == "chart") {
         // Options are numbers: 0 = (theta, phi), 1 = bend vector theta (cos phi, sin phi).
         if (v != 0.0 && v != 1.0)
           throw ScenarioError(where + ".options.chart: must be 0 (theta, phi) or 1 (bend vector), got " +
                               std::to_string(v));
         p.chart = v == 1.0 ? model::PccChart::kBendVector : model::PccChart::kBendAngle;
-      } else unknown(k, "quadrature_order, alpha_base, phi_base, chart");
+      } else
+        unknown(k, "quadrature_order, alpha_base, phi_base, chart");
     }
     return std::make_unique<model::SpatialPcc>(spec.preset, p);
   }
   if (spec.preset == "planar3_sim" || spec.preset == "planar3_exp") {
     auto p = spec.preset == "planar3_sim" ? model::planar3_sim_params() : model::planar3_exp_params();
     for (const auto& [k, v] : spec.options) {
-      if (k == "quadrature_order") p.quadrature_order = static_cast<int>(v);
-      else if (k == "base_angle") p.base_angle = v;
-      else unknown(k, "quadrature_order, base_angle");
+      if (k == "quadrature_order")
+        p.quadrature_order = static_cast<int>(v);
+      else if (k == "base_angle")
+        p.base_angle = v;
+      else
+        unknown(k, "quadrature_order, base_angle");
     }
     return std::make_unique<model::PlanarPcc>(spec.preset, p);
   }
   if (spec.preset == "fem3_sim") {
     auto p = model::fem3_sim_params();
     for (const auto& [k, v] : spec.options) {
-      if (k == "links_per_segment") p.links_per_segment = static_cast<int>(v);
-      else if (k == "base_angle") p.base_angle = v;
-      else unknown(k, "links_per_segment, base_angle");
+      if (k == "links_per_segment")
+        p.links_per_segment = static_cast<int>(v);
+      else if (k == "base_angle")
+        p.base_angle = v;
+      else
+        unknown(k, "links_per_segment, base_angle");
     }
     return std::make_unique<model::FemPlant>(spec.preset, p);
   }
   if (spec.preset == "augmented3_sim") {
     auto p = model::augmented3_sim_params();
     for (const auto& [k, v] : spec.options) {
-      if (k == "tip_mass") p.tip_mass = v;
-      else if (k == "base_angle") p.base_angle = v;
-      else unknown(k, "tip_mass, base_angle");
+      if (k == "tip_mass")
+        p.tip_mass = v;
+      else if (k == "base_angle")
+        p.base_angle = v;
+      else
+        unknown(k, "tip_mass, base_angle");
     }
     return std::make_unique<model::Augmented>(spec.preset, p);
   }

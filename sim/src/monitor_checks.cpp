@@ -30,7 +30,8 @@ double inertia_uncertainty(const control::LawParams& law, const model::Model& m,
 }
 
 bool storage_checks_cover(const Scenario& sc) {
-  return sc.leader && sc.leader->law.kind == control::LawKind::kRobust && sc.follower.law.kind == control::LawKind::kRobust;
+  return sc.leader && sc.leader->law.kind == control::LawKind::kRobust &&
+         sc.follower.law.kind == control::LawKind::kRobust;
 }
 
 model::VecQ sampled_gain_k(const control::LawParams& law) {
@@ -39,7 +40,9 @@ model::VecQ sampled_gain_k(const control::LawParams& law) {
 
 nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_with_forces) {
   using nlohmann::json;
-  const auto frac = [](std::uint64_t a, std::uint64_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; };
+  const auto frac = [](std::uint64_t a, std::uint64_t b) {
+    return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0;
+  };
   return json{
       {"law_covered", s.law_covered},  // false: ATSBT, neither the dissipation nor the bound check applies
       {"dissipation",
@@ -76,7 +79,8 @@ nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_
         {"episodes", s.chatter_episodes},
         {"worst_ratio", s.chatter_worst_ratio}}},
       {"sampled_gain",
-       {{"ticks_checked", s.sampled_gain_ticks}, {"ticks_unstable", s.sampled_gain_unstable},
+       {{"ticks_checked", s.sampled_gain_ticks},
+        {"ticks_unstable", s.sampled_gain_unstable},
         {"max_ratio", s.sampled_gain_max_ratio}}},
       {"frozen_measurement",
        {{"ticks_checked", s.frozen_ticks}, {"episodes", s.frozen_episodes}, {"longest_frozen_s", s.frozen_longest_s}}},

@@ -172,8 +172,8 @@ struct SimMonitoring::Impl {
       const monitor::CheckGate gate = !coupled   ? monitor::CheckGate::kUncoupled
                                       : !settled ? monitor::CheckGate::kLambdaMoving
                                                  : monitor::CheckGate::kChecked;
-      const auto a = rx.on_peer_sample(r->sample.stamp_s, r->sample.X,
-                                       monitor::LocalTerms::unpack(r->sample.terms), gate);
+      const auto a =
+          rx.on_peer_sample(r->sample.stamp_s, r->sample.X, monitor::LocalTerms::unpack(r->sample.terms), gate);
       if (rx_is_follower && a.status == monitor::AssembleStatus::kOk) {
         const auto& v = a.value;
         const double g = params.xi - v.zqz + v.unmodelled;
@@ -229,7 +229,8 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
     prof_s = spec.link->follower_to_leader;
   }
   auto max_delay = [](const delay::LinkProfile& p) {
-    double j = p.jitter.clip_s > 0 ? p.jitter.clip_s : std::max({p.jitter.max_s, 6 * p.jitter.sigma_s, 20 * p.jitter.scale_s});
+    double j =
+        p.jitter.clip_s > 0 ? p.jitter.clip_s : std::max({p.jitter.max_s, 6 * p.jitter.sigma_s, 20 * p.jitter.scale_s});
     double tr = 0.0;
     for (double d : p.trace.delay_s) tr = std::max(tr, d);
     return std::max(p.delay_s + j, tr) + p.duplicate_gap_s;
@@ -264,8 +265,10 @@ SimMonitoring::SimMonitoring(const MonitoringSpec& spec, const Scenario& sc, con
   mc.frozen = spec.settings.frozen;
   mc.law_covered = storage_checks_cover(sc);
   mc.model_is_truth = m.truth;
-  mc.inertia_uncertainty_r = inertia_uncertainty(sc.leader->law, ctrl_leader, m.truth, spec.settings.inertia_uncertainty_r);
-  mc.inertia_uncertainty_s = inertia_uncertainty(sc.follower.law, ctrl_follower, m.truth, spec.settings.inertia_uncertainty_s);
+  mc.inertia_uncertainty_r =
+      inertia_uncertainty(sc.leader->law, ctrl_leader, m.truth, spec.settings.inertia_uncertainty_r);
+  mc.inertia_uncertainty_s =
+      inertia_uncertainty(sc.follower.law, ctrl_follower, m.truth, spec.settings.inertia_uncertainty_s);
   mc.side = monitor::Side::kLeader;
   mc.sampled_gain_k = sampled_gain_k(sc.leader->law);
   m.mon_l = std::make_unique<monitor::NodeMonitor>(mc);
@@ -301,7 +304,7 @@ void SimMonitoring::send_state(bool from_leader, const control::StateMsg& msg) n
 }
 
 const control::StateMsg& SimMonitoring::follower_reference(const control::StateMsg& remote,
-                                                          const VecX& own_X) noexcept {
+                                                           const VecX& own_X) noexcept {
   Impl& m = *p_;
   // The blend follows the ramp alone: on re-entering run the supervisor stops holding at once
   // but its ramp starts from 0, so the reference must go on from the held point (returning the
@@ -325,7 +328,7 @@ const control::StateMsg& SimMonitoring::follower_reference(const control::StateM
 }
 
 const control::StateMsg& SimMonitoring::leader_reference(const control::StateMsg& remote, const VecX& own_X,
-                                                        const VecX& own_Xdot) noexcept {
+                                                         const VecX& own_Xdot) noexcept {
   Impl& m = *p_;
   if (!m.spec.supervise || m.ramp_l >= 1.0) return remote;
   m.ref_out_l = remote;
@@ -437,9 +440,11 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   MatQ KB_f = m.K_f.asDiagonal();
   KB_f += m.data_mf.B;
   const auto& terms_l = m.mon_l->local_step(
-      t, ol.X, monitor::SideSignals{ol.s, m.data_ml.M, KB_l, ol.e, ol.edot, ol.Xdot, ol.Js, L.force_in, u_l, &tau_l, &L.q});
+      t, ol.X,
+      monitor::SideSignals{ol.s, m.data_ml.M, KB_l, ol.e, ol.edot, ol.Xdot, ol.Js, L.force_in, u_l, &tau_l, &L.q});
   const auto& terms_f = m.mon_f->local_step(
-      t, of.X, monitor::SideSignals{of.s, m.data_mf.M, KB_f, of.e, of.edot, of.Xdot, of.Js, F.force_in, u_f, &tau_f, &F.q});
+      t, of.X,
+      monitor::SideSignals{of.s, m.data_mf.M, KB_f, of.e, of.edot, of.Xdot, of.Js, F.force_in, u_f, &tau_f, &F.q});
   TermsPacket pk;
   pk.stamp_s = t;
   pk.X = ol.X;
@@ -496,7 +501,9 @@ nlohmann::json SimMonitoring::summary() const {
   auto add_log = [&](const monitor::Supervisor& s, const char* name) {
     for (std::size_t i = 0; i < s.log_size(); ++i) {
       const auto& tr = s.log(i);
-      changes.push_back({{"t_s", tr.t}, {"side", name}, {"from", std::string(monitor::to_string(tr.from))},
+      changes.push_back({{"t_s", tr.t},
+                         {"side", name},
+                         {"from", std::string(monitor::to_string(tr.from))},
                          {"to", std::string(monitor::to_string(tr.to))},
                          {"cause", std::string(monitor::to_string(tr.cause))}});
     }
@@ -507,7 +514,10 @@ nlohmann::json SimMonitoring::summary() const {
                    [](const json& a, const json& b) { return a["t_s"].get<double>() < b["t_s"].get<double>(); });
   auto link_json = [](const Direction& d) {
     const auto& c = d.terms->counters();
-    json j{{"sent", c.sent}, {"delivered", c.delivered}, {"lost", c.lost}, {"tbar_s", d.tbar},
+    json j{{"sent", c.sent},
+           {"delivered", c.delivered},
+           {"lost", c.lost},
+           {"tbar_s", d.tbar},
            {"delay_max_s", d.terms->delay_histogram().count() ? d.terms->delay_histogram().max() : 0.0}};
     if (d.playout) {
       const auto& pc = d.playout->counters();
@@ -525,12 +535,14 @@ nlohmann::json SimMonitoring::summary() const {
          {"supervised", m.spec.supervise},
          {"xi", m.xi},
          {"lambda_min_applied", m.sched_min_lambda},
-         {"final_mode", {{"leader", std::string(monitor::to_string(m.sup_l->mode()))},
-                         {"follower", std::string(monitor::to_string(m.sup_f->mode()))}}},
-         {"passivity", {{"min_observed_w_leader", std::isfinite(m.pass_l.min_observed()) ? m.pass_l.min_observed() : 0.0},
-                        {"min_observed_w_follower", std::isfinite(m.pass_f.min_observed()) ? m.pass_f.min_observed() : 0.0},
-                        {"dissipated_J", m.pass_l.dissipated() + m.pass_f.dissipated()},
-                        {"active_steps", m.pass_l.active_steps() + m.pass_f.active_steps()}}},
+         {"final_mode",
+          {{"leader", std::string(monitor::to_string(m.sup_l->mode()))},
+           {"follower", std::string(monitor::to_string(m.sup_f->mode()))}}},
+         {"passivity",
+          {{"min_observed_w_leader", std::isfinite(m.pass_l.min_observed()) ? m.pass_l.min_observed() : 0.0},
+           {"min_observed_w_follower", std::isfinite(m.pass_f.min_observed()) ? m.pass_f.min_observed() : 0.0},
+           {"dissipated_J", m.pass_l.dissipated() + m.pass_f.dissipated()},
+           {"active_steps", m.pass_l.active_steps() + m.pass_f.active_steps()}}},
          {"leader", side(sl)},
          {"follower", side(sf)},
          {"links", {{"leader_to_follower", link_json(m.l2f)}, {"follower_to_leader", link_json(m.f2l)}}}};

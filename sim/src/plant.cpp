@@ -9,8 +9,7 @@ using model::VecQ;
 using model::VecX;
 
 Plant::Plant(std::unique_ptr<model::Model> truth, VecQ q0, VecQ qdot0, Integrator integ)
-    : model_(std::move(truth)), data_(model_->make_data()), q_(std::move(q0)), qdot_(std::move(qdot0)),
-      integ_(integ) {
+    : model_(std::move(truth)), data_(model_->make_data()), q_(std::move(q0)), qdot_(std::move(qdot0)), integ_(integ) {
   update_kinematics();
 }
 

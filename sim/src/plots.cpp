@@ -46,9 +46,9 @@ bool write_plots(const std::string& dir, const std::vector<std::string>& h, cons
     << "set multiplot layout " << nx << ",1 title " << quoted(sc.name + ": tip positions (leader vs follower)") << "\n";
   for (int i = 0; i < nx; ++i) {
     const std::string a = axes[i];
-    g << "set ylabel '" << a << " [m]'\nplot " << quoted(dir + "/log.csv") << " every ::1 using 1:"
-      << col(h, "ref_" + a) << " w l lw 2 t '" << (teleop ? "X_r" : "X_d") << "', '' every ::1 using 1:"
-      << col(h, "s_X_" + a) << " w l lw 2 t 'X_s'\n";
+    g << "set ylabel '" << a << " [m]'\nplot " << quoted(dir + "/log.csv")
+      << " every ::1 using 1:" << col(h, "ref_" + a) << " w l lw 2 t '" << (teleop ? "X_r" : "X_d")
+      << "', '' every ::1 using 1:" << col(h, "s_X_" + a) << " w l lw 2 t 'X_s'\n";
   }
   g << "unset multiplot\n";
   // Errors.
@@ -58,8 +58,8 @@ bool write_plots(const std::string& dir, const std::vector<std::string>& h, cons
     es << (i ? "+" : "") << "column(" << col(h, std::string("s_e_") + axes[i]) << ")**2";
   }
   g << "set output " << quoted(dir + "/errors.png") << "\nset ylabel '[m]'\nset title "
-    << quoted(sc.name + ": error norms") << "\nplot " << quoted(dir + "/log.csv") << " every ::1 using 1:"
-    << col(h, "sync_error") << " w l lw 2 t '||X_s - X_r|| (undelayed)'";
+    << quoted(sc.name + ": error norms") << "\nplot " << quoted(dir + "/log.csv")
+    << " every ::1 using 1:" << col(h, "sync_error") << " w l lw 2 t '||X_s - X_r|| (undelayed)'";
   if (teleop) g << ", '' every ::1 using 1:(sqrt(" << er.str() << ")) w l t '||e_r||'";
   g << ", '' every ::1 using 1:(sqrt(" << es.str() << ")) w l t '||e_s||'\n";
   // Torques.
@@ -69,8 +69,8 @@ bool write_plots(const std::string& dir, const std::vector<std::string>& h, cons
   for (const auto& name : h) {
     if (name.find("_tau") == std::string::npos) continue;
     if (!teleop && name.rfind("r_", 0) == 0) continue;
-    g << (first ? "" : ", ") << quoted(dir + "/log.csv") << " every ::1 using 1:" << col(h, name) << " w l t '"
-      << name << "'";
+    g << (first ? "" : ", ") << quoted(dir + "/log.csv") << " every ::1 using 1:" << col(h, name) << " w l t '" << name
+      << "'";
     first = false;
   }
   g << "\n";

@@ -5,17 +5,17 @@
 #include <fstream>
 
 #include "teleop/control/sides.hpp"
+#include "teleop/model/basis_model.hpp"
+#include "teleop/model/fem_plant.hpp"
 #include "teleop/sim/actuator.hpp"
 #include "teleop/sim/delay_line.hpp"
 #include "teleop/sim/log_writer.hpp"
-#include "teleop/sim/monitoring.hpp"
 #include "teleop/sim/model_factory.hpp"
+#include "teleop/sim/monitoring.hpp"
 #include "teleop/sim/plant.hpp"
 #include "teleop/sim/plots.hpp"
 #include "teleop/sim/reference.hpp"
 #include "teleop/sim/sensor_fault.hpp"
-#include "teleop/model/basis_model.hpp"
-#include "teleop/model/fem_plant.hpp"
 
 namespace teleop::sim {
 
@@ -110,7 +110,6 @@ Robot build_robot(const SideSpec& s, const std::string& where, const Scenario& s
   return r;
 }
 
-
 double clearance(const model::Model& m, const VecQ& q, const std::vector<control::BodyPoint>& pts,
                  const std::vector<VecX>& obstacles) {
   double d = std::numeric_limits<double>::infinity();
@@ -155,16 +154,19 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   std::unique_ptr<control::LeaderSide> lside;
   if (teleop) {
     lead = build_robot(*sc.leader, "leader", sc, dt);
-    lside = wrap("leader", [&] { return std::make_unique<control::LeaderSide>(*lead->controller_model, sc.leader->law); });
+    lside =
+        wrap("leader", [&] { return std::make_unique<control::LeaderSide>(*lead->controller_model, sc.leader->law); });
     if (lead->plant->model().task_dim() != fol.plant->model().task_dim())
       throw ScenarioError(sc.file + ": leader and follower task dimensions differ");
   }
   const int nx = fol.plant->model().task_dim();
   for (const auto& o : sc.obstacles)
-    if (o.size() != nx) throw ScenarioError(sc.file + ": environment.obstacles: need " + std::to_string(nx) + " coordinates");
+    if (o.size() != nx)
+      throw ScenarioError(sc.file + ": environment.obstacles: need " + std::to_string(nx) + " coordinates");
   for (const auto& bp : sc.clearance_points)
     if (bp.body < 0 || bp.body >= fol.plant->model().num_bodies())
-      throw ScenarioError(sc.file + ": environment.clearance_points: body " + std::to_string(bp.body) + " out of range");
+      throw ScenarioError(sc.file + ": environment.clearance_points: body " + std::to_string(bp.body) +
+                          " out of range");
 
   Operator op(sc.op);
   FollowerTipForce ftf(sc.walls, sc.follower.disturbance);
@@ -201,7 +203,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   if (!opt.out_dir.empty() && opt.write_log)
     log = std::make_unique<CsvLog>(opt.out_dir + "/log.csv", teleop ? lead->controller_model->dof() : 0,
                                    fol.controller_model->dof(), nx, static_cast<bool>(mon));
-  const auto log_every = static_cast<std::size_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
+  const auto log_every =
+      static_cast<std::size_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
 
   SummaryBuilder summary(sc.name, full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(),
                          !sc.walls.empty());
@@ -237,11 +240,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       mon->send_state(true, msg_l);
       lside->law().set_lambda(mon->lambda(), mon->lambda_dot());
       fside->law().set_lambda(mon->lambda(), mon->lambda_dot());
-      ol = &lside->step(t, lead->q, lead->qdot,
-                        mon->leader_reference(mon_links ? mon->receive_state(true, t) : f2l.receive(t), msg_l.X, msg_l.Xdot),
-                        dt);
-      of = &fside->step(t, fol.q, fol.qdot,
-                        mon->follower_reference(mon_links ? mon->receive_state(false, t) : l2f.receive(t), msg_f.X), dt);
+      ol = &lside->step(
+          t, lead->q, lead->qdot,
+          mon->leader_reference(mon_links ? mon->receive_state(true, t) : f2l.receive(t), msg_l.X, msg_l.Xdot), dt);
+      of =
+          &fside->step(t, fol.q, fol.qdot,
+                       mon->follower_reference(mon_links ? mon->receive_state(false, t) : l2f.receive(t), msg_f.X), dt);
       rec.reference = pl.X();
     } else {
       const control::RemoteState ref = reference_at(sc.reference, t);

@@ -14,15 +14,13 @@ namespace {
 
 using detail::Reader;
 
-
 model::VecQ to_vecq(const std::vector<double>& v) {
   model::VecQ q(static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) q[static_cast<Eigen::Index>(i)] = v[i];
   return q;
 }
 model::VecX to_vecx(const Reader& r, const std::string& key, const std::vector<double>& v) {
-  if (v.empty() || v.size() > static_cast<std::size_t>(model::kMaxTask))
-    r.fail(key, "expected 2 or 3 coordinates");
+  if (v.empty() || v.size() > static_cast<std::size_t>(model::kMaxTask)) r.fail(key, "expected 2 or 3 coordinates");
   model::VecX x(static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) x[static_cast<Eigen::Index>(i)] = v[i];
   return x;
@@ -93,7 +91,8 @@ void read_side(Reader& r, SideSpec& s, const Gains& g, control::LawKind kind, co
   if (!(L.observer_gain >= 0 && L.observer_gain < 1)) r.fail("observer_gain", "must be in [0, 1)");
   const auto pp = r.list("prediction_params");
   if (!pp.empty()) {
-    if (pp.size() != th.size()) r.fail("prediction_params", "expected " + std::to_string(th.size()) + " entries like theta0");
+    if (pp.size() != th.size())
+      r.fail("prediction_params", "expected " + std::to_string(th.size()) + " entries like theta0");
     L.prediction_theta = to_vecq(pp).head(static_cast<Eigen::Index>(pp.size()));
   }
   if (auto rb = r.opt_sub("robust")) {
@@ -205,9 +204,12 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   sc.name = r.str("name");
   sc.description = r.str("description", "");
   const auto mode = r.str("mode", "teleoperation");
-  if (mode == "teleoperation") sc.mode = Mode::kTeleoperation;
-  else if (mode == "tracking") sc.mode = Mode::kTracking;
-  else r.fail("mode", "expected teleoperation or tracking, got '" + mode + "'");
+  if (mode == "teleoperation")
+    sc.mode = Mode::kTeleoperation;
+  else if (mode == "tracking")
+    sc.mode = Mode::kTracking;
+  else
+    r.fail("mode", "expected teleoperation or tracking, got '" + mode + "'");
   sc.duration_s = r.num("duration_s");
   sc.control_rate_hz = r.num("control_rate_hz", sc.control_rate_hz);
   sc.plant_rate_hz = r.num("plant_rate_hz", sc.plant_rate_hz);
@@ -215,16 +217,24 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
   if (!(sc.control_rate_hz > 0)) r.fail("control_rate_hz", "must be > 0");
   if (!(sc.plant_rate_hz >= sc.control_rate_hz)) r.fail("plant_rate_hz", "must be >= control_rate_hz");
   const double ratio = sc.plant_rate_hz / sc.control_rate_hz;
-  if (std::abs(ratio - std::round(ratio)) > 1e-9) r.fail("plant_rate_hz", "must be an integer multiple of control_rate_hz");
+  if (std::abs(ratio - std::round(ratio)) > 1e-9)
+    r.fail("plant_rate_hz", "must be an integer multiple of control_rate_hz");
   const auto integ = r.str("integrator", "rk4");
-  if (integ == "rk4") sc.integrator = Integrator::kRk4;
-  else if (integ == "semi_implicit") sc.integrator = Integrator::kSemiImplicit;
-  else if (integ == "implicit_damping") sc.integrator = Integrator::kImplicitDamping;
-  else r.fail("integrator", "expected rk4, semi_implicit or implicit_damping, got '" + integ + "'");
+  if (integ == "rk4")
+    sc.integrator = Integrator::kRk4;
+  else if (integ == "semi_implicit")
+    sc.integrator = Integrator::kSemiImplicit;
+  else if (integ == "implicit_damping")
+    sc.integrator = Integrator::kImplicitDamping;
+  else
+    r.fail("integrator", "expected rk4, semi_implicit or implicit_damping, got '" + integ + "'");
   const auto law = r.str("law", "rtsbt");
-  if (law == "rtsbt") sc.law = control::LawKind::kRobust;
-  else if (law == "atsbt") sc.law = control::LawKind::kAdaptive;
-  else r.fail("law", "expected rtsbt or atsbt, got '" + law + "'");
+  if (law == "rtsbt")
+    sc.law = control::LawKind::kRobust;
+  else if (law == "atsbt")
+    sc.law = control::LawKind::kAdaptive;
+  else
+    r.fail("law", "expected rtsbt or atsbt, got '" + law + "'");
   sc.discretization = read_discretization(r, "discretization", sc.discretization);
   if (auto g = r.opt_sub("gains")) {
     sc.gains.lambda = g->num("lambda", sc.gains.lambda);
@@ -290,8 +300,10 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     }
     if (auto d = f.opt_sub("disturbance")) {
       const auto preset = d->str("preset", "");
-      if (preset == "eq_4_24") sc.follower.disturbance = Disturbance::eq_4_24();
-      else if (!preset.empty()) d->fail("preset", "unknown disturbance preset '" + preset + "' (known: eq_4_24)");
+      if (preset == "eq_4_24")
+        sc.follower.disturbance = Disturbance::eq_4_24();
+      else if (!preset.empty())
+        d->fail("preset", "unknown disturbance preset '" + preset + "' (known: eq_4_24)");
       auto nodes = d->seq("sines");
       for (std::size_t i = 0; i < nodes.size(); ++i) {
         Reader si = d->item(nodes[i], "sines", i);
@@ -326,7 +338,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     if (auto in = o->opt_sub("input")) {
       InputSpec& is = sc.op.input;
       is.command = in->str("command", is.command);
-      if (is.command != "target" && is.command != "force") in->fail("command", "expected target or force, got '" + is.command + "'");
+      if (is.command != "target" && is.command != "force")
+        in->fail("command", "expected target or force, got '" + is.command + "'");
       is.scale = in->num("scale", is.scale);
       is.dead_band = in->num("dead_band", is.dead_band);
       if (!(is.dead_band >= 0.0 && is.dead_band < 1.0)) in->fail("dead_band", "must be in [0, 1)");
@@ -342,7 +355,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
       is.hold_damping = in->num("hold_damping", is.hold_damping);
       is.blend_s = in->num("blend_s", is.blend_s);
       if (!(is.blend_s > 0.0)) in->fail("blend_s", "must be > 0");
-      for (auto [key, map] : {std::pair<const char*, DeviceMapSpec*>{"spacemouse", &is.spacemouse}, {"gamepad", &is.gamepad}}) {
+      for (auto [key, map] :
+           {std::pair<const char*, DeviceMapSpec*>{"spacemouse", &is.spacemouse}, {"gamepad", &is.gamepad}}) {
         auto d = in->opt_sub(key);
         if (!d) continue;
         if (d->has("axes")) map->axes = d->strings("axes");
@@ -397,7 +411,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     }
     rf->finish();
   }
-  if (sc.mode == Mode::kTracking && sc.reference.segments.empty()) r.fail("reference", "tracking mode needs reference.segments");
+  if (sc.mode == Mode::kTracking && sc.reference.segments.empty())
+    r.fail("reference", "tracking mode needs reference.segments");
   if (auto o = r.opt_sub("output")) {
     sc.output.log_rate_hz = o->num("log_rate_hz", sc.output.log_rate_hz);
     sc.output.plots = o->boolean("plots", sc.output.plots);

@@ -29,7 +29,7 @@ nlohmann::json SideStats::finish(double sim_time_s) const {
   if (ticks_ == 0) return nullptr;
   const bool any = speeds_.count() > 0;
   const double p99 = any ? speeds_.percentile(0.99) : 0.0;  // to the 1 mm/s bin
-  const double vmax = any ? speeds_.max() : 0.0;             // exact
+  const double vmax = any ? speeds_.max() : 0.0;            // exact
   return {{"max_abs_torque", max_tau_},
           {"max_abs_torque_t_s", max_tau_t_},
           {"max_abs_torque_after_settle", max_tau_settled_},

@@ -21,7 +21,8 @@ namespace teleop::sim::detail {
 // reject the rest by name.
 class Reader {
  public:
-  Reader(YAML::Node n, std::string path, const std::string& file) : n_(std::move(n)), path_(std::move(path)), file_(file) {
+  Reader(YAML::Node n, std::string path, const std::string& file)
+      : n_(std::move(n)), path_(std::move(path)), file_(file) {
     if (!n_.IsMap()) fail("", "expected a mapping");
   }
 

@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "calibration YAML to write")->required();
   app.add_option("-k,--stiffness", stiffness, "torsional stiffness k [Nm/rad] (the dissertation hypothesises 1)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--torque-deadband", deadband, "|tau| below this commands no valve [Nm]")->check(CLI::NonNegativeNumber);
+  app.add_option("--torque-deadband", deadband, "|tau| below this commands no valve [Nm]")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--duty-min", duty_min, "valve dead band: smallest duty commanded for a non-zero torque")
       ->check(CLI::Range(0.0, 1.0));
   app.add_flag("--duty-percent", percent, "duty column is in percent (0..100)");
@@ -33,7 +34,8 @@ int main(int argc, char** argv) {
     auto fit = teleop::bridge::fit_calibration(samples, stiffness, duty_min);
     fit.calibration.torque_deadband = deadband;
     teleop::bridge::save_calibration(output, fit.calibration, "fitted by teleop_calibrate from " + input);
-    std::printf("%-8s %-4s %7s %12s %10s  coefficients c0..c3\n", "segment", "comp", "samples", "rms [Nm]", "monotonic");
+    std::printf("%-8s %-4s %7s %12s %10s  coefficients c0..c3\n", "segment", "comp", "samples", "rms [Nm]",
+                "monotonic");
     for (const auto& r : fit.reports) {
       const auto& seg = fit.calibration.segments[static_cast<std::size_t>(r.segment)];
       const auto& c = r.compartment == 'a' ? seg.a : seg.b;
@@ -41,8 +43,10 @@ int main(int argc, char** argv) {
                   r.rms_residual_nm, r.monotonic ? "yes" : "NO", c.coefficients[0], c.coefficients[1],
                   c.coefficients[2], c.coefficients[3]);
       if (!r.monotonic) {
-        std::fprintf(stderr, "warning: segment %d compartment %c: fit is not monotonic; the inverse uses its "
-                             "monotone envelope\n", r.segment, r.compartment);
+        std::fprintf(stderr,
+                     "warning: segment %d compartment %c: fit is not monotonic; the inverse uses its "
+                     "monotone envelope\n",
+                     r.segment, r.compartment);
       }
     }
     std::printf("wrote %s\n", output.c_str());

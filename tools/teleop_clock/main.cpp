@@ -99,8 +99,10 @@ int probe(const std::string& dds, int domain, const std::string& qos_file, doubl
   while ((writer.matched() == 0 || reader.matched() == 0) && std::chrono::steady_clock::now() < match_end && !g_stop)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   if (writer.matched() == 0 || reader.matched() == 0) {
-    std::fprintf(stderr, "teleop_clock probe: no server matched within %.1f s (is `teleop_clock serve` running on %s domain %d?)\n",
-                 match_timeout_s, dds.c_str(), domain);
+    std::fprintf(
+        stderr,
+        "teleop_clock probe: no server matched within %.1f s (is `teleop_clock serve` running on %s domain %d?)\n",
+        match_timeout_s, dds.c_str(), domain);
     return 4;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the reply path's discovery settles too
@@ -121,7 +123,10 @@ int probe(const std::string& dds, int domain, const std::string& qos_file, doubl
     std::lock_guard lock(est_mutex);
     e = est.estimate(realtime_ns());
   }
-  nlohmann::json j = {{"dds", dds}, {"domain", domain}, {"requests", count}, {"replies", replies.load()},
+  nlohmann::json j = {{"dds", dds},
+                      {"domain", domain},
+                      {"requests", count},
+                      {"replies", replies.load()},
                       {"rejected", rejected.load()}};
   if (e) {
     j["offset_s"] = static_cast<double>(e->offset_ns) * 1e-9;
@@ -135,7 +140,8 @@ int probe(const std::string& dds, int domain, const std::string& qos_file, doubl
     std::printf("%s\n", j.dump().c_str());
   } else if (e) {
     std::printf("offset (local - remote) %+.3f ms +- %.3f ms (best round trip %.3f ms, %zu of %d exchanges)\n",
-                static_cast<double>(e->offset_ns) * 1e-6, e->uncertainty_s * 1e3, e->round_trip_s * 1e3, e->samples, count);
+                static_cast<double>(e->offset_ns) * 1e-6, e->uncertainty_s * 1e3, e->round_trip_s * 1e3, e->samples,
+                count);
   } else {
     std::printf("no estimate: %llu replies of %d requests\n", static_cast<unsigned long long>(replies.load()), count);
   }
@@ -145,8 +151,9 @@ int probe(const std::string& dds, int domain, const std::string& qos_file, doubl
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Clock offset between two hosts over DDS (NTP-style ping-pong, min filter): `serve` on one host, "
-               "`probe` on the other. Exit: 0 estimate, 2 usage, 4 no server, 5 too few replies, 6 DDS error."};
+  CLI::App app{
+      "Clock offset between two hosts over DDS (NTP-style ping-pong, min filter): `serve` on one host, "
+      "`probe` on the other. Exit: 0 estimate, 2 usage, 4 no server, 5 too few replies, 6 DDS error."};
   std::string dds = "cyclonedds", qos_file;
   int domain = 0;
   app.add_option("--dds", dds, "DDS vendor")->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();

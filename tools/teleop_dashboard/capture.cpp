@@ -69,8 +69,9 @@ void LiveCapture::subscribe() {
       Channel& ch = *channels_[i];
       if (ch.source != s) continue;
       const auto index = static_cast<std::uint32_t>(i);
-      ch.reader = participants_.back()->make_reader(ch.spec.type, ch.spec.dds_topic, qos_[i],
-                                                    [this, index](const tp::CapturedSample& c) { on_sample(index, c); });
+      ch.reader =
+          participants_.back()->make_reader(ch.spec.type, ch.spec.dds_topic, qos_[i],
+                                            [this, index](const tp::CapturedSample& c) { on_sample(index, c); });
     }
     std::fprintf(stderr, "teleop_dashboard: subscribed on %s domain %d\n", tp::to_string(sources_[s].vendor),
                  sources_[s].domain);

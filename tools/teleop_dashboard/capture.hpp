@@ -25,10 +25,10 @@ struct Source {
 
 // One (source, topic): a Foxglove channel and a stream the page's statistics read.
 struct Channel {
-  std::uint32_t id{0};      // Foxglove channel id (index + 1)
-  std::size_t source{0};    // index into the sources
+  std::uint32_t id{0};    // Foxglove channel id (index + 1)
+  std::size_t source{0};  // index into the sources
   record_tool::TopicSpec spec;
-  std::string topic;        // the DDS topic, prefixed "<vendor>/d<domain>/" with several sources
+  std::string topic;  // the DDS topic, prefixed "<vendor>/d<domain>/" with several sources
   std::atomic<std::uint64_t> received{0};
   std::atomic<std::uint64_t> dropped{0};  // receive queue full
   std::unique_ptr<transport::CaptureReader> reader;
@@ -43,7 +43,7 @@ inline constexpr std::size_t kQueueCapacity = 8192;
 struct Sample {
   std::uint32_t channel{0};  // index into channels()
   std::uint16_t size{0};
-  std::int64_t log_ns{0};    // CLOCK_REALTIME at the listener
+  std::int64_t log_ns{0};  // CLOCK_REALTIME at the listener
   std::array<std::uint8_t, kMaxSampleBytes> bytes;
   [[nodiscard]] std::span<const std::uint8_t> cdr() const noexcept { return {bytes.data(), size}; }
 };

@@ -48,7 +48,8 @@ std::optional<std::string> ClientPublish::unadvertise(const nlohmann::json& j) {
 ClientPublish::Decoded ClientPublish::message(std::string_view frame) const {
   if (!enabled_) return {std::nullopt, status(2, kNotEnabled)};
   if (frame.size() < 5 || static_cast<std::uint8_t>(frame[0]) != kOpClientMessageData)
-    return {std::nullopt, status(2, "binary frame: expected opcode 0x01 (client message data) and a uint32 channel id")};
+    return {std::nullopt,
+            status(2, "binary frame: expected opcode 0x01 (client message data) and a uint32 channel id")};
   std::uint32_t channel = 0;
   for (int i = 0; i < 4; ++i) channel |= static_cast<std::uint32_t>(static_cast<std::uint8_t>(frame[1 + i])) << (8 * i);
   if (!channel_ || channel != *channel_)

@@ -36,7 +36,8 @@ std::string status(int level, const std::string& message) {
   return nlohmann::json{{"op", "status"}, {"level", level}, {"message", message}}.dump();
 }
 
-std::string message_data(std::uint32_t subscription_id, std::uint64_t log_time_ns, std::span<const std::uint8_t> payload) {
+std::string message_data(std::uint32_t subscription_id, std::uint64_t log_time_ns,
+                         std::span<const std::uint8_t> payload) {
   std::string f(1 + 4 + 8 + payload.size(), '\0');
   f[0] = static_cast<char>(kOpMessageData);
   for (int i = 0; i < 4; ++i) f[1 + i] = static_cast<char>((subscription_id >> (8 * i)) & 0xffu);
@@ -53,7 +54,8 @@ std::optional<std::string> apply_client_message(const std::string& text, Subscri
   const std::string op = j["op"];
   std::string refused;
   if (op == "subscribe") {
-    if (!j.contains("subscriptions") || !j["subscriptions"].is_array()) return status(2, "subscribe without subscriptions");
+    if (!j.contains("subscriptions") || !j["subscriptions"].is_array())
+      return status(2, "subscribe without subscriptions");
     for (const auto& s : j["subscriptions"]) {
       if (!s.contains("id") || !s.contains("channelId") || !s["id"].is_number_unsigned() ||
           !s["channelId"].is_number_unsigned()) {
@@ -74,14 +76,16 @@ std::optional<std::string> apply_client_message(const std::string& text, Subscri
     return std::nullopt;
   }
   if (op == "unsubscribe") {
-    if (!j.contains("subscriptionIds") || !j["subscriptionIds"].is_array()) return status(2, "unsubscribe without subscriptionIds");
+    if (!j.contains("subscriptionIds") || !j["subscriptionIds"].is_array())
+      return status(2, "unsubscribe without subscriptionIds");
     for (const auto& id : j["subscriptionIds"])
       if (id.is_number_unsigned()) subs.erase(id.get<std::uint32_t>());
     return std::nullopt;
   }
   if (op == "advertise") return publish.advertise(j);
   if (op == "unadvertise") return publish.unadvertise(j);
-  return status(1, "op \"" + op + "\" is not supported by this server (subscribe, unsubscribe; advertise with --allow-input)");
+  return status(
+      1, "op \"" + op + "\" is not supported by this server (subscribe, unsubscribe; advertise with --allow-input)");
 }
 
 }  // namespace teleop::dashboard::foxglove

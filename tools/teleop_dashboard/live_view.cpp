@@ -68,7 +68,10 @@ json loop(StateStream* s) {
 json link(StateStream* direct, StateStream* relayed, LinkTally& t) {
   if (relayed == nullptr) {
     if (direct == nullptr || !direct->have) return nullptr;
-    return {{"delay_ms", mean_delay_ms(*direct)}, {"loss", nullptr}, {"lost_total", nullptr}, {"sent_total", nullptr},
+    return {{"delay_ms", mean_delay_ms(*direct)},
+            {"loss", nullptr},
+            {"lost_total", nullptr},
+            {"sent_total", nullptr},
             {"seq", direct->last.seq}};
   }
   if (!relayed->have || direct == nullptr || !direct->have) return nullptr;
@@ -89,11 +92,14 @@ json link(StateStream* direct, StateStream* relayed, LinkTally& t) {
     got += relayed->seen.has(q);
   }
   const std::int64_t lost = sent - got;  // < 0 only while the direct copy is still on its way
-  json j = {{"delay_ms", mean_delay_ms(*relayed)}, {"lost_total", std::max<std::int64_t>(0, lost)}, {"sent_total", sent},
+  json j = {{"delay_ms", mean_delay_ms(*relayed)},
+            {"lost_total", std::max<std::int64_t>(0, lost)},
+            {"sent_total", sent},
             {"seq", last}};
   const std::int64_t dsent = sent - t.sent_at_frame;
-  j["loss"] = dsent > 0 ? json(std::clamp(static_cast<double>(lost - t.lost_at_frame) / static_cast<double>(dsent), 0.0, 1.0))
-                        : json(nullptr);
+  j["loss"] = dsent > 0
+                  ? json(std::clamp(static_cast<double>(lost - t.lost_at_frame) / static_cast<double>(dsent), 0.0, 1.0))
+                  : json(nullptr);
   t.sent_at_frame = sent;
   t.lost_at_frame = lost;
   return j;
@@ -103,10 +109,18 @@ json link(StateStream* direct, StateStream* relayed, LinkTally& t) {
 json monitor(const MonitorStream* m) {
   if (m == nullptr || !m->have) return nullptr;
   const auto& r = m->last;
-  return {{"mode", r.mode},           {"v1", r.storage[0]},        {"v2", r.storage[1]},
-          {"z", r.storage[3]},        {"radius", r.storage[4]},    {"late_rate", r.storage[5]},
-          {"lambda", r.storage[6]},   {"dissipation", r.storage[7]}, {"flags", r.violation_flags},
-          {"violations", r.violation_count}, {"transitions", r.transition_count}, {"cause", r.last_transition_cause}};
+  return {{"mode", r.mode},
+          {"v1", r.storage[0]},
+          {"v2", r.storage[1]},
+          {"z", r.storage[3]},
+          {"radius", r.storage[4]},
+          {"late_rate", r.storage[5]},
+          {"lambda", r.storage[6]},
+          {"dissipation", r.storage[7]},
+          {"flags", r.violation_flags},
+          {"violations", r.violation_count},
+          {"transitions", r.transition_count},
+          {"cause", r.last_transition_cause}};
 }
 
 }  // namespace

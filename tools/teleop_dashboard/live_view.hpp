@@ -85,9 +85,9 @@ class LiveView {
   const LiveCapture& capture_;
   std::size_t history_;
   Roles roles_;
-  std::vector<StateStream> states_;      // per channel (used for state channels)
+  std::vector<StateStream> states_;  // per channel (used for state channels)
   LinkTally tally_lf_, tally_fl_;
-  std::vector<MonitorStream> monitors_;  // per channel (used for monitor channels)
+  std::vector<MonitorStream> monitors_;                      // per channel (used for monitor channels)
   std::deque<std::pair<std::int64_t, std::string>> frames_;  // (index, JSON object)
   std::int64_t next_index_{1};
   std::int64_t start_ns_;

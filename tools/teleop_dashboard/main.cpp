@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
       "  teleop_dashboard --dds fastdds --domain 0 --port 8765      (then open http://127.0.0.1:8765/)\n"
       "  teleop_dashboard --dds fastdds --domain 0 --dds2 cyclonedds --domain2 1 --port 8765\n"
       "  teleop_dashboard --dds cyclonedds --domain 0 --bind 0.0.0.0 --port 8765   (reachable from other hosts)\n"
-      "  teleop_dashboard --dds fastdds --domain 0 --allow-input   (drive teleop_leader --input browser from the page)\n"
+      "  teleop_dashboard --dds fastdds --domain 0 --allow-input   (drive teleop_leader --input browser from the "
+      "page)\n"
       "Endpoints: /  /dashboard.js  /input.js  /js/chart.min.js  /api/frames?since=N  /api/channels  ws /live\n"
       "Exit codes: 0 done (duration, SIGINT/SIGTERM), 1 cannot serve (address in use, ...), 2 bad\n"
       "command line (also --allow-input on a non-loopback --bind without --allow-remote-input), 6 DDS failure.");
@@ -44,21 +45,28 @@ int main(int argc, char** argv) {
   int port = 8765;
   double history_s = 60;
   db::ServerOptions so;
-  app.add_option("--dds", dds, "DDS vendor of a source, fastdds|cyclonedds (repeatable, paired with --domain; default fastdds)")
+  app.add_option("--dds", dds,
+                 "DDS vendor of a source, fastdds|cyclonedds (repeatable, paired with --domain; default fastdds)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
-  app.add_option("--domain", domains, "DDS domain of a source (repeatable, the n-th pairs with the n-th --dds; default 0)")
+  app.add_option("--domain", domains,
+                 "DDS domain of a source (repeatable, the n-th pairs with the n-th --dds; default 0)")
       ->check(CLI::Range(0, 230));
   app.add_option("--dds2", dds2, "vendor of a second source (the follower's side of teleop_delay)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--domain2", domain2, "domain of the second source")->check(CLI::Range(0, 230));
-  app.add_option("--port", port, "TCP port (0: any free port, printed on stderr)")->check(CLI::Range(0, 65535))->capture_default_str();
+  app.add_option("--port", port, "TCP port (0: any free port, printed on stderr)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
   app.add_option("--bind", so.bind, "address to listen on (0.0.0.0: every interface)")->capture_default_str();
   app.add_option("--rate", so.frame_rate_hz, "page frames per second (the decimated streams)")
-      ->check(CLI::Range(1.0, 100.0))->capture_default_str();
+      ->check(CLI::Range(1.0, 100.0))
+      ->capture_default_str();
   app.add_option("--history-s", history_s, "seconds of frames kept for a page that connects later")
-      ->check(CLI::Range(1.0, 3600.0))->capture_default_str();
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
   app.add_option("--js-dir", so.js_dir, "where Chart.js is (Debian libjs-chart.js)")->capture_default_str();
-  app.add_option("--duration", so.duration_s, "stop after S seconds (0: until SIGINT/SIGTERM)")->check(CLI::NonNegativeNumber);
+  app.add_option("--duration", so.duration_s, "stop after S seconds (0: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
   bool allow_input = false, allow_remote_input = false;
   app.add_flag("--allow-input", allow_input,
                "let the page (and Foxglove clients, clientPublish) drive teleop_leader --input browser on the first "
@@ -67,7 +75,8 @@ int main(int argc, char** argv) {
                "with --allow-input: accept a non-loopback --bind too (anyone who reaches the port can move the "
                "leader: there is no authentication)")
       ->needs("--allow-input");
-  app.add_option("--qos", qos_file, "QoS profile YAML (as the nodes'); default: the built-in profile")->check(CLI::ExistingFile);
+  app.add_option("--qos", qos_file, "QoS profile YAML (as the nodes'); default: the built-in profile")
+      ->check(CLI::ExistingFile);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -78,7 +87,8 @@ int main(int argc, char** argv) {
   if (dds.empty()) dds.push_back("fastdds");
   if (domains.empty()) domains.assign(dds.size(), 0);
   if (domains.size() != dds.size()) {
-    std::cerr << "teleop_dashboard: give one --domain per --dds (" << dds.size() << " --dds, " << domains.size() << " --domain)\n";
+    std::cerr << "teleop_dashboard: give one --domain per --dds (" << dds.size() << " --dds, " << domains.size()
+              << " --domain)\n";
     return 2;
   }
   std::vector<db::Source> sources;

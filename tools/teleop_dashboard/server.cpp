@@ -60,14 +60,20 @@ struct Hub {
   void push_live();
   [[nodiscard]] bool claim(const std::shared_ptr<WsSession>& s, std::uint32_t client_id);
   void release(const WsSession* s, std::uint32_t client_id);
-  [[nodiscard]] bool controls(const WsSession* s) const { return !controller.expired() && controller.lock().get() == s; }
+  [[nodiscard]] bool controls(const WsSession* s) const {
+    return !controller.expired() && controller.lock().get() == s;
+  }
 };
 
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   enum class Kind { foxglove, live };
   WsSession(tcp::socket&& socket, Kind kind, Hub& hub)
-      : ws_(std::move(socket)), kind_(kind), hub_(hub), publish_(hub.commands != nullptr), client_id_(hub.next_client_id++) {}
+      : ws_(std::move(socket)),
+        kind_(kind),
+        hub_(hub),
+        publish_(hub.commands != nullptr),
+        client_id_(hub.next_client_id++) {}
 
   void run(http::request<http::string_body> req) {
     req_ = std::move(req);
@@ -101,10 +107,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (ec) return;
     hub_.sessions.push_back(weak_from_this());
     if (kind_ == Kind::foxglove) {
-      send(std::make_shared<const std::string>(foxglove::server_info(hub_.session_id, hub_.commands != nullptr)), false);
+      send(std::make_shared<const std::string>(foxglove::server_info(hub_.session_id, hub_.commands != nullptr)),
+           false);
       send(std::make_shared<const std::string>(foxglove::advertise(hub_.capture.channels())), false);
     } else {
-      live_cursor = 0;  // a new page gets the whole history first
+      live_cursor = 0;               // a new page gets the whole history first
       if (hub_.commands != nullptr)  // the page then offers control, over the Foxglove protocol
         reply(R"({"op":"input","allowed":true,"topic":")" + std::string(transport::topics::kOperatorCommand) + "\"}");
       send(std::make_shared<const std::string>(hub_.view.json_since(live_cursor)), false);
@@ -249,7 +256,8 @@ Reply route(const Hub& hub, std::string_view target) {
     }
     return {http::status::ok, "application/json", hub.view.json_since(since)};
   }
-  if (path == "/api/channels") return {http::status::ok, "application/json", foxglove::advertise(hub.capture.channels())};
+  if (path == "/api/channels")
+    return {http::status::ok, "application/json", foxglove::advertise(hub.capture.channels())};
   // Debian's libjs-chart.js, read from the system path at run time (no copy, no CDN).
   constexpr std::string_view kJs = "/js/";
   if (path.starts_with(kJs)) {
@@ -289,7 +297,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       const bool fox = protocols.find(foxglove::kSubprotocol) != std::string_view::npos;
       if (fox || req_.target() == "/live") {
         stream_.expires_never();
-        std::make_shared<WsSession>(stream_.release_socket(), fox ? WsSession::Kind::foxglove : WsSession::Kind::live, hub_)
+        std::make_shared<WsSession>(stream_.release_socket(), fox ? WsSession::Kind::foxglove : WsSession::Kind::live,
+                                    hub_)
             ->run(std::move(req_));
         return;
       }
@@ -357,7 +366,9 @@ void report_drops(const LiveCapture& capture, Hub& hub, std::chrono::steady_cloc
   hub.reported_drops = drops;
   std::uint64_t queue = 0;
   for (const auto& ch : capture.channels()) queue += ch->dropped.load(std::memory_order_relaxed);
-  std::fprintf(stderr, "teleop_dashboard: WARNING %llu samples dropped so far (receive queue full: %llu, slow WebSocket clients: %llu)\n",
+  std::fprintf(stderr,
+               "teleop_dashboard: WARNING %llu samples dropped so far (receive queue full: %llu, slow WebSocket "
+               "clients: %llu)\n",
                static_cast<unsigned long long>(drops), static_cast<unsigned long long>(queue),
                static_cast<unsigned long long>(hub.dropped_frames));
 }
@@ -368,7 +379,8 @@ std::optional<bool> is_loopback(const std::string& bind) {
   beast::error_code ec;
   const auto a = net::ip::make_address(bind, ec);
   if (ec) return std::nullopt;
-  if (a.is_v6() && a.to_v6().is_v4_mapped()) return net::ip::make_address_v4(net::ip::v4_mapped, a.to_v6()).is_loopback();
+  if (a.is_v6() && a.to_v6().is_v4_mapped())
+    return net::ip::make_address_v4(net::ip::v4_mapped, a.to_v6()).is_loopback();
   return a.is_loopback();
 }
 
@@ -392,7 +404,8 @@ void run_server(const ServerOptions& o, LiveCapture& capture, LiveView& view, Co
 
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  const auto frame_period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / o.frame_rate_hz));
+  const auto frame_period =
+      std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(1.0 / o.frame_rate_hz));
   auto next_frame = t0 + frame_period;
   net::steady_timer tick(ioc);
   std::function<void()> on_tick = [&] {
@@ -409,7 +422,8 @@ void run_server(const ServerOptions& o, LiveCapture& capture, LiveView& view, Co
       capture.report_matches();
       report_drops(capture, hub, now);
     }
-    if (runtime::shutdown_requested() || (o.duration_s > 0 && now - t0 >= std::chrono::duration<double>(o.duration_s))) {
+    if (runtime::shutdown_requested() ||
+        (o.duration_s > 0 && now - t0 >= std::chrono::duration<double>(o.duration_s))) {
       ioc.stop();
       return;
     }

@@ -15,7 +15,7 @@ namespace teleop::dashboard {
 
 struct ServerOptions {
   std::string bind{"127.0.0.1"};
-  std::uint16_t port{8765};             // 0: any free port (the one taken is printed)
+  std::uint16_t port{8765};  // 0: any free port (the one taken is printed)
   std::string js_dir{"/usr/share/javascript/chart.js"};
   double frame_rate_hz{20.0};           // page frames a second
   double duration_s{0.0};               // 0: until SIGINT/SIGTERM

@@ -104,8 +104,8 @@ int main(int argc, char** argv) {
     auto qdv = parse_list(qdot_text, "--qdot");
     if (qdot_text.empty()) qdv.assign(static_cast<std::size_t>(n), 0.0);
     if (static_cast<int>(qdv.size()) != n) {
-      throw std::invalid_argument("--qdot: wrong size for " + preset + ": expected " + std::to_string(n) +
-                                  ", got " + std::to_string(qdv.size()));
+      throw std::invalid_argument("--qdot: wrong size for " + preset + ": expected " + std::to_string(n) + ", got " +
+                                  std::to_string(qdv.size()));
     }
     if (!theta_text.empty()) {
       const auto tv = parse_list(theta_text, "--theta");

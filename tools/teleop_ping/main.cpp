@@ -99,8 +99,9 @@ class PingChannel {
   PingChannel(bool raw, const tp::ParticipantOptions& po, const tp::TopicQos& qos, std::size_t samples, double rate_hz)
       : mode(raw ? "raw" : "transport"), log(samples) {
     if (raw) {
-      raw_ = tp::make_raw_pinger({po, qos, tp::topics::ping_request(mode), tp::topics::ping_reply(mode)},
-                                 [this](std::uint64_t seq, std::int64_t stamp, std::uint32_t tag) { log.record(seq, stamp, tag); });
+      raw_ = tp::make_raw_pinger(
+          {po, qos, tp::topics::ping_request(mode), tp::topics::ping_reply(mode)},
+          [this](std::uint64_t seq, std::int64_t stamp, std::uint32_t tag) { log.record(seq, stamp, tag); });
       return;
     }
     // Transport mode: Writer/Reader over the plain struct, replies validated (role follower, seq).
@@ -168,8 +169,8 @@ int run_ping(const Common& c, const PingArgs& a) {
                 << ": both ends must use the same --reliable and QoS profile.\n";
       return 2;
     }
-    std::cerr << "teleop_ping: no pong matched on " << tp::topics::ping_request(ch->mode) << " within " << c.match_timeout_s
-              << " s. Is `teleop_ping pong --dds <vendor>" << (ch->mode == "raw" ? " --raw" : "")
+    std::cerr << "teleop_ping: no pong matched on " << tp::topics::ping_request(ch->mode) << " within "
+              << c.match_timeout_s << " s. Is `teleop_ping pong --dds <vendor>" << (ch->mode == "raw" ? " --raw" : "")
               << (a.interleave ? " --both" : "") << "` running on domain " << c.domain
               << "? Both ends must use the same mode (--raw or not) and the same --reliable.\n";
     return 2;
@@ -180,7 +181,8 @@ int run_ping(const Common& c, const PingArgs& a) {
   for (auto& ch : channels) {
     while (!ch->log.first_reply.load(std::memory_order_acquire)) {
       if (tp::monotonic_ns() > warm_deadline || g_stop.load()) {
-        std::cerr << "teleop_ping: matched, but no " << ch->mode << " reply arrived within " << c.match_timeout_s << " s\n";
+        std::cerr << "teleop_ping: matched, but no " << ch->mode << " reply arrived within " << c.match_timeout_s
+                  << " s\n";
         return 2;
       }
       (void)ch->send(seq++, tp::monotonic_ns());
@@ -239,7 +241,8 @@ int run_ping(const Common& c, const PingArgs& a) {
       std::printf("teleop_ping %s %s -> %s, %s, %zu samples at %.0f Hz%s\n", ch->mode.c_str(), c.dds.c_str(),
                   pong_name.c_str(), c.reliable ? "reliable" : "best effort", s.samples, a.rate_hz,
                   a.interleave ? " (interleaved with the other mode)" : "");
-      std::printf("  lost %zu, replies rejected by validation %llu\n", s.lost, static_cast<unsigned long long>(ch->rejected()));
+      std::printf("  lost %zu, replies rejected by validation %llu\n", s.lost,
+                  static_cast<unsigned long long>(ch->rejected()));
       std::printf("  rtt us: p50 %.1f  p90 %.1f  p99 %.1f  max %.1f\n", s.p50_us, s.p90_us, s.p99_us, s.max_us);
     }
   }
@@ -266,8 +269,8 @@ struct TransportPong {
   void print_events() {
     tp::Event e;
     while (participant.poll_event(e)) {
-      std::cerr << "teleop_pong: " << tp::to_string(e.kind) << " on " << e.topic.data() << " (now " << e.current_count << ")"
-                << (e.policy[0] ? std::string(" policy ") + e.policy.data() : std::string()) << std::endl;
+      std::cerr << "teleop_pong: " << tp::to_string(e.kind) << " on " << e.topic.data() << " (now " << e.current_count
+                << ")" << (e.policy[0] ? std::string(" policy ") + e.policy.data() : std::string()) << std::endl;
     }
   }
   tp::Participant participant;
@@ -278,7 +281,8 @@ struct TransportPong {
 int run_pong(const Common& c, double duration_s, bool both) {
   const tp::ParticipantOptions po = participant_options(c);
   const tp::TopicQos qos = ping_qos(c);
-  const std::int64_t end = duration_s > 0 ? tp::monotonic_ns() + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
+  const std::int64_t end =
+      duration_s > 0 ? tp::monotonic_ns() + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
   std::unique_ptr<tp::RawPingEndpoint> raw;
   std::unique_ptr<TransportPong> transport;
   if (c.raw || both) {
@@ -315,27 +319,35 @@ int main(int argc, char** argv) {
   double duration_s = 0;
   bool both = false;
   auto add_common = [&c](CLI::App* sub) {
-    sub->add_option("--dds", c.dds, "DDS vendor of this end")->required()->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+    sub->add_option("--dds", c.dds, "DDS vendor of this end")
+        ->required()
+        ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
     sub->add_option("--domain", c.domain, "DDS domain id")->capture_default_str();
     sub->add_flag("--raw", c.raw, "use the vendor API directly instead of the transport (both ends)");
     sub->add_flag("--reliable", c.reliable, "RELIABLE instead of the profile's BEST_EFFORT (both ends)");
-    sub->add_option("--qos", c.qos_file, "QoS profile YAML (class 'ping'); default: the built-in profile")->check(CLI::ExistingFile);
-    sub->add_flag("--fastdds-shm", c.fastdds_shm, "Fast DDS: enable shared memory + data-sharing (also TELEOP_FASTDDS_SHM=1)");
+    sub->add_option("--qos", c.qos_file, "QoS profile YAML (class 'ping'); default: the built-in profile")
+        ->check(CLI::ExistingFile);
+    sub->add_flag("--fastdds-shm", c.fastdds_shm,
+                  "Fast DDS: enable shared memory + data-sharing (also TELEOP_FASTDDS_SHM=1)");
     sub->add_option("--match-timeout", c.match_timeout_s, "seconds to wait for the peer")->capture_default_str();
   };
   CLI::App* ping = app.add_subcommand("ping", "send samples and measure the round trip");
   add_common(ping);
-  ping->add_option("--rate", a.rate_hz, "send rate (Hz), paced on absolute deadlines")->capture_default_str()->check(CLI::Range(1.0, 100000.0));
+  ping->add_option("--rate", a.rate_hz, "send rate (Hz), paced on absolute deadlines")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 100000.0));
   ping->add_option("--samples", a.samples, "measured samples")->capture_default_str()->check(CLI::Range(1, 100000000));
   ping->add_option("--timeout-ms", a.timeout_ms, "a reply later than this counts as lost")->capture_default_str();
   ping->add_flag("--interleave", a.interleave,
                  "measure transport and raw in one run, alternating sample by sample (pong needs --both); "
                  "--rate is per mode; prints one line per mode");
-  ping->add_flag("--json", a.json, "print one JSON line: mode, ping_dds, pong_dds, samples, lost, rtt_us{p50,p90,p99,max}");
+  ping->add_flag("--json", a.json,
+                 "print one JSON line: mode, ping_dds, pong_dds, samples, lost, rtt_us{p50,p90,p99,max}");
   CLI::App* pong = app.add_subcommand("pong", "echo every ping until SIGINT/SIGTERM");
   add_common(pong);
   pong->add_flag("--both", both, "echo transport and raw mode at the same time (for ping --interleave)");
-  pong->add_option("--duration", duration_s, "stop after this many seconds (0: run until a signal)")->capture_default_str();
+  pong->add_option("--duration", duration_s, "stop after this many seconds (0: run until a signal)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, on_signal);

@@ -30,20 +30,32 @@ enum class Kind { u8, u32, u64, i64, f64, text };
 
 template <class V>
 constexpr Kind kind_of() {
-  if constexpr (std::is_same_v<V, std::uint8_t>) return Kind::u8;
-  else if constexpr (std::is_same_v<V, std::uint32_t>) return Kind::u32;
-  else if constexpr (std::is_same_v<V, std::uint64_t>) return Kind::u64;
-  else if constexpr (std::is_same_v<V, std::int64_t>) return Kind::i64;
-  else if constexpr (std::is_same_v<V, double> || std::is_same_v<V, std::span<const double>>) return Kind::f64;
-  else return Kind::text;
+  if constexpr (std::is_same_v<V, std::uint8_t>)
+    return Kind::u8;
+  else if constexpr (std::is_same_v<V, std::uint32_t>)
+    return Kind::u32;
+  else if constexpr (std::is_same_v<V, std::uint64_t>)
+    return Kind::u64;
+  else if constexpr (std::is_same_v<V, std::int64_t>)
+    return Kind::i64;
+  else if constexpr (std::is_same_v<V, double> || std::is_same_v<V, std::span<const double>>)
+    return Kind::f64;
+  else
+    return Kind::text;
 }
 
 std::size_t element_bytes(Kind k) {
   switch (k) {
-    case Kind::u8: return 1;
-    case Kind::u32: return 4;
-    case Kind::u64: case Kind::i64: case Kind::f64: return 8;
-    case Kind::text: return 0;
+    case Kind::u8:
+      return 1;
+    case Kind::u32:
+      return 4;
+    case Kind::u64:
+    case Kind::i64:
+    case Kind::f64:
+      return 8;
+    case Kind::text:
+      return 0;
   }
   return 0;
 }
@@ -94,8 +106,10 @@ void csv_header(Table& t) {
     for (std::size_t k = 0; k < c.width; ++k) {
       if (!first) std::fputc(',', t.csv);
       first = false;
-      if (c.width == 1) std::fputs(c.name.c_str(), t.csv);
-      else std::fprintf(t.csv, "%s_%zu", c.name.c_str(), k);
+      if (c.width == 1)
+        std::fputs(c.name.c_str(), t.csv);
+      else
+        std::fprintf(t.csv, "%s_%zu", c.name.c_str(), k);
     }
   }
   std::fputc('\n', t.csv);
@@ -115,10 +129,27 @@ void csv_row(Table& t) {
       }
       const unsigned char* p = c.data.data() + c.data.size() - (c.width - k) * eb;
       switch (c.kind) {
-        case Kind::u8: std::fprintf(t.csv, "%u", static_cast<unsigned>(*p)); break;
-        case Kind::u32: { std::uint32_t v; std::memcpy(&v, p, 4); std::fprintf(t.csv, "%" PRIu32, v); break; }
-        case Kind::u64: { std::uint64_t v; std::memcpy(&v, p, 8); std::fprintf(t.csv, "%" PRIu64, v); break; }
-        case Kind::i64: { std::int64_t v; std::memcpy(&v, p, 8); std::fprintf(t.csv, "%" PRId64, v); break; }
+        case Kind::u8:
+          std::fprintf(t.csv, "%u", static_cast<unsigned>(*p));
+          break;
+        case Kind::u32: {
+          std::uint32_t v;
+          std::memcpy(&v, p, 4);
+          std::fprintf(t.csv, "%" PRIu32, v);
+          break;
+        }
+        case Kind::u64: {
+          std::uint64_t v;
+          std::memcpy(&v, p, 8);
+          std::fprintf(t.csv, "%" PRIu64, v);
+          break;
+        }
+        case Kind::i64: {
+          std::int64_t v;
+          std::memcpy(&v, p, 8);
+          std::fprintf(t.csv, "%" PRId64, v);
+          break;
+        }
         case Kind::f64: {
           double v;
           std::memcpy(&v, p, 8);
@@ -127,7 +158,8 @@ void csv_row(Table& t) {
           std::fwrite(buf, 1, static_cast<std::size_t>(r.ptr - buf), t.csv);
           break;
         }
-        case Kind::text: break;
+        case Kind::text:
+          break;
       }
     }
   }
@@ -169,12 +201,18 @@ void append(Table& t, std::uint64_t log_ns, std::uint64_t pub_ns, std::uint64_t 
 #ifdef TELEOP_HAVE_MATIO
 std::pair<matio_classes, matio_types> mat_class(Kind k) {
   switch (k) {
-    case Kind::u8: return {MAT_C_UINT8, MAT_T_UINT8};
-    case Kind::u32: return {MAT_C_UINT32, MAT_T_UINT32};
-    case Kind::u64: return {MAT_C_UINT64, MAT_T_UINT64};
-    case Kind::i64: return {MAT_C_INT64, MAT_T_INT64};
-    case Kind::f64: return {MAT_C_DOUBLE, MAT_T_DOUBLE};
-    case Kind::text: return {MAT_C_CELL, MAT_T_CELL};
+    case Kind::u8:
+      return {MAT_C_UINT8, MAT_T_UINT8};
+    case Kind::u32:
+      return {MAT_C_UINT32, MAT_T_UINT32};
+    case Kind::u64:
+      return {MAT_C_UINT64, MAT_T_UINT64};
+    case Kind::i64:
+      return {MAT_C_INT64, MAT_T_INT64};
+    case Kind::f64:
+      return {MAT_C_DOUBLE, MAT_T_DOUBLE};
+    case Kind::text:
+      return {MAT_C_CELL, MAT_T_CELL};
   }
   return {MAT_C_DOUBLE, MAT_T_DOUBLE};
 }
@@ -303,7 +341,8 @@ std::string export_recording(const std::string& mcap_path, const std::string& ou
     auto it = tables.find(m.channel->id);
     if (it == tables.end()) continue;
     Table& t = *it->second;
-    const bool ok = with_decoded(t.type, m.data, [&](const auto& msg) { append(t, m.log_time_ns, m.publish_time_ns, t0, msg); });
+    const bool ok =
+        with_decoded(t.type, m.data, [&](const auto& msg) { append(t, m.log_time_ns, m.publish_time_ns, t0, msg); });
     if (!ok) {
       ++undecodable;
       continue;
@@ -323,7 +362,8 @@ std::string export_recording(const std::string& mcap_path, const std::string& ou
     }
   }
   if (!cur.status().ok) {
-    std::fprintf(stderr, "teleop_record: %s: %s (exported what came before)\n", mcap_path.c_str(), cur.status().error.c_str());
+    std::fprintf(stderr, "teleop_record: %s: %s (exported what came before)\n", mcap_path.c_str(),
+                 cur.status().error.c_str());
     j["read_error"] = cur.status().error;
   }
 

@@ -14,8 +14,8 @@ enum class ExportFormat { csv, mat };
 // Exports `mcap_path` into `out_dir` (created if needed). Returns the summary JSON line;
 // `exit_code` is 0, 1 when the file cannot be read or an output cannot be written, 2 when the
 // format is not available in this build.
-[[nodiscard]] std::string export_recording(const std::string& mcap_path, const std::string& out_dir, ExportFormat format,
-                                           int& exit_code);
+[[nodiscard]] std::string export_recording(const std::string& mcap_path, const std::string& out_dir,
+                                           ExportFormat format, int& exit_code);
 
 // "rt/teleop/leader/state" -> "rt_teleop_leader_state": a MATLAB identifier and a file name.
 [[nodiscard]] std::string table_name(const std::string& topic);

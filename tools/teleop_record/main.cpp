@@ -10,9 +10,9 @@
 
 #include "export.hpp"
 #include "recorder.hpp"
-#include "topics.hpp"
 #include "teleop/runtime/shutdown.hpp"
 #include "teleop/transport/qos.hpp"
+#include "topics.hpp"
 
 namespace rt = teleop::record_tool;
 namespace tp = teleop::transport;
@@ -43,23 +43,35 @@ int main(int argc, char** argv) {
   rt::RecorderOptions o;
   std::string compression = "zstd", qos_file, export_fmt, input;
   double rotate_mb = 0, chunk_kb = 1024;
-  app.add_option("--dds", dds, "DDS vendor of a source, fastdds|cyclonedds (repeatable, paired with --domain; default fastdds)")
+  app.add_option("--dds", dds,
+                 "DDS vendor of a source, fastdds|cyclonedds (repeatable, paired with --domain; default fastdds)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
-  app.add_option("--domain", domains, "DDS domain of a source (repeatable, the n-th pairs with the n-th --dds; default 0)")
+  app.add_option("--domain", domains,
+                 "DDS domain of a source (repeatable, the n-th pairs with the n-th --dds; default 0)")
       ->check(CLI::Range(0, 230));
   app.add_option("--dds2", dds2, "vendor of a second source (the other side of teleop_delay)")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--domain2", domain2, "domain of the second source")->check(CLI::Range(0, 230));
   app.add_option("--out", o.out, "recording: output FILE.mcap (default session.mcap); export: output DIR");
-  app.add_option("--duration", o.duration_s, "stop after S seconds (0: until SIGINT/SIGTERM)")->check(CLI::NonNegativeNumber);
-  app.add_option("--compression", compression, "chunk compression")->check(CLI::IsMember({"zstd", "lz4", "none"}))->capture_default_str();
-  app.add_option("--rotate-mb", rotate_mb, "start a new file after N MB: FILE-0001.mcap, FILE-0002.mcap, ...")->check(CLI::NonNegativeNumber);
-  app.add_option("--rotate-s", o.rotate_s, "start a new file every N seconds (same naming)")->check(CLI::NonNegativeNumber);
-  app.add_option("--flush-s", o.flush_s, "close the open chunk at least every S seconds: what a crash can lose (0: by size only)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--chunk-kb", chunk_kb, "chunk size before compression (KiB)")->check(CLI::Range(4.0, 1048576.0))->capture_default_str();
+  app.add_option("--duration", o.duration_s, "stop after S seconds (0: until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--compression", compression, "chunk compression")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
+  app.add_option("--rotate-mb", rotate_mb, "start a new file after N MB: FILE-0001.mcap, FILE-0002.mcap, ...")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--rotate-s", o.rotate_s, "start a new file every N seconds (same naming)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--flush-s", o.flush_s,
+                 "close the open chunk at least every S seconds: what a crash can lose (0: by size only)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--chunk-kb", chunk_kb, "chunk size before compression (KiB)")
+      ->check(CLI::Range(4.0, 1048576.0))
+      ->capture_default_str();
   app.add_option("--topic", o.topics, "record only this DDS topic (repeatable; default: every teleop topic)");
-  app.add_option("--qos", qos_file, "QoS profile YAML (as the nodes'); default: the built-in profile")->check(CLI::ExistingFile);
+  app.add_option("--qos", qos_file, "QoS profile YAML (as the nodes'); default: the built-in profile")
+      ->check(CLI::ExistingFile);
   app.add_option("--export", export_fmt, "export FILE.mcap instead of recording: csv (one file per topic) or mat")
       ->check(CLI::IsMember({"csv", "mat"}));
   app.add_option("file", input, "the recording to export (with --export)");
@@ -91,7 +103,8 @@ int main(int argc, char** argv) {
   if (dds.empty()) dds.push_back("fastdds");
   if (domains.empty()) domains.assign(dds.size(), 0);
   if (domains.size() != dds.size()) {
-    std::cerr << "teleop_record: give one --domain per --dds (" << dds.size() << " --dds, " << domains.size() << " --domain)\n";
+    std::cerr << "teleop_record: give one --domain per --dds (" << dds.size() << " --dds, " << domains.size()
+              << " --domain)\n";
     return 2;
   }
   for (std::size_t i = 0; i < dds.size(); ++i) o.sources.push_back({*tp::parse_vendor(dds[i]), domains[i]});
@@ -118,7 +131,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  o.compression = compression == "zstd" ? teleop::record::Compression::kZstd
+  o.compression = compression == "zstd"  ? teleop::record::Compression::kZstd
                   : compression == "lz4" ? teleop::record::Compression::kLz4
                                          : teleop::record::Compression::kNone;
   o.rotate_bytes = static_cast<std::uint64_t>(rotate_mb * 1e6);

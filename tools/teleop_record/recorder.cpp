@@ -86,8 +86,10 @@ std::uint32_t sequence_of(ChannelState& ch, std::span<const std::uint8_t> cdr, b
     using M = std::decay_t<decltype(m)>;
     if constexpr (std::is_same_v<M, tp::TaskSpaceState> || std::is_same_v<M, tp::MonitorReport>) {
       seq = static_cast<std::uint32_t>(m.seq);
-      if (ch.first_seq == 0) ch.first_seq = m.seq;
-      else if (m.seq > ch.last_seq + 1) ch.seq_missing += m.seq - ch.last_seq - 1;
+      if (ch.first_seq == 0)
+        ch.first_seq = m.seq;
+      else if (m.seq > ch.last_seq + 1)
+        ch.seq_missing += m.seq - ch.last_seq - 1;
       ch.last_seq = std::max(ch.last_seq, m.seq);
     } else if constexpr (std::is_same_v<M, tp::ClockSync>) {
       seq = static_cast<std::uint32_t>(m.id);
@@ -99,8 +101,8 @@ std::uint32_t sequence_of(ChannelState& ch, std::span<const std::uint8_t> cdr, b
 class Recorder {
  public:
   explicit Recorder(const RecorderOptions& o) : o_(o), queue_(std::make_unique<tp::MpmcQueue<Item, kQueueCapacity>>()) {
-    for (tp::WireType t : {tp::WireType::task_space_state, tp::WireType::session_announce,
-                           tp::WireType::monitor_report, tp::WireType::clock_sync, tp::WireType::operator_command}) {
+    for (tp::WireType t : {tp::WireType::task_space_state, tp::WireType::session_announce, tp::WireType::monitor_report,
+                           tp::WireType::clock_sync, tp::WireType::operator_command}) {
       if (tp::max_serialized_size(t) > kMaxSampleBytes)
         throw std::runtime_error(std::string("internal: ") + tp::wire_type_name(t) + " may serialize to " +
                                  std::to_string(tp::max_serialized_size(t)) + " bytes, more than a queue slot");
@@ -113,8 +115,9 @@ class Recorder {
         auto ch = std::make_unique<ChannelState>();
         ch->spec = spec;
         ch->source = src;
-        ch->mcap_topic = prefix ? std::string(tp::to_string(src.vendor)) + "/d" + std::to_string(src.domain) + "/" + spec.dds_topic
-                                : spec.dds_topic;
+        ch->mcap_topic =
+            prefix ? std::string(tp::to_string(src.vendor)) + "/d" + std::to_string(src.domain) + "/" + spec.dds_topic
+                   : spec.dds_topic;
         ch->qos = recorder_qos(o_.qos.at_or_builtin(spec.qos_class));
         channels_.push_back(std::move(ch));
       }
@@ -135,7 +138,8 @@ class Recorder {
     const auto t0 = std::chrono::steady_clock::now();
     std::uint64_t reported_drops = 0;
     while (!runtime::shutdown_requested() && !failed_.load()) {
-      if (o_.duration_s > 0 && std::chrono::steady_clock::now() - t0 >= std::chrono::duration<double>(o_.duration_s)) break;
+      if (o_.duration_s > 0 && std::chrono::steady_clock::now() - t0 >= std::chrono::duration<double>(o_.duration_s))
+        break;
       report_progress(reported_drops);
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
@@ -150,7 +154,8 @@ class Recorder {
     std::uint64_t drops = 0;
     for (const auto& ch : channels_) drops += ch->dropped.load();
     if (drops > 0)
-      std::fprintf(stderr, "teleop_record: WARNING %llu samples dropped in total (receive queue full); see \"dropped\"\n",
+      std::fprintf(stderr,
+                   "teleop_record: WARNING %llu samples dropped in total (receive queue full); see \"dropped\"\n",
                    static_cast<unsigned long long>(drops));
     exit_code = failed_.load() ? 1 : 0;
     return summary(start_ns);
@@ -219,7 +224,8 @@ class Recorder {
     wo.compression = o_.compression;
     wo.chunk_size_bytes = o_.chunk_bytes;
     // A part should not overshoot its size by more than a chunk's worth.
-    if (o_.rotate_bytes > 0) wo.chunk_size_bytes = std::max<std::uint64_t>(4096, std::min(o_.chunk_bytes, o_.rotate_bytes / 4));
+    if (o_.rotate_bytes > 0)
+      wo.chunk_size_bytes = std::max<std::uint64_t>(4096, std::min(o_.chunk_bytes, o_.rotate_bytes / 4));
     writer_ = std::make_unique<record::McapWriter>();
     if (auto st = writer_->open(path, wo); !st.ok) throw std::runtime_error("cannot open " + path + ": " + st.error);
     files_.push_back(path);
@@ -305,7 +311,7 @@ class Recorder {
     const std::uint32_t seq = sequence_of(ch, data, decoded);
     if (!decoded) ++ch.undecodable;  // still recorded as received: the bytes are the record
     const record::Status st = writer_->write(channel_ids_[it.channel], seq, static_cast<std::uint64_t>(it.log_ns),
-                                     static_cast<std::uint64_t>(it.publish_ns), data);
+                                             static_cast<std::uint64_t>(it.publish_ns), data);
     if (!st.ok) return fail("writing " + files_.back() + ": " + st.error);
     ++ch.written;
     if (o_.rotate_bytes > 0 && writer_->bytes_written() >= o_.rotate_bytes) rotate();
@@ -330,9 +336,10 @@ class Recorder {
       dropped += d;
       undecodable += ch->undecodable;
       if (r == 0) continue;
-      nlohmann::json c = {{"topic", ch->mcap_topic}, {"vendor", tp::to_string(ch->source.vendor)},
-                          {"domain", ch->source.domain}, {"received", r}, {"written", ch->written},
-                          {"dropped", d}, {"undecodable", ch->undecodable}};
+      nlohmann::json c = {{"topic", ch->mcap_topic},       {"vendor", tp::to_string(ch->source.vendor)},
+                          {"domain", ch->source.domain},   {"received", r},
+                          {"written", ch->written},        {"dropped", d},
+                          {"undecodable", ch->undecodable}};
       if (ch->first_seq != 0) {
         c["first_seq"] = ch->first_seq;      // > 1: the stream started before the recorder matched it
         c["seq_missing"] = ch->seq_missing;  // gaps between the first and the last seq recorded
@@ -341,9 +348,9 @@ class Recorder {
     }
     j["received"] = received;
     j["written"] = written;
-    j["dropped"] = dropped;         // receive queue full: lost by the recorder
-    j["oversize"] = oversize_;      // larger than the type's bound: refused by the capture reader
-    j["dds_lost"] = lost_;          // reported lost by the vendor (SAMPLE_LOST): never reached the recorder
+    j["dropped"] = dropped;          // receive queue full: lost by the recorder
+    j["oversize"] = oversize_;       // larger than the type's bound: refused by the capture reader
+    j["dds_lost"] = lost_;           // reported lost by the vendor (SAMPLE_LOST): never reached the recorder
     j["undecodable"] = undecodable;  // recorded, but our CDR decoder could not read them
     j["bytes"] = bytes_;
     j["error"] = error_;

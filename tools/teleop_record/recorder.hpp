@@ -25,7 +25,7 @@ struct RecorderOptions {
   std::string out{"session.mcap"};
   record::Compression compression{record::Compression::kZstd};
   std::uint64_t chunk_bytes{1u << 20};
-  double flush_s{1.0};          // close the open chunk at least this often (0: only by size)
+  double flush_s{1.0};            // close the open chunk at least this often (0: only by size)
   std::uint64_t rotate_bytes{0};  // 0: no rotation by size
   double rotate_s{0.0};           // 0: no rotation by time
   double duration_s{0.0};         // 0: until SIGINT/SIGTERM

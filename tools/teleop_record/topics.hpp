@@ -130,11 +130,36 @@ template <class F>
 [[nodiscard]] bool with_decoded(transport::WireType type, std::span<const std::uint8_t> cdr, F&& f) {
   using W = transport::WireType;
   switch (type) {
-    case W::task_space_state: { transport::TaskSpaceState m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
-    case W::session_announce: { transport::SessionAnnounce m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
-    case W::monitor_report: { transport::MonitorReport m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
-    case W::clock_sync: { transport::ClockSync m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
-    case W::operator_command: { transport::OperatorCommand m; if (!transport::decode_cdr(cdr, m)) return false; f(m); return true; }
+    case W::task_space_state: {
+      transport::TaskSpaceState m;
+      if (!transport::decode_cdr(cdr, m)) return false;
+      f(m);
+      return true;
+    }
+    case W::session_announce: {
+      transport::SessionAnnounce m;
+      if (!transport::decode_cdr(cdr, m)) return false;
+      f(m);
+      return true;
+    }
+    case W::monitor_report: {
+      transport::MonitorReport m;
+      if (!transport::decode_cdr(cdr, m)) return false;
+      f(m);
+      return true;
+    }
+    case W::clock_sync: {
+      transport::ClockSync m;
+      if (!transport::decode_cdr(cdr, m)) return false;
+      f(m);
+      return true;
+    }
+    case W::operator_command: {
+      transport::OperatorCommand m;
+      if (!transport::decode_cdr(cdr, m)) return false;
+      f(m);
+      return true;
+    }
   }
   return false;
 }

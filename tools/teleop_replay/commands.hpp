@@ -63,7 +63,8 @@ class CommandReader {
           continue;
         }
         if (!line.empty() && !apply_command(line, c))
-          std::fprintf(stderr, "teleop_replay: unknown command \"%s\" (p: pause/resume, s [N]: step, q: quit)\n", line.c_str());
+          std::fprintf(stderr, "teleop_replay: unknown command \"%s\" (p: pause/resume, s [N]: step, q: quit)\n",
+                       line.c_str());
         else if (!line.empty())
           std::fprintf(stderr, "teleop_replay: %s\n", c.quit.load() ? "quit" : c.paused.load() ? "paused" : "playing");
         line.clear();

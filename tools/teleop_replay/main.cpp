@@ -33,25 +33,34 @@ int main(int argc, char** argv) {
   int from_domain = -1;
   bool loop_forever = false, no_restamp = false;
   app.add_option("file", o.file, "the recording (FILE.mcap)")->required()->check(CLI::ExistingFile);
-  app.add_option("--dds", dds, "DDS vendor to publish with")->check(CLI::IsMember({"fastdds", "cyclonedds"}))->capture_default_str();
+  app.add_option("--dds", dds, "DDS vendor to publish with")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
+      ->capture_default_str();
   app.add_option("--domain", o.domain, "DDS domain to publish on")->check(CLI::Range(0, 230))->capture_default_str();
   app.add_option("--rate", o.rate, "speed: 2 plays twice as fast (stamps scale too; a live node needs 1)")
-      ->check(CLI::Range(0.01, 100.0))->capture_default_str();
-  app.add_option("--loop", o.loops, "passes over the window (0: until stopped)")->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+  app.add_option("--loop", o.loops, "passes over the window (0: until stopped)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_flag("--loop-forever", loop_forever, "same as --loop 0");
   app.add_option("--topic,--topics", o.topics, "publish only this DDS topic (or MCAP channel topic); repeatable");
   app.add_option("--side", o.side, "publish only what this side published (state, announce, monitor, its clock half)")
       ->check(CLI::IsMember({"leader", "follower"}));
-  app.add_option("--from-domain", from_domain, "take the channels recorded from this DDS domain (a relay recording has two)")
+  app.add_option("--from-domain", from_domain,
+                 "take the channels recorded from this DDS domain (a relay recording has two)")
       ->check(CLI::Range(0, 230));
-  app.add_option("--start", o.start_s, "start this many seconds after the recording's first message")->check(CLI::NonNegativeNumber);
+  app.add_option("--start", o.start_s, "start this many seconds after the recording's first message")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--end", o.end_s, "stop this many seconds after the recording's first message (0: its end)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--paused", o.paused, "start paused; step with 's [N]', resume with 'p' on stdin");
   app.add_flag("--no-restamp", no_restamp, "publish the recorded stamps unchanged (a live node rejects them as stale)");
   app.add_option("--wait-match", o.wait_match_s, "wait up to S s for a reader of every topic before the first message")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--qos", qos_file, "QoS profile YAML (as the nodes'); default: the built-in profile")->check(CLI::ExistingFile);
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--qos", qos_file, "QoS profile YAML (as the nodes'); default: the built-in profile")
+      ->check(CLI::ExistingFile);
   app.add_flag("-q,--quiet", o.quiet, "no progress lines on stderr");
   try {
     app.parse(argc, argv);

@@ -1,10 +1,10 @@
 #include "replay.hpp"
 
-#include "timeline.hpp"
 #include "teleop/runtime/shutdown.hpp"
 #include "teleop/transport/participant.hpp"
 #include "teleop/transport/raw_capture.hpp"
 #include "teleop/transport/topics.hpp"
+#include "timeline.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -38,11 +38,16 @@ std::optional<tp::WireType> wire_type_of(const std::string& name) {
 // A recording made before channels carried a qos_class: the class of the type.
 const char* default_qos_class(tp::WireType t) {
   switch (t) {
-    case tp::WireType::task_space_state: return tp::kQosState;
-    case tp::WireType::session_announce: return tp::kQosAnnounce;
-    case tp::WireType::monitor_report: return tp::kQosMonitor;
-    case tp::WireType::clock_sync: return tp::kQosClockSync;
-    case tp::WireType::operator_command: return tp::kQosCommand;
+    case tp::WireType::task_space_state:
+      return tp::kQosState;
+    case tp::WireType::session_announce:
+      return tp::kQosAnnounce;
+    case tp::WireType::monitor_report:
+      return tp::kQosMonitor;
+    case tp::WireType::clock_sync:
+      return tp::kQosClockSync;
+    case tp::WireType::operator_command:
+      return tp::kQosCommand;
   }
   return tp::kQosState;
 }
@@ -93,11 +98,21 @@ struct Output {
 void open_writer(tp::Participant& part, const tp::TopicQos& q, Output& out) {
   const std::string& topic = out.plan->dds_topic;
   switch (out.plan->type) {
-    case tp::WireType::task_space_state: out.state.emplace(part.make_writer<tp::TaskSpaceState>(topic, q)); break;
-    case tp::WireType::session_announce: out.announce.emplace(part.make_writer<tp::SessionAnnounce>(topic, q)); break;
-    case tp::WireType::monitor_report: out.monitor.emplace(part.make_writer<tp::MonitorReport>(topic, q)); break;
-    case tp::WireType::clock_sync: out.clock.emplace(part.make_writer<tp::ClockSync>(topic, q)); break;
-    case tp::WireType::operator_command: out.command.emplace(part.make_writer<tp::OperatorCommand>(topic, q)); break;
+    case tp::WireType::task_space_state:
+      out.state.emplace(part.make_writer<tp::TaskSpaceState>(topic, q));
+      break;
+    case tp::WireType::session_announce:
+      out.announce.emplace(part.make_writer<tp::SessionAnnounce>(topic, q));
+      break;
+    case tp::WireType::monitor_report:
+      out.monitor.emplace(part.make_writer<tp::MonitorReport>(topic, q));
+      break;
+    case tp::WireType::clock_sync:
+      out.clock.emplace(part.make_writer<tp::ClockSync>(topic, q));
+      break;
+    case tp::WireType::operator_command:
+      out.command.emplace(part.make_writer<tp::OperatorCommand>(topic, q));
+      break;
   }
 }
 
@@ -153,14 +168,18 @@ void publish(Output& out, const record::MessageView& msg, const Timeline& tl, bo
       break;
     }
   }
-  if (!decoded) ++out.decode_failures;
-  else if (!written) ++out.write_failures;
-  else ++out.published;
+  if (!decoded)
+    ++out.decode_failures;
+  else if (!written)
+    ++out.write_failures;
+  else
+    ++out.published;
 }
 
 double percentile(std::vector<std::int64_t>& v, double p) {
   if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), p * static_cast<double>(v.size() - 1)));
+  const auto k = static_cast<std::size_t>(
+      std::min<double>(static_cast<double>(v.size() - 1), p * static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return static_cast<double>(v[k]) * 1e-6;
 }
@@ -213,9 +232,11 @@ std::string make_plan(const record::McapReader& reader, const ReplayOptions& o, 
   for (const std::string& t : o.topics) {
     const bool found = std::any_of(out.channels.begin(), out.channels.end(),
                                    [&](const PlannedChannel& p) { return p.dds_topic == t || p.mcap_topic == t; });
-    if (!found) return "--topic " + t + " is not in the selection from " + o.file + "; recorded teleop topics:" + known_list();
+    if (!found)
+      return "--topic " + t + " is not in the selection from " + o.file + "; recorded teleop topics:" + known_list();
   }
-  if (out.channels.empty()) return "nothing to replay from " + o.file + " with these filters; recorded teleop topics:" + known_list();
+  if (out.channels.empty())
+    return "nothing to replay from " + o.file + " with these filters; recorded teleop topics:" + known_list();
   // One DDS topic from two sources (the two sides of a relay): which one to publish is the user's choice.
   std::map<std::string, std::set<int>> domains;
   for (const auto& p : out.channels) domains[p.dds_topic].insert(p.source_domain);
@@ -264,7 +285,8 @@ std::string run_replay(const record::McapReader& reader, const Plan& plan, const
   std::string unmatched;
   for (const auto& w : outs)
     if (w.matched() == 0) unmatched += " " + w.plan->dds_topic;
-  if (!o.quiet && !unmatched.empty()) std::fprintf(stderr, "teleop_replay: no reader yet of%s (publishing anyway)\n", unmatched.c_str());
+  if (!o.quiet && !unmatched.empty())
+    std::fprintf(stderr, "teleop_replay: no reader yet of%s (publishing anyway)\n", unmatched.c_str());
 
   std::vector<std::string> mcap_topics;
   for (const auto& p : plan.channels) mcap_topics.push_back(p.mcap_topic);
@@ -359,19 +381,20 @@ std::string run_replay(const record::McapReader& reader, const Plan& plan, const
                      {"seq_rebased", w.seq.rebased()},
                      {"matched", w.matched()}});
   }
-  nlohmann::json j = {{"file", o.file},
-                      {"dds", tp::to_string(o.vendor)},
-                      {"domain", o.domain},
-                      {"rate", o.rate},
-                      {"restamp", o.restamp},
-                      {"window_s", window_s},
-                      {"passes", passes},
-                      {"messages", handled},
-                      {"published", published},
-                      {"stopped", stopped},
-                      {"lateness_ms", {{"p50", percentile(lateness, 0.5)}, {"p99", percentile(lateness, 0.99)},
-                                       {"max", percentile(lateness, 1.0)}}},
-                      {"channels", chans}};
+  nlohmann::json j = {
+      {"file", o.file},
+      {"dds", tp::to_string(o.vendor)},
+      {"domain", o.domain},
+      {"rate", o.rate},
+      {"restamp", o.restamp},
+      {"window_s", window_s},
+      {"passes", passes},
+      {"messages", handled},
+      {"published", published},
+      {"stopped", stopped},
+      {"lateness_ms",
+       {{"p50", percentile(lateness, 0.5)}, {"p99", percentile(lateness, 0.99)}, {"max", percentile(lateness, 1.0)}}},
+      {"channels", chans}};
   if (!error.empty()) j["error"] = error;
   return j.dump();
 }

@@ -21,7 +21,7 @@ struct ReplayOptions {
   transport::Vendor vendor{transport::Vendor::fastdds};
   int domain{0};
   double rate{1.0};
-  int loops{1};                    // passes over the window; 0: until stopped
+  int loops{1};                     // passes over the window; 0: until stopped
   std::vector<std::string> topics;  // DDS topics (or MCAP channel topics) to publish; empty: all
   std::string side;                 // "leader" | "follower": that side's topics; "" any
   std::optional<int> from_domain;   // the recording's source domain, when it holds several

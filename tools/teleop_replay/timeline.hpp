@@ -30,7 +30,9 @@ class Timeline {
     real_base_ += ns;
   }
   // Replay time (s) of a recorded instant, for progress lines.
-  [[nodiscard]] double replay_s(std::uint64_t log_ns) const noexcept { return static_cast<double>(scaled(log_ns)) * 1e-9; }
+  [[nodiscard]] double replay_s(std::uint64_t log_ns) const noexcept {
+    return static_cast<double>(scaled(log_ns)) * 1e-9;
+  }
   [[nodiscard]] double rate() const noexcept { return rate_; }
   [[nodiscard]] std::uint64_t window_start() const noexcept { return window_start_; }
 

@@ -41,17 +41,28 @@ void set_model_name(SessionAnnounce& a, const char* name) noexcept {
 
 const char* to_string(EventKind k) noexcept {
   switch (k) {
-    case EventKind::writer_matched: return "writer_matched";
-    case EventKind::writer_unmatched: return "writer_unmatched";
-    case EventKind::reader_matched: return "reader_matched";
-    case EventKind::reader_unmatched: return "reader_unmatched";
-    case EventKind::offered_deadline_missed: return "offered_deadline_missed";
-    case EventKind::requested_deadline_missed: return "requested_deadline_missed";
-    case EventKind::liveliness_lost: return "liveliness_lost";
-    case EventKind::liveliness_changed: return "liveliness_changed";
-    case EventKind::offered_incompatible_qos: return "offered_incompatible_qos";
-    case EventKind::requested_incompatible_qos: return "requested_incompatible_qos";
-    case EventKind::sample_lost: return "sample_lost";
+    case EventKind::writer_matched:
+      return "writer_matched";
+    case EventKind::writer_unmatched:
+      return "writer_unmatched";
+    case EventKind::reader_matched:
+      return "reader_matched";
+    case EventKind::reader_unmatched:
+      return "reader_unmatched";
+    case EventKind::offered_deadline_missed:
+      return "offered_deadline_missed";
+    case EventKind::requested_deadline_missed:
+      return "requested_deadline_missed";
+    case EventKind::liveliness_lost:
+      return "liveliness_lost";
+    case EventKind::liveliness_changed:
+      return "liveliness_changed";
+    case EventKind::offered_incompatible_qos:
+      return "offered_incompatible_qos";
+    case EventKind::requested_incompatible_qos:
+      return "requested_incompatible_qos";
+    case EventKind::sample_lost:
+      return "sample_lost";
   }
   return "unknown";
 }
@@ -60,24 +71,49 @@ namespace detail {
 
 const char* policy_name(Vendor vendor, std::uint32_t id) noexcept {
   // 0..22 are the DDS specification's ids, shared by both vendors; above, each has its own.
-  static constexpr const char* kStandard[] = {
-      "INVALID", "USER_DATA", "DURABILITY", "PRESENTATION", "DEADLINE", "LATENCY_BUDGET", "OWNERSHIP",
-      "OWNERSHIP_STRENGTH", "LIVELINESS", "TIME_BASED_FILTER", "PARTITION", "RELIABILITY", "DESTINATION_ORDER",
-      "HISTORY", "RESOURCE_LIMITS", "ENTITY_FACTORY", "WRITER_DATA_LIFECYCLE", "READER_DATA_LIFECYCLE",
-      "TOPIC_DATA", "GROUP_DATA", "TRANSPORT_PRIORITY", "LIFESPAN", "DURABILITY_SERVICE"};
+  static constexpr const char* kStandard[] = {"INVALID",
+                                              "USER_DATA",
+                                              "DURABILITY",
+                                              "PRESENTATION",
+                                              "DEADLINE",
+                                              "LATENCY_BUDGET",
+                                              "OWNERSHIP",
+                                              "OWNERSHIP_STRENGTH",
+                                              "LIVELINESS",
+                                              "TIME_BASED_FILTER",
+                                              "PARTITION",
+                                              "RELIABILITY",
+                                              "DESTINATION_ORDER",
+                                              "HISTORY",
+                                              "RESOURCE_LIMITS",
+                                              "ENTITY_FACTORY",
+                                              "WRITER_DATA_LIFECYCLE",
+                                              "READER_DATA_LIFECYCLE",
+                                              "TOPIC_DATA",
+                                              "GROUP_DATA",
+                                              "TRANSPORT_PRIORITY",
+                                              "LIFESPAN",
+                                              "DURABILITY_SERVICE"};
   if (id < std::size(kStandard)) return kStandard[id];
   if (vendor == Vendor::cyclonedds) {
     switch (id) {
-      case 23: return "PROPERTY";
-      case 24: return "TYPE_CONSISTENCY";
-      case 25: return "DATA_REPRESENTATION";
-      default: return "VENDOR_SPECIFIC";
+      case 23:
+        return "PROPERTY";
+      case 24:
+        return "TYPE_CONSISTENCY";
+      case 25:
+        return "DATA_REPRESENTATION";
+      default:
+        return "VENDOR_SPECIFIC";
     }
   }
   switch (id) {
-    case 23: return "DATA_REPRESENTATION";
-    case 24: return "TYPE_CONSISTENCY";
-    default: return "VENDOR_SPECIFIC";
+    case 23:
+      return "DATA_REPRESENTATION";
+    case 24:
+      return "TYPE_CONSISTENCY";
+    default:
+      return "VENDOR_SPECIFIC";
   }
 }
 

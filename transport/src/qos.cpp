@@ -43,7 +43,8 @@ std::int64_t duration_ms(const YAML::Node& node, const std::string& where, const
   } catch (const YAML::Exception&) {
     fail(where, field, "expected milliseconds or 'infinite', got '" + v + "'");
   }
-  if (!std::isfinite(ms) || ms <= 0.0) fail(where, field, "expected a positive number of milliseconds or 'infinite', got '" + v + "'");
+  if (!std::isfinite(ms) || ms <= 0.0)
+    fail(where, field, "expected a positive number of milliseconds or 'infinite', got '" + v + "'");
   return static_cast<std::int64_t>(std::llround(ms * 1e6));
 }
 
@@ -67,13 +68,15 @@ TopicQos parse_topic_qos(const YAML::Node& node, const std::string& where) {
   for (const auto& kv : node) {
     const auto key = kv.first.as<std::string>();
     if (!kKnown.count(key))
-      fail(where, key, "unknown field (known: reliability, durability, history, depth, deadline_ms, liveliness, lease_ms)");
+      fail(where, key,
+           "unknown field (known: reliability, durability, history, depth, deadline_ms, liveliness, lease_ms)");
   }
   TopicQos q;
   q.reliability = choose<Reliability>(node, where, "reliability",
                                       {{"best_effort", Reliability::best_effort}, {"reliable", Reliability::reliable}});
-  q.durability = choose<Durability>(node, where, "durability",
-                                    {{"volatile", Durability::volatile_}, {"transient_local", Durability::transient_local}});
+  q.durability =
+      choose<Durability>(node, where, "durability",
+                         {{"volatile", Durability::volatile_}, {"transient_local", Durability::transient_local}});
   q.history = choose<HistoryKind>(node, where, "history",
                                   {{"keep_last", HistoryKind::keep_last}, {"keep_all", HistoryKind::keep_all}});
   const std::string depth = scalar(node, where, "depth");
@@ -118,29 +121,64 @@ QosProfile load_qos_profile(const std::string& path) {
 QosProfile default_qos_profile() {
   constexpr std::int64_t ms = 1'000'000;
   QosProfile p;
-  p.topics[kQosState] = {Reliability::best_effort, Durability::volatile_, HistoryKind::keep_last, 4,
-                         50 * ms, LivelinessKind::automatic, 1000 * ms};
-  p.topics[kQosAnnounce] = {Reliability::reliable, Durability::transient_local, HistoryKind::keep_last, 1,
-                            kInfinite, LivelinessKind::automatic, 2000 * ms};
-  p.topics[kQosMonitor] = {Reliability::reliable, Durability::volatile_, HistoryKind::keep_last, 16,
-                           kInfinite, LivelinessKind::automatic, 2000 * ms};
-  p.topics[kQosClockSync] = {Reliability::best_effort, Durability::volatile_, HistoryKind::keep_last, 8,
-                             kInfinite, LivelinessKind::automatic, 2000 * ms};
-  p.topics[kQosPing] = {Reliability::best_effort, Durability::volatile_, HistoryKind::keep_last, 16,
-                        kInfinite, LivelinessKind::automatic, kInfinite};
-  p.topics[kQosCommand] = {Reliability::reliable, Durability::volatile_, HistoryKind::keep_last, 4,
-                           kInfinite, LivelinessKind::automatic, 2000 * ms};
+  p.topics[kQosState] = {Reliability::best_effort,
+                         Durability::volatile_,
+                         HistoryKind::keep_last,
+                         4,
+                         50 * ms,
+                         LivelinessKind::automatic,
+                         1000 * ms};
+  p.topics[kQosAnnounce] = {Reliability::reliable,
+                            Durability::transient_local,
+                            HistoryKind::keep_last,
+                            1,
+                            kInfinite,
+                            LivelinessKind::automatic,
+                            2000 * ms};
+  p.topics[kQosMonitor] = {Reliability::reliable,
+                           Durability::volatile_,
+                           HistoryKind::keep_last,
+                           16,
+                           kInfinite,
+                           LivelinessKind::automatic,
+                           2000 * ms};
+  p.topics[kQosClockSync] = {Reliability::best_effort,
+                             Durability::volatile_,
+                             HistoryKind::keep_last,
+                             8,
+                             kInfinite,
+                             LivelinessKind::automatic,
+                             2000 * ms};
+  p.topics[kQosPing] = {Reliability::best_effort,
+                        Durability::volatile_,
+                        HistoryKind::keep_last,
+                        16,
+                        kInfinite,
+                        LivelinessKind::automatic,
+                        kInfinite};
+  p.topics[kQosCommand] = {Reliability::reliable,
+                           Durability::volatile_,
+                           HistoryKind::keep_last,
+                           4,
+                           kInfinite,
+                           LivelinessKind::automatic,
+                           2000 * ms};
   return p;
 }
 
 const char* to_string(Reliability r) noexcept { return r == Reliability::reliable ? "reliable" : "best_effort"; }
-const char* to_string(Durability d) noexcept { return d == Durability::transient_local ? "transient_local" : "volatile"; }
+const char* to_string(Durability d) noexcept {
+  return d == Durability::transient_local ? "transient_local" : "volatile";
+}
 const char* to_string(HistoryKind h) noexcept { return h == HistoryKind::keep_all ? "keep_all" : "keep_last"; }
 const char* to_string(LivelinessKind l) noexcept {
   switch (l) {
-    case LivelinessKind::manual_by_participant: return "manual_by_participant";
-    case LivelinessKind::manual_by_topic: return "manual_by_topic";
-    default: return "automatic";
+    case LivelinessKind::manual_by_participant:
+      return "manual_by_participant";
+    case LivelinessKind::manual_by_topic:
+      return "manual_by_topic";
+    default:
+      return "automatic";
   }
 }
 

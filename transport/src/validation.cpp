@@ -8,14 +8,22 @@ namespace teleop::transport {
 
 const char* to_string(RejectReason r) noexcept {
   switch (r) {
-    case RejectReason::non_finite: return "non_finite";
-    case RejectReason::bad_dimension: return "bad_dimension";
-    case RejectReason::wrong_role: return "wrong_role";
-    case RejectReason::out_of_range: return "out_of_range";
-    case RejectReason::bad_count: return "bad_count";
-    case RejectReason::duplicate_seq: return "duplicate_seq";
-    case RejectReason::old_seq: return "old_seq";
-    case RejectReason::queue_full: return "queue_full";
+    case RejectReason::non_finite:
+      return "non_finite";
+    case RejectReason::bad_dimension:
+      return "bad_dimension";
+    case RejectReason::wrong_role:
+      return "wrong_role";
+    case RejectReason::out_of_range:
+      return "out_of_range";
+    case RejectReason::bad_count:
+      return "bad_count";
+    case RejectReason::duplicate_seq:
+      return "duplicate_seq";
+    case RejectReason::old_seq:
+      return "old_seq";
+    case RejectReason::queue_full:
+      return "queue_full";
   }
   return "unknown";
 }

@@ -20,8 +20,8 @@ namespace {
 void validate(const SubtaskParams& p, int dof, int task_dim, int num_bodies) {
   if (p.posture.enabled) {
     if (p.posture.q_rest.size() != dof)
-      bad("posture.q_rest", "expected " + std::to_string(dof) + " entries, got " +
-                                std::to_string(p.posture.q_rest.size()));
+      bad("posture.q_rest",
+          "expected " + std::to_string(dof) + " entries, got " + std::to_string(p.posture.q_rest.size()));
     if (p.posture.weights.size() != 0 && p.posture.weights.size() != dof)
       bad("posture.weights", "expected " + std::to_string(dof) + " entries");
     if (p.posture.gain < 0) bad("posture.gain", "must be >= 0");

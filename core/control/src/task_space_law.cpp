@@ -36,7 +36,9 @@ void validate(const LawParams& p, int dof, int task_dim, int num_params) {
   if (p.robust.gamma < 0) bad("robust.gamma", "must be >= 0");
   // The explicit law divides by its layer widths; the implicit one also takes 0 (set-valued).
   const bool implicit = p.discretization == Discretization::kImplicit;
-  const auto layer_ok = [implicit](double w) { return implicit ? (w >= 0 && std::isfinite(w)) : (w > 0 && std::isfinite(w)); };
+  const auto layer_ok = [implicit](double w) {
+    return implicit ? (w >= 0 && std::isfinite(w)) : (w > 0 && std::isfinite(w));
+  };
   const char* layer_why = implicit ? "must be >= 0 (0 = set-valued)" : "must be > 0 (the explicit law divides by it)";
   if (!layer_ok(p.robust.epsilon)) bad("robust.epsilon", layer_why);
   if (p.disturbance.enabled) {
@@ -56,7 +58,8 @@ void validate(const LawParams& p, int dof, int task_dim, int num_params) {
   if (!(p.limits.rate_max_per_s > 0)) bad("limits.rate_max_per_s", "must be > 0");
   if (!(p.pinv.det_threshold > 0) || p.pinv.mu_max < 0) bad("pinv", "need det_threshold > 0, mu_max >= 0");
   if (p.prediction_theta.size() != 0) {
-    if (p.prediction_theta.size() != num_params) bad("prediction_theta", size_msg(num_params, p.prediction_theta.size()));
+    if (p.prediction_theta.size() != num_params)
+      bad("prediction_theta", size_msg(num_params, p.prediction_theta.size()));
     if (!p.prediction_theta.allFinite() || (p.prediction_theta.array() < 0).any())
       bad("prediction_theta", "entries must be finite and >= 0");
   }
@@ -101,8 +104,7 @@ void TaskSpaceLaw::reset() noexcept {
   implicit_.reset();
 }
 
-const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const RemoteState& remote,
-                                    double dt) noexcept {
+const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const RemoteState& remote, double dt) noexcept {
   const int n = model_.dof();
   const LawParams& P = params_;
   LawOutput& o = out_;
@@ -112,7 +114,7 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
   const MatXQ& Jdot = data_.Jdot;
   o.X = data_.h;
   o.Xdot.noalias() = J * qdot;
-  o.e = remote.X - o.X;          // e_i = X_j(t - T_j) - X_i(t)
+  o.e = remote.X - o.X;           // e_i = X_j(t - T_j) - X_i(t)
   o.edot = remote.Xdot - o.Xdot;  // uses the delayed remote velocity (SEED_NOTES 3)
 
   MatQX Jp, Jpdot;
@@ -136,7 +138,7 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
     MatQ N = MatQ::Identity(n, n);
     N.noalias() -= Jp * J;
     VecX jpsi, jdpsi;
-    jpsi.noalias() = J * o.psi;      // task_dim entries
+    jpsi.noalias() = J * o.psi;  // task_dim entries
     jdpsi.noalias() = Jdot * o.psi;
     o.v.noalias() += N * o.psi;
     o.a.noalias() += N * psi_dot;

@@ -14,24 +14,29 @@ std::int64_t to_ns(double s) noexcept { return static_cast<std::int64_t>(std::ll
 double expected_mean_delay_s(const LinkProfile& p) noexcept {
   const auto& j = p.jitter;
   switch (j.kind) {
-    case JitterKind::kUniform: return p.delay_s + 0.5 * (j.min_s + j.max_s);
-    case JitterKind::kPareto: return p.delay_s + (j.shape > 1.0 ? j.scale_s / (j.shape - 1.0) : INFINITY);
+    case JitterKind::kUniform:
+      return p.delay_s + 0.5 * (j.min_s + j.max_s);
+    case JitterKind::kPareto:
+      return p.delay_s + (j.shape > 1.0 ? j.scale_s / (j.shape - 1.0) : INFINITY);
     case JitterKind::kNormal:
-    case JitterKind::kNone: break;
+    case JitterKind::kNone:
+      break;
   }
   return p.delay_s;  // normal: mean 0 (clipping at zero total delay ignored)
 }
 
 double expected_loss_rate(const LossConfig& l) noexcept {
   switch (l.kind) {
-    case LossKind::kIid: return l.p;
+    case LossKind::kIid:
+      return l.p;
     case LossKind::kGilbertElliott: {
       const double denom = l.p_good_bad + l.p_bad_good;
       if (denom <= 0.0) return l.loss_good;
       const double pi_bad = l.p_good_bad / denom;  // stationary P(bad)
       return (1.0 - pi_bad) * l.loss_good + pi_bad * l.loss_bad;
     }
-    case LossKind::kNone: break;
+    case LossKind::kNone:
+      break;
   }
   return 0.0;
 }
@@ -43,12 +48,14 @@ LinkModel::LinkModel(const LinkProfile& profile) : p_(profile), rng_(profile.see
 bool LinkModel::draw_loss() noexcept {
   const auto& l = p_.loss;
   switch (l.kind) {
-    case LossKind::kIid: return rng_.bernoulli(l.p);
+    case LossKind::kIid:
+      return rng_.bernoulli(l.p);
     case LossKind::kGilbertElliott:
       // State transition first, then loss drawn in the new state (standard GE chain).
       bad_ = bad_ ? !rng_.bernoulli(l.p_bad_good) : rng_.bernoulli(l.p_good_bad);
       return rng_.bernoulli(bad_ ? l.loss_bad : l.loss_good);
-    case LossKind::kNone: break;
+    case LossKind::kNone:
+      break;
   }
   return false;
 }
@@ -67,14 +74,19 @@ double LinkModel::draw_jitter_s() noexcept {
   }
   double x = 0.0;
   switch (j.kind) {
-    case JitterKind::kNormal: x = j.sigma_s * latent_; break;
-    case JitterKind::kUniform: x = j.min_s + (j.max_s - j.min_s) * normal_cdf(latent_); break;
+    case JitterKind::kNormal:
+      x = j.sigma_s * latent_;
+      break;
+    case JitterKind::kUniform:
+      x = j.min_s + (j.max_s - j.min_s) * normal_cdf(latent_);
+      break;
     case JitterKind::kPareto: {
       const double u = std::clamp(normal_cdf(latent_), 0.0, 1.0 - 1e-16);
       x = j.scale_s * (std::pow(1.0 - u, -1.0 / j.shape) - 1.0);
       break;
     }
-    case JitterKind::kNone: break;
+    case JitterKind::kNone:
+      break;
   }
   if (j.clip_s > 0.0) x = std::min(x, j.clip_s);
   return x;

@@ -17,16 +17,22 @@ namespace {
 using namespace yaml;
 
 JitterConfig parse_jitter(const YAML::Node& n, const Ctx& c) {
-  check_keys(n, c, {"kind", "min_s", "min_ms", "max_s", "max_ms", "sigma_s", "sigma_ms", "scale_s", "scale_ms",
-                    "shape", "correlation", "clip_s", "clip_ms"});
+  check_keys(n, c,
+             {"kind", "min_s", "min_ms", "max_s", "max_ms", "sigma_s", "sigma_ms", "scale_s", "scale_ms", "shape",
+              "correlation", "clip_s", "clip_ms"});
   JitterConfig j;
   if (!n["kind"]) c.sub("kind").error("missing (none, uniform, normal, pareto)");
   const auto kind = n["kind"].as<std::string>();
-  if (kind == "none") j.kind = JitterKind::kNone;
-  else if (kind == "uniform") j.kind = JitterKind::kUniform;
-  else if (kind == "normal") j.kind = JitterKind::kNormal;
-  else if (kind == "pareto") j.kind = JitterKind::kPareto;
-  else c.sub("kind").error("unknown jitter kind '" + kind + "' (none, uniform, normal, pareto)");
+  if (kind == "none")
+    j.kind = JitterKind::kNone;
+  else if (kind == "uniform")
+    j.kind = JitterKind::kUniform;
+  else if (kind == "normal")
+    j.kind = JitterKind::kNormal;
+  else if (kind == "pareto")
+    j.kind = JitterKind::kPareto;
+  else
+    c.sub("kind").error("unknown jitter kind '" + kind + "' (none, uniform, normal, pareto)");
   j.min_s = opt_time(n, c, "min").value_or(0.0);
   j.max_s = opt_time(n, c, "max").value_or(0.0);
   j.sigma_s = nonneg(opt_time(n, c, "sigma").value_or(0.0), c.sub("sigma_s"));
@@ -45,10 +51,14 @@ LossConfig parse_loss(const YAML::Node& n, const Ctx& c) {
   LossConfig l;
   if (!n["kind"]) c.sub("kind").error("missing (none, iid, gilbert_elliott)");
   const auto kind = n["kind"].as<std::string>();
-  if (kind == "none") l.kind = LossKind::kNone;
-  else if (kind == "iid") l.kind = LossKind::kIid;
-  else if (kind == "gilbert_elliott") l.kind = LossKind::kGilbertElliott;
-  else c.sub("kind").error("unknown loss kind '" + kind + "' (none, iid, gilbert_elliott)");
+  if (kind == "none")
+    l.kind = LossKind::kNone;
+  else if (kind == "iid")
+    l.kind = LossKind::kIid;
+  else if (kind == "gilbert_elliott")
+    l.kind = LossKind::kGilbertElliott;
+  else
+    c.sub("kind").error("unknown loss kind '" + kind + "' (none, iid, gilbert_elliott)");
   l.p = prob(n, c, "p", 0.0);
   l.p_good_bad = prob(n, c, "p_good_bad", 0.0);
   l.p_bad_good = prob(n, c, "p_bad_good", 1.0);
@@ -125,8 +135,10 @@ LinkProfiles parse_link_profiles(const YAML::Node& section, const std::string& f
   if (!section || section.IsNull()) return out;
   const Ctx c{file, field};
   check_keys(section, c, {"leader_to_follower", "follower_to_leader"});
-  out.leader_to_follower = parse_link_profile(section["leader_to_follower"], file, c.sub("leader_to_follower").field, 1);
-  out.follower_to_leader = parse_link_profile(section["follower_to_leader"], file, c.sub("follower_to_leader").field, 2);
+  out.leader_to_follower =
+      parse_link_profile(section["leader_to_follower"], file, c.sub("leader_to_follower").field, 1);
+  out.follower_to_leader =
+      parse_link_profile(section["follower_to_leader"], file, c.sub("follower_to_leader").field, 2);
   return out;
 }
 
@@ -134,15 +146,19 @@ PlayoutConfig parse_playout_config(const YAML::Node& node, const std::string& fi
   PlayoutConfig pc;
   if (!node || node.IsNull()) return pc;
   const Ctx c{file, field};
-  check_keys(node, c, {"delay_s", "delay_ms", "period_s", "period_ms", "bridge", "max_extrapolation_s",
-                       "max_extrapolation_ms", "gap_factor", "interpolate", "discard_late", "delay_slew", "capacity"});
+  check_keys(node, c,
+             {"delay_s", "delay_ms", "period_s", "period_ms", "bridge", "max_extrapolation_s", "max_extrapolation_ms",
+              "gap_factor", "interpolate", "discard_late", "delay_slew", "capacity"});
   pc.delay_s = nonneg(opt_time(node, c, "delay").value_or(pc.delay_s), c.sub("delay_s"));
   pc.period_s = positive(opt_time(node, c, "period").value_or(pc.period_s), c.sub("period_s"));
   if (const auto b = node["bridge"]) {
     const std::string v = as_string(b, c.sub("bridge"));
-    if (v == "hold") pc.bridge = BridgeMode::kHold;
-    else if (v == "extrapolate") pc.bridge = BridgeMode::kExtrapolate;
-    else c.sub("bridge").error("unknown bridge '" + v + "' (hold, extrapolate)");
+    if (v == "hold")
+      pc.bridge = BridgeMode::kHold;
+    else if (v == "extrapolate")
+      pc.bridge = BridgeMode::kExtrapolate;
+    else
+      c.sub("bridge").error("unknown bridge '" + v + "' (hold, extrapolate)");
   }
   pc.max_extrapolation_s =
       nonneg(opt_time(node, c, "max_extrapolation").value_or(pc.max_extrapolation_s), c.sub("max_extrapolation_s"));

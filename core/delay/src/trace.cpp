@@ -38,13 +38,18 @@ std::vector<double> parse_trace(std::istream& in, const std::string& name) {
     const char* first = t.data();
     const char* last = t.data() + t.size();
     const auto [ptr, ec] = std::from_chars(first, last, v);
-    if (ec != std::errc() || ptr == first) fail("expected a delay (e.g. 12.5, 12.5ms, 800us, 0.3s) or 'lost', got '" + t + "'");
+    if (ec != std::errc() || ptr == first)
+      fail("expected a delay (e.g. 12.5, 12.5ms, 800us, 0.3s) or 'lost', got '" + t + "'");
     const std::string unit = trim(std::string(ptr, last));
     double scale = 1e-3;
-    if (unit.empty() || unit == "ms") scale = 1e-3;
-    else if (unit == "us") scale = 1e-6;
-    else if (unit == "s") scale = 1.0;
-    else fail("unknown unit '" + unit + "' (use us, ms or s)");
+    if (unit.empty() || unit == "ms")
+      scale = 1e-3;
+    else if (unit == "us")
+      scale = 1e-6;
+    else if (unit == "s")
+      scale = 1.0;
+    else
+      fail("unknown unit '" + unit + "' (use us, ms or s)");
     if (!std::isfinite(v) || v < 0.0) fail("delay must be finite and >= 0, got '" + t + "'");
     out.push_back(v * scale);
   }

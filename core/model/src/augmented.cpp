@@ -74,14 +74,14 @@ void point_columns(const Ends& en, int na, const Vec2& p, const Vec2& pd, PointC
 }  // namespace
 
 Augmented::Augmented(std::string name, const AugmentedParams& p)
-    : BasisModel(std::move(name), static_cast<int>(p.segments.size()), 2, static_cast<int>(p.segments.size()),
-                 names(p), kinds(p.segments.size(), p.shared_elastic), theta(p)),
+    : BasisModel(std::move(name), static_cast<int>(p.segments.size()), 2, static_cast<int>(p.segments.size()), names(p),
+                 kinds(p.segments.size(), p.shared_elastic), theta(p)),
       p_(p) {}
 
 std::unique_ptr<Model> Augmented::with_params(const VecP& t) const {
   if (t.size() != num_params()) {
-    throw std::invalid_argument("augmented: wrong Theta size: expected " + std::to_string(num_params()) +
-                                ", got " + std::to_string(t.size()));
+    throw std::invalid_argument("augmented: wrong Theta size: expected " + std::to_string(num_params()) + ", got " +
+                                std::to_string(t.size()));
   }
   AugmentedParams p = p_;
   const int n = static_cast<int>(p.segments.size());
@@ -189,8 +189,8 @@ void Augmented::body_point_rate(const VecQ& q, const VecQ& qdot, int body, doubl
   planar::Frame f{p_.base_position, Vec2::Zero(), p_.base_angle, 0.0};
   Vec2 pt, pd;
   for (int i = 0; i <= body; ++i) {
-    planar::segment_point(p_.segments[static_cast<std::size_t>(i)].length, q[i], qdot[i], i == body ? s : 1.0, f,
-                          pt, pd, co[static_cast<std::size_t>(i)]);
+    planar::segment_point(p_.segments[static_cast<std::size_t>(i)].length, q[i], qdot[i], i == body ? s : 1.0, f, pt,
+                          pd, co[static_cast<std::size_t>(i)]);
     f = {pt, pd, f.beta + q[i], f.betad + qdot[i]};
   }
   p = pt;

@@ -7,10 +7,15 @@
 
 namespace teleop::model {
 
-BasisModel::BasisModel(std::string name, int dof, int task_dim, int bodies,
-                       std::vector<std::string> names, std::vector<ParamKind> kinds, VecP theta)
-    : name_(std::move(name)), dof_(dof), task_(task_dim), bodies_(bodies), names_(std::move(names)),
-      kinds_(std::move(kinds)), theta_(std::move(theta)) {
+BasisModel::BasisModel(std::string name, int dof, int task_dim, int bodies, std::vector<std::string> names,
+                       std::vector<ParamKind> kinds, VecP theta)
+    : name_(std::move(name)),
+      dof_(dof),
+      task_(task_dim),
+      bodies_(bodies),
+      names_(std::move(names)),
+      kinds_(std::move(kinds)),
+      theta_(std::move(theta)) {
   if (dof_ < 1 || dof_ > kMaxDof) throw std::invalid_argument("model dof out of range 1..36");
   if (task_ < 1 || task_ > kMaxTask) throw std::invalid_argument("model task dimension out of range 1..3");
   if (kinds_.size() != names_.size() || static_cast<int>(kinds_.size()) != theta_.size() ||
@@ -46,8 +51,12 @@ Data BasisModel::make_data() const {
         s->C[u] = MatQ::Zero(n, n);
         s->G[u] = VecQ::Zero(n);
         break;
-      case ParamKind::Stiffness: s->Kq[u] = VecQ::Zero(n); break;
-      case ParamKind::Damping: s->Bd[u] = VecQ::Zero(n); break;
+      case ParamKind::Stiffness:
+        s->Kq[u] = VecQ::Zero(n);
+        break;
+      case ParamKind::Damping:
+        s->Bd[u] = VecQ::Zero(n);
+        break;
     }
   }
   d.scratch = std::move(s);
@@ -121,7 +130,9 @@ void BasisModel::sum_dynamics(Data& d, const BasisScratch& s, const VecQ& qdot) 
         add_scaled(d.C.data(), th, s.C[u].data(), nn);
         add_scaled(d.G.data(), th, s.G[u].data(), n);
         break;
-      case ParamKind::Stiffness: add_scaled(d.Kq.data(), th, s.Kq[u].data(), n); break;
+      case ParamKind::Stiffness:
+        add_scaled(d.Kq.data(), th, s.Kq[u].data(), n);
+        break;
       case ParamKind::Damping:
         for (int r = 0; r < n; ++r) d.B(r, r) += th * s.Bd[u][r];
         break;
@@ -135,8 +146,7 @@ void BasisModel::compute_dynamics(Data& d, const VecQ& q, const VecQ& qdot) cons
   sum_dynamics(d, bases(d, q, qdot), qdot);
 }
 
-void BasisModel::compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, const VecQ& v,
-                                   const VecQ& a) const {
+void BasisModel::compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, const VecQ& v, const VecQ& a) const {
   eigen_assert(q.size() == dof_ && qdot.size() == dof_ && v.size() == dof_ && a.size() == dof_);
   const BasisScratch& s = bases(d, q, qdot);
   sum_dynamics(d, s, qdot);
@@ -178,12 +188,14 @@ std::unique_ptr<Model> BasisModel::with_params_sharing_bases(const VecP& theta) 
   auto m = with_params(theta);
   auto* b = dynamic_cast<BasisModel*>(m.get());
   // share_bases only links the caches (mutable here): this model's results are unchanged.
-  if (b != nullptr) (void)share_bases(const_cast<BasisModel&>(*this), *b);  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+  if (b != nullptr)
+    (void)share_bases(const_cast<BasisModel&>(*this), *b);  // NOLINT(cppcoreguidelines-pro-type-const-cast)
   return m;
 }
 
 bool share_bases(BasisModel& a, BasisModel& b) {
-  if (typeid(a) != typeid(b) || a.dof() != b.dof() || a.task_dim() != b.task_dim() || a.kinds_ != b.kinds_) return false;
+  if (typeid(a) != typeid(b) || a.dof() != b.dof() || a.task_dim() != b.task_dim() || a.kinds_ != b.kinds_)
+    return false;
   const int n = a.dof();
   Data da = a.make_data(), db = b.make_data();
   auto& sa = static_cast<BasisScratch&>(*da.scratch);
@@ -199,9 +211,15 @@ bool share_bases(BasisModel& a, BasisModel& b) {
     bool same = da.h == db.h && da.J == db.J && da.Jdot == db.Jdot;
     for (std::size_t j = 0; same && j < a.kinds_.size(); ++j) {
       switch (a.kinds_[j]) {
-        case ParamKind::Inertial: same = sa.M[j] == sb.M[j] && sa.C[j] == sb.C[j] && sa.G[j] == sb.G[j]; break;
-        case ParamKind::Stiffness: same = sa.Kq[j] == sb.Kq[j]; break;
-        case ParamKind::Damping: same = sa.Bd[j] == sb.Bd[j]; break;
+        case ParamKind::Inertial:
+          same = sa.M[j] == sb.M[j] && sa.C[j] == sb.C[j] && sa.G[j] == sb.G[j];
+          break;
+        case ParamKind::Stiffness:
+          same = sa.Kq[j] == sb.Kq[j];
+          break;
+        case ParamKind::Damping:
+          same = sa.Bd[j] == sb.Bd[j];
+          break;
       }
     }
     if (!same) return false;

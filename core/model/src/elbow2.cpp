@@ -42,10 +42,10 @@ Elbow2::Elbow2(std::string name, const Elbow2Params& p) : Elbow2(std::move(name)
 
 Elbow2::Elbow2(std::string name, const Elbow2Params& p, const std::array<double, 3>& theta_min)
     : BasisModel(std::move(name), 2, 2, 2, theta_names(p.theta_set),
-                 std::vector<ParamKind>(p.theta_set == Elbow2Params::ThetaSet::Minimal ? 3 : 4,
-                                        ParamKind::Inertial),
+                 std::vector<ParamKind>(p.theta_set == Elbow2Params::ThetaSet::Minimal ? 3 : 4, ParamKind::Inertial),
                  theta_values(p, theta_min)),
-      p_(p), theta_min_(theta_min) {}
+      p_(p),
+      theta_min_(theta_min) {}
 
 std::array<double, 3> Elbow2::minimal_params() const { return theta_min_; }
 
@@ -80,8 +80,7 @@ void Elbow2::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) const 
   d.h << l1 * c1 + l2 * c12, l1 * s1 + l2 * s12;
   // A.3 erratum: the matrix printed as J^T is J (rows x, y).
   d.J << -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12;
-  d.Jdot << -l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12, -l1 * s1 * w1 - l2 * s12 * w12,
-      -l2 * s12 * w12;
+  d.Jdot << -l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12, -l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12;
 }
 
 void Elbow2::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const VecQ& qdot) const {

@@ -27,8 +27,8 @@ Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRota
 Matrix3d rot_x(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitX()).toRotationMatrix(); }
 
 // Columns j < n of J and Jdot for a point p (or a direction) carried by link n-1.
-void columns(const auto& c, int n, const Vector3d& p, const Vector3d& pdot, bool is_direction,
-             PointColumns<3>& j, PointColumns<3>& jd) {
+void columns(const auto& c, int n, const Vector3d& p, const Vector3d& pdot, bool is_direction, PointColumns<3>& j,
+             PointColumns<3>& jd) {
   for (int k = 0; k < n; ++k) {
     const auto uk = static_cast<std::size_t>(k);
     const Vector3d z = c.R[uk].col(2);

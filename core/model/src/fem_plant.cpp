@@ -15,7 +15,8 @@ using planar::Vec2;
 
 int dof_of(const FemPlantParams& p) {
   const auto n = p.segments.size();
-  if (n < 1 || p.links_per_segment < 1 || n * static_cast<std::size_t>(p.links_per_segment) > static_cast<std::size_t>(kMaxDof)) {
+  if (n < 1 || p.links_per_segment < 1 ||
+      n * static_cast<std::size_t>(p.links_per_segment) > static_cast<std::size_t>(kMaxDof)) {
     throw std::invalid_argument("fem_plant: need 1.. segments with segments x links_per_segment <= 36");
   }
   if (n + 2 > static_cast<std::size_t>(kMaxParams)) throw std::invalid_argument("fem_plant: too many segments");
@@ -66,8 +67,8 @@ FemPlant::FemPlant(std::string name, const FemPlantParams& p)
 
 std::unique_ptr<Model> FemPlant::with_params(const VecP& t) const {
   if (t.size() != num_params()) {
-    throw std::invalid_argument("fem_plant: wrong Theta size: expected " + std::to_string(num_params()) +
-                                ", got " + std::to_string(t.size()));
+    throw std::invalid_argument("fem_plant: wrong Theta size: expected " + std::to_string(num_params()) + ", got " +
+                                std::to_string(t.size()));
   }
   FemPlantParams p = p_;
   const int n = num_segments();

@@ -51,8 +51,7 @@ inline ArcPoint arc_point(double L, double q, double qd, double s, double c, dou
 
 // Point at arc fraction s of a segment (length L, curvature q, rate qd) starting at `base`:
 // position p, velocity pd, and the segment's own coordinate column there (pivot form).
-inline void segment_point(double L, double q, double qd, double s, const Frame& base, Vec2& p, Vec2& pd,
-                          Coord& own) {
+inline void segment_point(double L, double q, double qd, double s, const Frame& base, Vec2& p, Vec2& pd, Coord& own) {
   const ArcPoint a = arc_point(L, q, qd, s, std::cos(base.beta), std::sin(base.beta), base.betad);
   p = base.e + a.r;
   pd = base.ed + a.rd;

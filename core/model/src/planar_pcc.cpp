@@ -26,7 +26,8 @@ std::vector<std::string> pcc_theta_names(std::size_t n, bool shared, const std::
 
 void check_pcc_segments(const std::vector<PccSegment>& segs, bool shared, std::size_t extra, const char* who) {
   const std::string w(who);
-  if (segs.empty() || segs.size() > static_cast<std::size_t>(kMaxDof)) throw std::invalid_argument(w + ": need 1..36 segments");
+  if (segs.empty() || segs.size() > static_cast<std::size_t>(kMaxDof))
+    throw std::invalid_argument(w + ": need 1..36 segments");
   for (const auto& s : segs) {
     if (!(s.length > 0.0) || s.diameter < 0.0 || s.mass < 0.0 || s.stiffness < 0.0 || s.damping < 0.0) {
       throw std::invalid_argument(w + ": segment length must be > 0, diameter/mass/k/beta >= 0");
@@ -74,12 +75,13 @@ PlanarPcc::PlanarPcc(std::string name, const PlanarPccParams& p)
     : BasisModel(std::move(name), static_cast<int>(p.segments.size()), 2, static_cast<int>(p.segments.size()),
                  detail::pcc_theta_names(p.segments.size(), p.shared_elastic, {}),
                  kinds(p.segments.size(), p.shared_elastic), theta(p)),
-      p_(p), quad_(gauss_legendre_01(p.quadrature_order)) {}
+      p_(p),
+      quad_(gauss_legendre_01(p.quadrature_order)) {}
 
 std::unique_ptr<Model> PlanarPcc::with_params(const VecP& t) const {
   if (t.size() != num_params()) {
-    throw std::invalid_argument("planar_pcc: wrong Theta size: expected " + std::to_string(num_params()) +
-                                ", got " + std::to_string(t.size()));
+    throw std::invalid_argument("planar_pcc: wrong Theta size: expected " + std::to_string(num_params()) + ", got " +
+                                std::to_string(t.size()));
   }
   PlanarPccParams p = p_;
   const int n = static_cast<int>(p.segments.size());

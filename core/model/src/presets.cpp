@@ -101,8 +101,8 @@ FemPlantParams fem3_sim_params() {
 }
 
 const std::vector<std::string>& list_presets() {
-  static const std::vector<std::string> names{"elbow2_sim",   "elbow2_exp",      "elbow3_sim",
-                                              "planar3_sim",  "planar3_exp",     "spatial2_sim",
+  static const std::vector<std::string> names{"elbow2_sim",      "elbow2_exp",     "elbow3_sim",
+                                              "planar3_sim",     "planar3_exp",    "spatial2_sim",
                                               "spatial2_sim_cv", "augmented3_sim", "fem3_sim"};
   return names;
 }
@@ -123,13 +123,13 @@ std::unique_ptr<Model> make_preset(std::string_view name) {
 }
 
 std::optional<VecP> preset_nominal_theta(std::string_view name) {
-  if (name == "elbow2_sim") return vec({1.0, 1.0, 1.0});               // 2.5.3 Theta_m(0)
-  if (name == "elbow2_exp") return vec({0.05, 0.05, 0.001, 0.001});    // 4.6 Theta_r^0
-  if (name == "elbow3_sim") return vec({0.5, 0.5});                    // 4.5 Theta_r^0
+  if (name == "elbow2_sim") return vec({1.0, 1.0, 1.0});                                        // 2.5.3 Theta_m(0)
+  if (name == "elbow2_exp") return vec({0.05, 0.05, 0.001, 0.001});                             // 4.6 Theta_r^0
+  if (name == "elbow3_sim") return vec({0.5, 0.5});                                             // 4.5 Theta_r^0
   if (name == "spatial2_sim" || name == "spatial2_sim_cv") return vec({1.25, 1.0, 0.5, 0.75});  // 4.5 Theta_s^0
-  if (name == "planar3_sim") return vec({4.0, 4.0, 4.0, 0.5, 1.0});     // 3.4.1 Theta_0
-  if (name == "planar3_exp") return vec({0.5, 0.5, 0.5, 2.0, 1.0});     // 4.6 Theta_s^0
-  if (name == "augmented3_sim") return vec({1, 1, 1, 1, 1, 1});        // 2.5.3 Theta_s(0)
+  if (name == "planar3_sim") return vec({4.0, 4.0, 4.0, 0.5, 1.0});                             // 3.4.1 Theta_0
+  if (name == "planar3_exp") return vec({0.5, 0.5, 0.5, 2.0, 1.0});                             // 4.6 Theta_s^0
+  if (name == "augmented3_sim") return vec({1, 1, 1, 1, 1, 1});                                 // 2.5.3 Theta_s(0)
   return std::nullopt;
 }
 

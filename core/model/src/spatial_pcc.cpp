@@ -80,15 +80,16 @@ using Eigen::Vector3d;
 SpatialPcc::SpatialPcc(std::string name, const SpatialPccParams& p)
     : BasisModel(std::move(name), 2 * checked_segments(p), 3, static_cast<int>(p.segments.size()), names_of(p),
                  kinds_of(p), theta_of(p)),
-      p_(p), quad_(gauss_legendre_01(p.quadrature_order)) {
+      p_(p),
+      quad_(gauss_legendre_01(p.quadrature_order)) {
   base_R_ = (Eigen::AngleAxisd(p.phi_base, Vector3d::UnitZ()) * Eigen::AngleAxisd(p.alpha_base, Vector3d::UnitY()))
                 .toRotationMatrix();
 }
 
 std::unique_ptr<Model> SpatialPcc::with_params(const VecP& theta) const {
   if (theta.size() != num_params()) {
-    throw std::invalid_argument("spatial_pcc: wrong Theta size: expected " + std::to_string(num_params()) +
-                                ", got " + std::to_string(theta.size()));
+    throw std::invalid_argument("spatial_pcc: wrong Theta size: expected " + std::to_string(num_params()) + ", got " +
+                                std::to_string(theta.size()));
   }
   SpatialPccParams p = p_;
   const int n = static_cast<int>(p.segments.size());
@@ -162,8 +163,7 @@ void SpatialPcc::compute_kinematics(Data& d, const VecQ& q, const VecQ& qdot) co
   Frame f{base_R_, p_.base_position, Vector3d::Zero(), Vector3d::Zero()};
   for (int i = 0; i < n; ++i) {
     Frame e;
-    segment_point(i, 1.0, f, q, qdot, e, tw[static_cast<std::size_t>(2 * i)],
-                  tw[static_cast<std::size_t>(2 * i + 1)]);
+    segment_point(i, 1.0, f, q, qdot, e, tw[static_cast<std::size_t>(2 * i)], tw[static_cast<std::size_t>(2 * i + 1)]);
     f = e;
   }
   d.h = f.o;
@@ -209,8 +209,7 @@ void SpatialPcc::compute_bases(Data& d, BasisScratch& s, const VecQ& q, const Ve
       }
     }
     Frame e;
-    segment_point(i, 1.0, f, q, qdot, e, tw[static_cast<std::size_t>(2 * i)],
-                  tw[static_cast<std::size_t>(2 * i + 1)]);
+    segment_point(i, 1.0, f, q, qdot, e, tw[static_cast<std::size_t>(2 * i)], tw[static_cast<std::size_t>(2 * i + 1)]);
     f = e;
   }
   d.h = f.o;
@@ -278,8 +277,7 @@ void SpatialPcc::body_point_rate(const VecQ& q, const VecQ& qdot, int body, doub
   Frame f{base_R_, p_.base_position, Vector3d::Zero(), Vector3d::Zero()};
   for (int i = 0; i < body; ++i) {
     Frame e;
-    segment_point(i, 1.0, f, q, qdot, e, tw[static_cast<std::size_t>(2 * i)],
-                  tw[static_cast<std::size_t>(2 * i + 1)]);
+    segment_point(i, 1.0, f, q, qdot, e, tw[static_cast<std::size_t>(2 * i)], tw[static_cast<std::size_t>(2 * i + 1)]);
     f = e;
   }
   Frame e;

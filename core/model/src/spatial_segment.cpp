@@ -72,7 +72,7 @@ void local_bend_vector(double L, double s, double u, double v, double ud, double
   out.dt[1] = Vector3d(L * k4 * uv, L * (Bs2 + k4 * vv), L * k3 * v);
   out.tdot = out.dt[0] * ud + out.dt[1] * vd;
   const double k4d = 2.0 * s4 * Bpd, k3d = 2.0 * s3 * Apd, Bds2 = Bd * s2;  // their rates
-  const double xy_d = k4d * uv + k4 * uvd;                                 // d/dt (2 s^4 u v S2')
+  const double xy_d = k4d * uv + k4 * uvd;                                  // d/dt (2 s^4 u v S2')
   out.dtdot[0] = Vector3d(L * (Bds2 + k4d * uu + 2.0 * k4 * u * ud), L * xy_d, L * (k3d * u + k3 * ud));
   out.dtdot[1] = Vector3d(L * xy_d, L * (Bds2 + k4d * vv + 2.0 * k4 * v * vd), L * (k3d * v + k3 * vd));
   const double Cs3 = C * s3, Cds3 = Cd * s3;

@@ -9,7 +9,8 @@ namespace {
 using namespace teleop::delay::yaml;
 
 void time_field(const YAML::Node& n, const Ctx& c, const char* key, double& out, bool strictly_positive = false) {
-  if (const auto v = opt_time(n, c, key)) out = strictly_positive ? positive(*v, c.sub(std::string(key) + "_s")) : nonneg(*v, c.sub(std::string(key) + "_s"));
+  if (const auto v = opt_time(n, c, key))
+    out = strictly_positive ? positive(*v, c.sub(std::string(key) + "_s")) : nonneg(*v, c.sub(std::string(key) + "_s"));
 }
 void num_field(const YAML::Node& n, const Ctx& c, const char* key, double& out, bool strictly_positive = false) {
   if (const auto v = opt_double(n, c, key)) out = strictly_positive ? positive(*v, c.sub(key)) : nonneg(*v, c.sub(key));
@@ -20,8 +21,9 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
   MonitorSettings m;
   if (!node || node.IsNull()) return m;
   const Ctx c{file, field};
-  check_keys(node, c, {"model", "dissipation", "bound", "late_window", "inertia_uncertainty", "chatter", "frozen", "lambda_scheduler",
-                       "passivity", "supervisor"});
+  check_keys(node, c,
+             {"model", "dissipation", "bound", "late_window", "inertia_uncertainty", "chatter", "frozen",
+              "lambda_scheduler", "passivity", "supervisor"});
   if (const auto iu = node["inertia_uncertainty"]) {
     const Ctx ci = c.sub("inertia_uncertainty");
     if (!(iu.IsScalar() && iu.Scalar() == "auto")) {
@@ -40,13 +42,17 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
   }
   if (const auto v = node["model"]) {
     const std::string s = as_string(v, c.sub("model"));
-    if (s == "truth") m.model_is_truth = true;
-    else if (s == "nominal") m.model_is_truth = false;
-    else c.sub("model").error("unknown model '" + s + "' (truth, nominal)");
+    if (s == "truth")
+      m.model_is_truth = true;
+    else if (s == "nominal")
+      m.model_is_truth = false;
+    else
+      c.sub("model").error("unknown model '" + s + "' (truth, nominal)");
   }
   if (const auto d = node["dissipation"]) {
     const Ctx cd = c.sub("dissipation");
-    check_keys(d, cd, {"window_s", "window_ms", "max_gap_s", "max_gap_ms", "period_s", "period_ms", "abs_tol", "rel_tol"});
+    check_keys(d, cd,
+               {"window_s", "window_ms", "max_gap_s", "max_gap_ms", "period_s", "period_ms", "abs_tol", "rel_tol"});
     time_field(d, cd, "window", m.dissipation.window_s, true);
     time_field(d, cd, "max_gap", m.dissipation.max_gap_s, true);
     time_field(d, cd, "period", m.dissipation.period_s, true);
@@ -111,10 +117,11 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
   }
   if (const auto s = node["supervisor"]) {
     const Ctx cs = c.sub("supervisor");
-    check_keys(s, cs, {"sync_settle_s", "sync_settle_ms", "ramp_up_s", "ramp_up_ms", "ramp_down_s", "ramp_down_ms",
-                       "late_degrade", "late_recover", "late_hold", "recover_clear_s", "recover_clear_ms",
-                       "degraded_min_s", "degraded_min_ms", "violation_hold_s", "violation_hold_ms",
-                       "degrade_lambda_factor", "leader_damping", "degraded_leader_damping"});
+    check_keys(s, cs,
+               {"sync_settle_s", "sync_settle_ms", "ramp_up_s", "ramp_up_ms", "ramp_down_s", "ramp_down_ms",
+                "late_degrade", "late_recover", "late_hold", "recover_clear_s", "recover_clear_ms", "degraded_min_s",
+                "degraded_min_ms", "violation_hold_s", "violation_hold_ms", "degrade_lambda_factor", "leader_damping",
+                "degraded_leader_damping"});
     auto& sc = m.supervisor;
     time_field(s, cs, "sync_settle", sc.sync_settle_s);
     time_field(s, cs, "ramp_up", sc.ramp_up_s);

@@ -54,10 +54,14 @@ const SupervisorOutputs& Supervisor::step(double t, double dt, const SupervisorI
       }
       break;
     case Mode::kRun:
-      if (!in.peer_alive) go(t, Mode::kHold, Cause::kPeerLost);
-      else if (in.late_rate >= cfg_.late_hold) go(t, Mode::kHold, Cause::kLateRate);
-      else if (in.late_rate >= cfg_.late_degrade) go(t, Mode::kDegraded, Cause::kLateRate);
-      else if (v != Cause::kNone) go(t, Mode::kDegraded, v);
+      if (!in.peer_alive)
+        go(t, Mode::kHold, Cause::kPeerLost);
+      else if (in.late_rate >= cfg_.late_hold)
+        go(t, Mode::kHold, Cause::kLateRate);
+      else if (in.late_rate >= cfg_.late_degrade)
+        go(t, Mode::kDegraded, Cause::kLateRate);
+      else if (v != Cause::kNone)
+        go(t, Mode::kDegraded, v);
       break;
     case Mode::kDegraded:
       if (!in.peer_alive) {
@@ -114,8 +118,10 @@ const SupervisorOutputs& Supervisor::step(double t, double dt, const SupervisorI
   out_.actuators_off = m == Mode::kFault;
   out_.leader_damping = 0.0;
   if (cfg_.role == Role::kLeader) {
-    if (!coupled) out_.leader_damping = cfg_.leader_damping;
-    else if (m == Mode::kDegraded) out_.leader_damping = cfg_.degraded_leader_damping;
+    if (!coupled)
+      out_.leader_damping = cfg_.leader_damping;
+    else if (m == Mode::kDegraded)
+      out_.leader_damping = cfg_.degraded_leader_damping;
   }
   return out_;
 }

@@ -14,12 +14,13 @@
 namespace em = teleop::sim::emulators;
 
 int main(int argc, char** argv) {
-  CLI::App app{"NatNet server emulator: answers NAT_CONNECT/keep-alive, NAT_REQUEST_MODELDEF (marker set \"rig\",\n"
-               "rigid bodies \"base\", \"segment_1\", ...) and NAT_REQUEST (\"Bitstream,M.m\" switches the stream version\n"
-               "as Motive 3.x does; refused with a response in multicast or for an unsupported version), streams\n"
-               "FRAMEOFDATA (NatNet 3.0, 3.1, 4.0, 4.1: docs/bridge.md) unicast or multicast, with configurable rate,\n"
-               "noise, latency, dropouts and occlusions. Motion:\n"
-               "q_i(t) = amplitude sin(2 pi t / period + i) (planar); theta_i = |that| + 0.05, phi_i = 0.5 t + i (spatial)."};
+  CLI::App app{
+      "NatNet server emulator: answers NAT_CONNECT/keep-alive, NAT_REQUEST_MODELDEF (marker set \"rig\",\n"
+      "rigid bodies \"base\", \"segment_1\", ...) and NAT_REQUEST (\"Bitstream,M.m\" switches the stream version\n"
+      "as Motive 3.x does; refused with a response in multicast or for an unsupported version), streams\n"
+      "FRAMEOFDATA (NatNet 3.0, 3.1, 4.0, 4.1: docs/bridge.md) unicast or multicast, with configurable rate,\n"
+      "noise, latency, dropouts and occlusions. Motion:\n"
+      "q_i(t) = amplitude sin(2 pi t / period + i) (planar); theta_i = |that| + 0.05, phi_i = 0.5 t + i (spatial)."};
   em::NatNetServerConfig nc;
   std::string version = "4.1", mode = "planar";
   int segments = 3;
@@ -80,8 +81,10 @@ int main(int argc, char** argv) {
             q[static_cast<std::size_t>(i)] = s;
           }
         }
-        if (spatial) em::spatial_frame(geo, q, frame);
-        else em::planar_frame(geo, q, frame);
+        if (spatial)
+          em::spatial_frame(geo, q, frame);
+        else
+          em::planar_frame(geo, q, frame);
         server.publish(frame, now);
         next_frame += 1.0 / rate_hz;
       }

@@ -29,12 +29,16 @@ namespace {
 struct AnyPlant {
   std::variant<em::PneumaticPlant, em::PccRig> p;
   void step(std::span<const std::uint16_t> duty) {
-    if (auto* s = std::get_if<em::PneumaticPlant>(&p)) s->step(1e-3, duty);
-    else std::get<em::PccRig>(p).step(duty);
+    if (auto* s = std::get_if<em::PneumaticPlant>(&p))
+      s->step(1e-3, duty);
+    else
+      std::get<em::PccRig>(p).step(duty);
   }
   void reset() {
-    if (auto* s = std::get_if<em::PneumaticPlant>(&p)) s->reset();
-    else std::get<em::PccRig>(p).reset();
+    if (auto* s = std::get_if<em::PneumaticPlant>(&p))
+      s->reset();
+    else
+      std::get<em::PccRig>(p).reset();
   }
   [[nodiscard]] std::span<const double> curvature() const {
     if (const auto* s = std::get_if<em::PneumaticPlant>(&p)) return s->curvature();
@@ -88,10 +92,11 @@ double true_stiffness(const em::PccRig& rig) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Pneumatic-unit emulator: the board protocol (bridge/PROTOCOL.md) on a pseudo-terminal, with\n"
-               "watchdog, faults, valve dead time, pressure lag and torque play, driving the PCC plant of a\n"
-               "scenario's follower (--scenario, the HIL rig: docs/hil.md) or, without it, a first-order\n"
-               "soft-plant stand-in; optionally a NatNet server streaming the plant's markers and rigid bodies."};
+  CLI::App app{
+      "Pneumatic-unit emulator: the board protocol (bridge/PROTOCOL.md) on a pseudo-terminal, with\n"
+      "watchdog, faults, valve dead time, pressure lag and torque play, driving the PCC plant of a\n"
+      "scenario's follower (--scenario, the HIL rig: docs/hil.md) or, without it, a first-order\n"
+      "soft-plant stand-in; optionally a NatNet server streaming the plant's markers and rigid bodies."};
   std::string link = "/tmp/teleop_pneumatic";
   std::uint32_t boot_delay_ms = 300;
   em::PneumaticPlantConfig pc;
@@ -114,8 +119,8 @@ int main(int argc, char** argv) {
                       ->check(CLI::Range(1, 6));
   app.add_option("--boot-delay-ms", boot_delay_ms, "bootloader delay between port open and HELLO");
   auto* dead_opt = app.add_option("--dead-time-ms", dead_ms, "valve/tubing dead time (default 20, or the scenario's)");
-  auto* ptau_opt =
-      app.add_option("--pressure-tau-ms", ptau_ms, "compartment pressure time constant (default 80, or the scenario's)");
+  auto* ptau_opt = app.add_option("--pressure-tau-ms", ptau_ms,
+                                  "compartment pressure time constant (default 80, or the scenario's)");
   app.add_option("--curvature-tau-ms", ctau_ms, "stand-in only: curvature response time constant");
   app.add_option("--hysteresis", pc.hysteresis_rad, "stand-in only: play-operator half width on curvature [rad]");
   app.add_option("--torque-play", torque_play, "with --scenario: play-operator half width on the torque [Nm]")
@@ -157,7 +162,8 @@ int main(int argc, char** argv) {
       // actuator has are the emulated valves' (docs/hil.md), unless overridden here.
       if (act.enabled && dead_opt->count() == 0) dead_ms = act.dead_time_s * 1e3;
       if (act.enabled && act.time_constant_s > 0 && ptau_opt->count() == 0) ptau_ms = act.time_constant_s * 1e3;
-      if (k_opt->count() > 0) throw std::runtime_error("--stiffness: the scenario's true k is the plant's; drop the flag");
+      if (k_opt->count() > 0)
+        throw std::runtime_error("--stiffness: the scenario's true k is the plant's; drop the flag");
     }
     pc.dead_time_s = dead_ms * 1e-3;
     pc.pressure_tau_s = ptau_ms * 1e-3;
@@ -184,8 +190,8 @@ int main(int argc, char** argv) {
                                  std::to_string(rig.segment_length_m()) + " m");
       pc.segments = n;
       geo.segment_length_m = rig.segment_length_m();
-      what = "PCC plant of " + scenario_file + " (" + std::string(rig.plant().model().name()) + ", k = " +
-             std::to_string(true_stiffness(rig)) + " Nm/rad: fit with teleop_calibrate -k " +
+      what = "PCC plant of " + scenario_file + " (" + std::string(rig.plant().model().name()) +
+             ", k = " + std::to_string(true_stiffness(rig)) + " Nm/rad: fit with teleop_calibrate -k " +
              std::to_string(true_stiffness(rig)) + ")";
       plant.p.emplace<em::PccRig>(std::move(rig));
     }
@@ -200,11 +206,12 @@ int main(int argc, char** argv) {
       nc.latency_s = latency_ms * 1e-3;
       server.emplace(nc);
     }
-    std::printf("pneumatic emulator: %s -> %s%s; plant: %s; dead time %.0f ms, pressure lag %.0f ms, "
-                "torque A %.2f / B %.2f Nm\n",
-                link.c_str(), board.slave_path().c_str(),
-                server ? (", NatNet on " + nc.bind_address + ":" + std::to_string(server->command_port())).c_str() : "",
-                what.c_str(), dead_ms, ptau_ms, pc.torque_a_nm, pc.torque_b_nm);
+    std::printf(
+        "pneumatic emulator: %s -> %s%s; plant: %s; dead time %.0f ms, pressure lag %.0f ms, "
+        "torque A %.2f / B %.2f Nm\n",
+        link.c_str(), board.slave_path().c_str(),
+        server ? (", NatNet on " + nc.bind_address + ":" + std::to_string(server->command_port())).c_str() : "",
+        what.c_str(), dead_ms, ptau_ms, pc.torque_a_nm, pc.torque_b_nm);
     std::fflush(stdout);
     em::app::install_signals();
     teleop::runtime::RealtimeOptions rto;
@@ -253,10 +260,11 @@ int main(int argc, char** argv) {
       }
       em::app::sleep_until(next, 1000000L);
     }
-    std::printf("pneumatic emulator: %llu ticks, plant step mean %.1f us, max %.1f us; %llu ticks woke > 1 ms "
-                "behind schedule (worst %.1f ms)\n",
-                static_cast<unsigned long long>(ticks), ticks ? step_sum_us / static_cast<double>(ticks) : 0.0,
-                step_max_us, static_cast<unsigned long long>(late_ticks), late_max_ms);
+    std::printf(
+        "pneumatic emulator: %llu ticks, plant step mean %.1f us, max %.1f us; %llu ticks woke > 1 ms "
+        "behind schedule (worst %.1f ms)\n",
+        static_cast<unsigned long long>(ticks), ticks ? step_sum_us / static_cast<double>(ticks) : 0.0, step_max_us,
+        static_cast<unsigned long long>(late_ticks), late_max_ms);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_pneumatic_emulator: %s\n", e.what());
     return 1;

@@ -101,8 +101,11 @@ void NatNetServer::answer(const std::uint8_t* data, std::size_t n, const sockadd
             from);
       break;
     }
-    case bn::kDisconnect: std::erase_if(clients_, same); break;
-    case bn::kKeepAlive: break;  // keeps NAT/firewall state (and Motive's client list) alive; no answer
+    case bn::kDisconnect:
+      std::erase_if(clients_, same);
+      break;
+    case bn::kKeepAlive:
+      break;  // keeps NAT/firewall state (and Motive's client list) alive; no answer
     case bn::kRequestModelDef:
       reply(write_model_def_packet(cfg_.model_definitions, stream_), from);
       ++modeldefs_sent_;
@@ -120,7 +123,9 @@ void NatNetServer::answer(const std::uint8_t* data, std::size_t n, const sockadd
       stream_ = a.stream;
       break;
     }
-    default: reply(write_empty_packet(bn::kUnrecognizedRequest), from); break;
+    default:
+      reply(write_empty_packet(bn::kUnrecognizedRequest), from);
+      break;
   }
 }
 

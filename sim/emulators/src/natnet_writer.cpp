@@ -64,7 +64,7 @@ std::vector<std::uint8_t> write_frame_packet(const bn::FrameOfData& f, bn::Versi
     }
     s.close();
   }
-  Section(o, sized, 0).close();  // skeletons
+  Section(o, sized, 0).close();            // skeletons
   if (sized) Section(o, true, 0).close();  // assets
   {
     Section s(o, sized, f.labeled_marker_count);
@@ -96,7 +96,8 @@ std::vector<std::uint8_t> write_frame_packet(const bn::FrameOfData& f, bn::Versi
 }
 
 std::vector<std::uint8_t> write_server_info_packet(const std::string& app_name, bn::Version v, std::uint64_t clock_hz,
-                                                   std::uint16_t data_port, bool multicast, const std::uint8_t group[4]) {
+                                                   std::uint16_t data_port, bool multicast,
+                                                   const std::uint8_t group[4]) {
   Out o(bn::kServerInfo);
   char name[256] = {};
   std::strncpy(name, app_name.c_str(), sizeof(name) - 1);

@@ -47,9 +47,7 @@ std::unique_ptr<Plant> make_plant(const Scenario& sc, model::VecQ& q0, model::Ve
 }  // namespace
 
 PccRig::PccRig(const Scenario& sc, PneumaticValvesConfig valves)
-    : sc_(sc),
-      plant_(make_plant(sc_, q0_, qdot0_, segment_length_m_)),
-      valves_([&] {
+    : sc_(sc), plant_(make_plant(sc_, q0_, qdot0_, segment_length_m_)), valves_([&] {
         valves.segments = plant_->model().dof();
         return valves;
       }()) {

@@ -26,9 +26,7 @@ PtyBoard::~PtyBoard() {
   }
 }
 
-const std::string& PtyBoard::device_path() const noexcept {
-  return cfg_.link_path.empty() ? slave_ : cfg_.link_path;
-}
+const std::string& PtyBoard::device_path() const noexcept { return cfg_.link_path.empty() ? slave_ : cfg_.link_path; }
 
 void PtyBoard::open_pty() {
   termios raw{};

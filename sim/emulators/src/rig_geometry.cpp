@@ -57,10 +57,12 @@ bn::ModelDefinitions rig_model_definitions(const RigGeometry& g, int clusters) {
 }
 
 std::int32_t backbone_marker_id(const RigGeometry& g, int cluster) noexcept {
-  return static_cast<std::int32_t>((static_cast<std::uint32_t>(g.model_id) << 16) | static_cast<std::uint32_t>(2 * cluster + 1));
+  return static_cast<std::int32_t>((static_cast<std::uint32_t>(g.model_id) << 16) |
+                                   static_cast<std::uint32_t>(2 * cluster + 1));
 }
 std::int32_t lateral_marker_id(const RigGeometry& g, int cluster) noexcept {
-  return static_cast<std::int32_t>((static_cast<std::uint32_t>(g.model_id) << 16) | static_cast<std::uint32_t>(2 * cluster + 2));
+  return static_cast<std::int32_t>((static_cast<std::uint32_t>(g.model_id) << 16) |
+                                   static_cast<std::uint32_t>(2 * cluster + 2));
 }
 
 Eigen::Isometry3d pcc_segment(double theta, double phi, double length) noexcept {

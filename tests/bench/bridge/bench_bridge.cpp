@@ -43,8 +43,9 @@ void sink(void*, const std::uint8_t*, std::size_t) {}
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bench_bridge: cost of the bridge's protocol, NatNet parsing, estimation and torque map, the\n"
-               "serial line budget, and the SET_DUTIES -> TELEMETRY latency over a pty. Prints a table and one JSON line."};
+  CLI::App app{
+      "bench_bridge: cost of the bridge's protocol, NatNet parsing, estimation and torque map, the\n"
+      "serial line budget, and the SET_DUTIES -> TELEMETRY latency over a pty. Prints a table and one JSON line."};
   int samples = 200;
   app.add_option("--latency-samples", samples, "duty -> telemetry round trips to time")->check(CLI::Range(1, 100000));
   CLI11_PARSE(app, argc, argv);
@@ -89,7 +90,8 @@ int main(int argc, char** argv) {
   const double parse_ns = ns_per_call(100000, [&](int) {
     tb::natnet::PacketView pv;
     (void)tb::natnet::parse_packet(pkt, pv);
-    keep = keep + static_cast<double>(tb::natnet::parse_frame(pv.payload, {4, 1, 0, 0}, parsed) == tb::natnet::ParseError::kOk);
+    keep = keep + static_cast<double>(tb::natnet::parse_frame(pv.payload, {4, 1, 0, 0}, parsed) ==
+                                      tb::natnet::ParseError::kOk);
   });
   tb::PlanarEstimatorConfig pc;
   for (int k = 0; k <= 3; ++k) pc.clusters.push_back({em::backbone_marker_id(g, k), em::lateral_marker_id(g, k)});
@@ -147,11 +149,12 @@ int main(int argc, char** argv) {
   std::printf("  torque->duty (table inverse)      %.1f ns\n", map_ns);
   std::printf("  duty -> telemetry over pty        median %.2f ms, p99 %.2f ms (n=%zu)\n", percentile(latency_ms, 0.5),
               percentile(latency_ms, 0.99), latency_ms.size());
-  std::printf("{\"bench\":\"bridge\",\"duty_frame_bytes\":%zu,\"telemetry_frame_bytes\":%zu,\"encode_ns\":%.1f,"
-              "\"deframe_parse_ns\":%.1f,\"board_frame_ns\":%.1f,\"telemetry_line_load_pct\":%.2f,"
-              "\"max_duty_rate_hz\":%.0f,\"natnet_parse_ns\":%.1f,\"estimator_update_ns\":%.1f,\"torque_map_ns\":%.2f,"
-              "\"duty_to_telemetry_ms_median\":%.3f,\"duty_to_telemetry_ms_p99\":%.3f}\n",
-              duty_frame_bytes, telemetry_bytes, encode_ns, deframe_ns, board_ns, telemetry_load, max_duty_rate_hz,
-              parse_ns, estimate_ns, map_ns, percentile(latency_ms, 0.5), percentile(latency_ms, 0.99));
+  std::printf(
+      "{\"bench\":\"bridge\",\"duty_frame_bytes\":%zu,\"telemetry_frame_bytes\":%zu,\"encode_ns\":%.1f,"
+      "\"deframe_parse_ns\":%.1f,\"board_frame_ns\":%.1f,\"telemetry_line_load_pct\":%.2f,"
+      "\"max_duty_rate_hz\":%.0f,\"natnet_parse_ns\":%.1f,\"estimator_update_ns\":%.1f,\"torque_map_ns\":%.2f,"
+      "\"duty_to_telemetry_ms_median\":%.3f,\"duty_to_telemetry_ms_p99\":%.3f}\n",
+      duty_frame_bytes, telemetry_bytes, encode_ns, deframe_ns, board_ns, telemetry_load, max_duty_rate_hz, parse_ns,
+      estimate_ns, map_ns, percentile(latency_ms, 0.5), percentile(latency_ms, 0.99));
   return keep > -1 ? 0 : 1;
 }

@@ -61,8 +61,8 @@ int main(int argc, char** argv) {
   const Figures sp = bench_scenario("spatial_rtsbt", repeats);
   const Figures pl = bench_scenario("planar_rtsbt_exp", repeats);
   const double fol = follower_step_us();
-  std::printf("spatial_rtsbt     80 s: %.2f s wall, %.1fx real time (target 40x), laws %.2f us/tick\n", sp.wall_s, sp.rtf,
-              sp.step_us);
+  std::printf("spatial_rtsbt     80 s: %.2f s wall, %.1fx real time (target 40x), laws %.2f us/tick\n", sp.wall_s,
+              sp.rtf, sp.step_us);
   std::printf("planar_rtsbt_exp  80 s: %.2f s wall, %.1fx real time (target 200x), laws %.2f us/tick\n", pl.wall_s,
               pl.rtf, pl.step_us);
   std::printf("spatial follower law step with collision avoidance: %.2f us\n", fol);

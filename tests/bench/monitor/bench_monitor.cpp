@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   int dof = 4;
   int task = 3;
   app.add_option("--ticks", ticks, "ticks to time")->check(CLI::PositiveNumber);
-  app.add_option("--dof", dof, "configuration dimension (4: spatial 4.5 follower)")->check(CLI::Range(1, model::kMaxDof));
+  app.add_option("--dof", dof, "configuration dimension (4: spatial 4.5 follower)")
+      ->check(CLI::Range(1, model::kMaxDof));
   app.add_option("--task", task, "task dimension")->check(CLI::Range(1, model::kMaxTask));
   CLI11_PARSE(app, argc, argv);
 
@@ -86,11 +87,13 @@ int main(int argc, char** argv) {
     if (k >= 1000) cost[static_cast<std::size_t>(k - 1000)] = std::chrono::duration<double, std::nano>(t1 - t0).count();
   }
   const Stats st = stats(cost);
-  std::printf("monitor tick (dof %d, task %d, %d ticks): mean %.0f ns, p50 %.0f ns, p99 %.0f ns, p99.9 %.0f ns, max %.0f ns\n",
-              dof, task, ticks, st.mean_ns, st.p50_ns, st.p99_ns, st.p999_ns, st.max_ns);
+  std::printf(
+      "monitor tick (dof %d, task %d, %d ticks): mean %.0f ns, p50 %.0f ns, p99 %.0f ns, p99.9 %.0f ns, max %.0f ns\n",
+      dof, task, ticks, st.mean_ns, st.p50_ns, st.p99_ns, st.p999_ns, st.max_ns);
   std::printf("share of a 1 ms tick at p99: %.3f %%\n", st.p99_ns / 1e6 * 100.0);
-  std::printf("{\"bench\":\"monitor_tick\",\"dof\":%d,\"task\":%d,\"ticks\":%d,\"mean_ns\":%.0f,\"p50_ns\":%.0f,"
-              "\"p99_ns\":%.0f,\"p999_ns\":%.0f,\"max_ns\":%.0f,\"sink\":%.3g}\n",
-              dof, task, ticks, st.mean_ns, st.p50_ns, st.p99_ns, st.p999_ns, st.max_ns, sink);
+  std::printf(
+      "{\"bench\":\"monitor_tick\",\"dof\":%d,\"task\":%d,\"ticks\":%d,\"mean_ns\":%.0f,\"p50_ns\":%.0f,"
+      "\"p99_ns\":%.0f,\"p999_ns\":%.0f,\"max_ns\":%.0f,\"sink\":%.3g}\n",
+      dof, task, ticks, st.mean_ns, st.p50_ns, st.p99_ns, st.p999_ns, st.max_ns, sink);
   return 0;
 }

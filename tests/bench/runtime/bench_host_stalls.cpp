@@ -51,12 +51,15 @@ void spin(Gaps& g, double seconds, int fifo) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Host stalls: per CPU, a SCHED_FIFO spinner counts the gaps in which the guest did not run "
-               "(hypervisor preemption). Run on an otherwise idle machine."};
+  CLI::App app{
+      "Host stalls: per CPU, a SCHED_FIFO spinner counts the gaps in which the guest did not run "
+      "(hypervisor preemption). Run on an otherwise idle machine."};
   double seconds = 10.0;
   int fifo = 90;
   app.add_option("--seconds", seconds, "how long to spin")->check(CLI::Range(0.1, 3600.0))->capture_default_str();
-  app.add_option("--fifo", fifo, "SCHED_FIFO priority of the spinners (0: normal)")->check(CLI::Range(0, 99))->capture_default_str();
+  app.add_option("--fifo", fifo, "SCHED_FIFO priority of the spinners (0: normal)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const unsigned ncpu = std::max(1u, std::thread::hardware_concurrency());
   std::vector<Gaps> g(ncpu);
@@ -66,14 +69,17 @@ int main(int argc, char** argv) {
     t.emplace_back(spin, std::ref(g[c]), seconds, fifo);
   }
   for (auto& th : t) th.join();
-  std::printf("%-5s %6s %12s %10s %10s %12s %14s\n", "cpu", "fifo", "gaps>100us", "gaps>1ms", "gaps>10ms", "max [ms]", "lost [%]");
+  std::printf("%-5s %6s %12s %10s %10s %12s %14s\n", "cpu", "fifo", "gaps>100us", "gaps>1ms", "gaps>10ms", "max [ms]",
+              "lost [%]");
   std::string json = "{\"bench\":\"host_stalls\",\"seconds\":" + std::to_string(seconds) + ",\"cpus\":[";
   for (const Gaps& x : g) {
     const double lost = 100.0 * static_cast<double>(x.lost_ns) / (seconds * 1e9);
     std::printf("%-5d %6s %12lld %10lld %10lld %12.3f %14.3f\n", x.cpu, x.fifo ? "yes" : "no", x.over_100us, x.over_1ms,
                 x.over_10ms, static_cast<double>(x.max_ns) * 1e-6, lost);
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s{\"cpu\":%d,\"fifo\":%s,\"gaps_over_100us\":%lld,\"gaps_over_1ms\":%lld,\"gaps_over_10ms\":%lld,\"max_ms\":%.3f,\"lost_percent\":%.4f}",
+    std::snprintf(buf, sizeof buf,
+                  "%s{\"cpu\":%d,\"fifo\":%s,\"gaps_over_100us\":%lld,\"gaps_over_1ms\":%lld,\"gaps_over_10ms\":%lld,"
+                  "\"max_ms\":%.3f,\"lost_percent\":%.4f}",
                   x.cpu == 0 ? "" : ",", x.cpu, x.fifo ? "true" : "false", x.over_100us, x.over_1ms, x.over_10ms,
                   static_cast<double>(x.max_ns) * 1e-6, lost);
     json += buf;

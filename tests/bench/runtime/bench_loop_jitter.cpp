@@ -71,10 +71,11 @@ int main(int argc, char** argv) {
   std::printf("{\"bench\":\"loop_jitter\",\"period_us\":1000,\"cases\":[");
   for (std::size_t i = 0; i < rs.size(); ++i) {
     const auto& r = rs[i];
-    std::printf("%s{\"case\":\"%s\",\"p50_us\":%.1f,\"p99_us\":%.1f,\"max_us\":%.1f,\"ticks\":%llu,\"missed\":%llu,"
-                "\"missed_pct\":%.4f}",
-                i ? "," : "", r.name.c_str(), r.p50, r.p99, r.max, r.ticks, r.missed,
-                r.ticks ? 100.0 * static_cast<double>(r.missed) / static_cast<double>(r.ticks + r.missed) : 0.0);
+    std::printf(
+        "%s{\"case\":\"%s\",\"p50_us\":%.1f,\"p99_us\":%.1f,\"max_us\":%.1f,\"ticks\":%llu,\"missed\":%llu,"
+        "\"missed_pct\":%.4f}",
+        i ? "," : "", r.name.c_str(), r.p50, r.p99, r.max, r.ticks, r.missed,
+        r.ticks ? 100.0 * static_cast<double>(r.missed) / static_cast<double>(r.ticks + r.missed) : 0.0);
   }
   std::printf("]}\n");
   return 0;

@@ -55,7 +55,9 @@ int main(int argc, char** argv) {
     std::printf("%-18s %5.0f s sim: realtime factor median %.1fx (min %.1f, max %.1f), laws %.2f us/tick%s\n",
                 name.c_str(), sc.duration_s, med, *std::min_element(rtf.begin(), rtf.end()),
                 *std::max_element(rtf.begin(), rtf.end()), median(law_us), diverged ? " DIVERGED" : "");
-    out[name] = {{"realtime_factor_median", med}, {"realtime_factors", rtf}, {"laws_us_per_tick", median(law_us)},
+    out[name] = {{"realtime_factor_median", med},
+                 {"realtime_factors", rtf},
+                 {"laws_us_per_tick", median(law_us)},
                  {"diverged", diverged}};
   }
   out["load_after"] = load_average();

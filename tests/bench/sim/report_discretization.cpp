@@ -91,8 +91,10 @@ int main(int argc, char** argv) {
   double duration = 0.0, rate = sim::kContinuousReferenceRateHz, perturbation = 1e-9;
   bool no_continuous = false;
   app.add_option("--scenario", names, "scenario names in sim/scenarios (default: every file there)");
-  app.add_option("--starts", starts, "perturbed starts of the implicit run (sensitivity), 0 = none")->check(CLI::NonNegativeNumber);
-  app.add_option("--perturbation", perturbation, "size of the start perturbation [rad], uniform +-")->capture_default_str();
+  app.add_option("--starts", starts, "perturbed starts of the implicit run (sensitivity), 0 = none")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--perturbation", perturbation, "size of the start perturbation [rad], uniform +-")
+      ->capture_default_str();
   app.add_option("--duration", duration, "override every scenario's duration [s] (0 = the file's)");
   app.add_option("--continuous-rate", rate, "rate of the continuous-time reference [Hz]")->capture_default_str();
   app.add_flag("--no-continuous", no_continuous, "skip the continuous-time reference (it is the slow part)");
@@ -149,7 +151,9 @@ int main(int argc, char** argv) {
   for (auto& t : pool) t.join();
 
   json all = json::object();
-  std::printf("\n| scenario | variant | sync rms [m] | worst phase final [mm] | follower peak tau after 0.5 s | torque variation [Nm/s] | tip speed max [m/s] | at limit | outcome |\n");
+  std::printf(
+      "\n| scenario | variant | sync rms [m] | worst phase final [mm] | follower peak tau after 0.5 s | torque "
+      "variation [Nm/s] | tip speed max [m/s] | at limit | outcome |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& name : names) {
     std::vector<double> rms;
@@ -164,7 +168,8 @@ int main(int argc, char** argv) {
       if (j.variant == "implicit_perturbed") continue;
       const json& r = j.result;
       if (r.contains("error")) {
-        std::printf("| %s | %s | error: %s |||||||\n", name.c_str(), j.variant.c_str(), r["error"].get<std::string>().c_str());
+        std::printf("| %s | %s | error: %s |||||||\n", name.c_str(), j.variant.c_str(),
+                    r["error"].get<std::string>().c_str());
         continue;
       }
       std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", name.c_str(), j.variant.c_str(),
@@ -178,10 +183,12 @@ int main(int argc, char** argv) {
     if (rms.size() > 1) {
       const auto [lo, hi] = std::minmax_element(rms.begin(), rms.end());
       const double spread = *hi / *lo - 1.0;
-      all[name]["sensitivity"] = {{"starts", rms.size()}, {"perturbation_rad", perturbation}, {"sync_rms_min", *lo},
-                                  {"sync_rms_max", *hi}, {"spread", spread}, {"any_diverged", perturbed_diverged}};
+      all[name]["sensitivity"] = {{"starts", rms.size()}, {"perturbation_rad", perturbation},
+                                  {"sync_rms_min", *lo},  {"sync_rms_max", *hi},
+                                  {"spread", spread},     {"any_diverged", perturbed_diverged}};
       std::printf("| %s | implicit, %zu starts +-%.0e rad | %.4f-%.4f (spread %.2f%%) |||||| %s |\n", name.c_str(),
-                  rms.size(), perturbation, *lo, *hi, 100.0 * spread, perturbed_diverged ? "some diverged" : "all bounded");
+                  rms.size(), perturbation, *lo, *hi, 100.0 * spread,
+                  perturbed_diverged ? "some diverged" : "all bounded");
     }
   }
   std::printf("\n%s\n", json{{"report", "discretization"}, {"continuous_rate_hz", rate}, {"runs", all}}.dump().c_str());

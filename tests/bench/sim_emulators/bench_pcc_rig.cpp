@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
     }
     const auto a = std::chrono::steady_clock::now();
     rig.step(duty);
-    us[static_cast<std::size_t>(t)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - a).count();
+    us[static_cast<std::size_t>(t)] =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - a).count();
   }
   double sum = 0;
   for (double v : us) sum += v;
@@ -40,10 +41,11 @@ int main(int argc, char** argv) {
                mx = sorted.back();
   std::printf("PccRig::step on %s (%s, %zu segments, plant rate %.0f Hz), %d ticks:\n", sc.name.c_str(),
               std::string(rig.plant().model().name()).c_str(), n, sc.plant_rate_hz, ticks);
-  std::printf("  mean %.2f us, p50 %.2f us, p99 %.2f us, max %.1f us = %.1f %% of the 1 ms tick (mean)\n", mean, p50, p99,
-              mx, mean / 10.0);
-  std::printf("{\"bench\":\"pcc_rig_step\",\"scenario\":\"%s\",\"ticks\":%d,\"mean_us\":%.3f,\"p50_us\":%.3f,"
-              "\"p99_us\":%.3f,\"max_us\":%.3f,\"finite\":%s}\n",
-              sc.name.c_str(), ticks, mean, p50, p99, mx, rig.plant().finite() ? "true" : "false");
+  std::printf("  mean %.2f us, p50 %.2f us, p99 %.2f us, max %.1f us = %.1f %% of the 1 ms tick (mean)\n", mean, p50,
+              p99, mx, mean / 10.0);
+  std::printf(
+      "{\"bench\":\"pcc_rig_step\",\"scenario\":\"%s\",\"ticks\":%d,\"mean_us\":%.3f,\"p50_us\":%.3f,"
+      "\"p99_us\":%.3f,\"max_us\":%.3f,\"finite\":%s}\n",
+      sc.name.c_str(), ticks, mean, p50, p99, mx, rig.plant().finite() ? "true" : "false");
   return 0;
 }

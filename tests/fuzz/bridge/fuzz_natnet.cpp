@@ -19,7 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static bn::ServerInfo info;
   // Parse as both kinds regardless of the id: more paths per input.
   if (bn::parse_frame(pv.payload, v, frame) == bn::ParseError::kOk) {
-    if (frame.rigid_body_count > bn::kMaxRigidBodies || frame.labeled_marker_count > bn::kMaxLabeledMarkers) std::abort();
+    if (frame.rigid_body_count > bn::kMaxRigidBodies || frame.labeled_marker_count > bn::kMaxLabeledMarkers)
+      std::abort();
   }
   (void)bn::parse_server_info(pv.payload, info);
   return 0;

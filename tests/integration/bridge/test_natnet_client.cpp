@@ -1,5 +1,6 @@
 // NatNetClient against the emulated Motive server over loopback UDP: connect, SERVERINFO,
-// frames in 3.1, 4.0 and 4.1, a "Bitstream" switch, rigid-body names resolved by HardwarePlant, camera mid-exposure stamped on the host clock, dropouts, multicast.
+// frames in 3.1, 4.0 and 4.1, a "Bitstream" switch, rigid-body names resolved by HardwarePlant, camera mid-exposure
+// stamped on the host clock, dropouts, multicast.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -50,7 +51,8 @@ StreamResult stream(em::NatNetServer& server, tb::NatNetClient& client, std::chr
       run.last = f;
       const auto n = static_cast<std::size_t>(f.frame.frame_number);
       if (f.exposure_valid && n >= 1 && n <= exposures.size() && client.clock_offset().samples() > 20) {
-        run.worst_exposure_error_s = std::max(run.worst_exposure_error_s, std::abs(f.exposure_host_s - exposures[n - 1]));
+        run.worst_exposure_error_s =
+            std::max(run.worst_exposure_error_s, std::abs(f.exposure_host_s - exposures[n - 1]));
         latency_sum += f.latency_s;
         ++latency_n;
       }

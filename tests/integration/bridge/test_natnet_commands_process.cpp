@@ -271,7 +271,8 @@ TEST(NatNetEmulatorCommands, ClientReportsARefusedSwitchNamingTheField) {
     bad.open();
     FAIL() << "4.2 is not supported";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("requested_version: NatNet 4.2 is not supported"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("requested_version: NatNet 4.2 is not supported"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -21,9 +21,27 @@ using namespace std::chrono_literals;
 
 TEST(NatNetEmulatorProcess, SpatialScriptIsRecoveredFromRigidBodies) {
   const auto port = std::to_string(21000 + ::getpid() % 9000);
-  std::vector<std::string> args = {TELEOP_NATNET_EMULATOR, "--mode", "spatial", "--segments", "2", "--port", port,
-                                   "--natnet-version", "3.1", "--rate", "100", "--noise", "0", "--amplitude", "0.6",
-                                   "--period-s", "3", "--segment-length", "0.2", "--duration-s", "20"};
+  std::vector<std::string> args = {TELEOP_NATNET_EMULATOR,
+                                   "--mode",
+                                   "spatial",
+                                   "--segments",
+                                   "2",
+                                   "--port",
+                                   port,
+                                   "--natnet-version",
+                                   "3.1",
+                                   "--rate",
+                                   "100",
+                                   "--noise",
+                                   "0",
+                                   "--amplitude",
+                                   "0.6",
+                                   "--period-s",
+                                   "3",
+                                   "--segment-length",
+                                   "0.2",
+                                   "--duration-s",
+                                   "20"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -103,9 +103,8 @@ TEST(RigEmulator, DutiesBendTheSegmentAndMocapSeesIt) {
   Rig rig;
   ASSERT_TRUE(rig.start()) << "link state " << tb::to_string(rig.link_.state());
   const double duty[2] = {0.6, -0.4};
-  rig.run(2000ms, [&](const tb::ConfigurationEstimate&, tb::Clock::time_point now) {
-    (void)rig.link_.send_duties(duty, now);
-  });
+  rig.run(2000ms,
+          [&](const tb::ConfigurationEstimate&, tb::Clock::time_point now) { (void)rig.link_.send_duties(duty, now); });
   const auto& e = rig.estimator.estimate(tb::to_seconds(tb::Clock::now()));
   EXPECT_GT(e.q[0], 0.3);
   EXPECT_LT(e.q[1], -0.2);
@@ -119,9 +118,8 @@ TEST(RigEmulator, HostSilenceVentsAndThePlantRelaxes) {
   Rig rig;
   ASSERT_TRUE(rig.start());
   const double duty[2] = {0.8, 0.8};
-  rig.run(1200ms, [&](const tb::ConfigurationEstimate&, tb::Clock::time_point now) {
-    (void)rig.link_.send_duties(duty, now);
-  });
+  rig.run(1200ms,
+          [&](const tb::ConfigurationEstimate&, tb::Clock::time_point now) { (void)rig.link_.send_duties(duty, now); });
   const double bent = rig.estimator.estimate(tb::to_seconds(tb::Clock::now())).q[0];
   ASSERT_GT(bent, 0.4);
   // Stop servicing the serial link entirely: only the mocap keeps running.
@@ -166,17 +164,18 @@ TEST(RigEmulator, CurvatureLoopThroughBothLinksTracksSetpoints) {
   // hysteresis half-width.
   EXPECT_LT(err_sum[0] / err_n, 0.03);
   EXPECT_LT(err_sum[1] / err_n, 0.03);
-  std::printf("mean |error| over the last second: %.4f %.4f rad (%d frames)\n", err_sum[0] / err_n,
-              err_sum[1] / err_n, err_n);
+  std::printf("mean |error| over the last second: %.4f %.4f rad (%d frames)\n", err_sum[0] / err_n, err_sum[1] / err_n,
+              err_n);
 }
 
 TEST(RigEmulator, HardwarePlantFromConfigFileHoldsTorqueOverStiffness) {
   // The follower's view: one config file, torques in, configuration out. With the fitted
   // calibration, tau = k q* should settle near q* (open loop: within the hysteresis and fit).
-  const std::string link = (std::filesystem::temp_directory_path() / ("teleop_hw_" + std::to_string(::getpid()))).string();
+  const std::string link =
+      (std::filesystem::temp_directory_path() / ("teleop_hw_" + std::to_string(::getpid()))).string();
   const auto port = static_cast<std::uint16_t>(20000 + ::getpid() % 10000);
-  EmulatorProcess emulator({"--link", link, "--boot-delay-ms", "200", "--natnet", "--natnet-port",
-                            std::to_string(port), "--duration-s", "30"});
+  EmulatorProcess emulator({"--link", link, "--boot-delay-ms", "200", "--natnet", "--natnet-port", std::to_string(port),
+                            "--duration-s", "30"});
   ASSERT_TRUE(emulator.running());
   auto cfg = tb::load_hardware_config(std::string(TELEOP_BRIDGE_CONFIG_DIR) + "/rig_emulated.yaml");
   cfg.serial.device = link;

@@ -52,7 +52,6 @@ int domain_follower() { return domain_leader() + 1; }
 
 using teleop::test::realtime_ns;  // record_support.hpp's
 
-
 tp::TaskSpaceState make_state(tp::Role role, std::uint64_t seq) {
   tp::TaskSpaceState s;
   s.role = role;
@@ -93,15 +92,18 @@ class Feeder {
       : pl_(options(tp::Vendor::cyclonedds, domain_leader())),
         pf_(options(tp::Vendor::fastdds, domain_follower())),
         leader_(pl_.make_writer<tp::TaskSpaceState>(tp::topics::kLeaderState, qos.at(tp::kQosState))),
-        follower_seen_by_leader_(pl_.make_writer<tp::TaskSpaceState>(tp::topics::kFollowerState, qos.at(tp::kQosState))),
+        follower_seen_by_leader_(
+            pl_.make_writer<tp::TaskSpaceState>(tp::topics::kFollowerState, qos.at(tp::kQosState))),
         monitor_(pl_.make_writer<tp::MonitorReport>(tp::topics::kLeaderMonitor, qos.at(tp::kQosMonitor))),
         follower_(pf_.make_writer<tp::TaskSpaceState>(tp::topics::kFollowerState, qos.at(tp::kQosState))),
-        leader_seen_by_follower_(pf_.make_writer<tp::TaskSpaceState>(tp::topics::kLeaderState, qos.at(tp::kQosState))) {}
+        leader_seen_by_follower_(pf_.make_writer<tp::TaskSpaceState>(tp::topics::kLeaderState, qos.at(tp::kQosState))) {
+  }
   ~Feeder() { stop(); }
 
   [[nodiscard]] bool wait_for_match() const {
-    return leader_.wait_for_match(20s) && follower_seen_by_leader_.wait_for_match(20s) && monitor_.wait_for_match(20s) &&
-           follower_.wait_for_match(20s) && leader_seen_by_follower_.wait_for_match(20s);
+    return leader_.wait_for_match(20s) && follower_seen_by_leader_.wait_for_match(20s) &&
+           monitor_.wait_for_match(20s) && follower_.wait_for_match(20s) &&
+           leader_seen_by_follower_.wait_for_match(20s);
   }
   // Publishes seq 1, 2, ... (until `last`, 0: until stopped). The leader "misses" every tick
   // k % 100 == 50 (published nowhere) and the relay "loses" its k % 100 == 70 on the way to the
@@ -154,9 +156,19 @@ bool wait_for_log(const std::string& log, const std::string& what, std::chrono::
 struct Dashboard {
   Dashboard(const std::string& dir, const std::string& qos_file, const std::vector<std::string>& extra = {})
       : log(dir + "/dashboard.log") {
-    std::vector<std::string> argv = {kDashboard, "--dds", "cyclonedds", "--domain", std::to_string(domain_leader()),
-                                     "--dds2", "fastdds", "--domain2", std::to_string(domain_follower()),
-                                     "--port", "0", "--qos", qos_file};
+    std::vector<std::string> argv = {kDashboard,
+                                     "--dds",
+                                     "cyclonedds",
+                                     "--domain",
+                                     std::to_string(domain_leader()),
+                                     "--dds2",
+                                     "fastdds",
+                                     "--domain2",
+                                     std::to_string(domain_follower()),
+                                     "--port",
+                                     "0",
+                                     "--qos",
+                                     qos_file};
     argv.insert(argv.end(), extra.begin(), extra.end());
     proc = std::make_unique<Proc>(argv, log);
     if (!wait_for_log(log, "serving on http://127.0.0.1:", 20s)) return;
@@ -241,7 +253,8 @@ TEST_F(TeleopDashboard, ServesThePageItsScriptAndDebiansChartJs) {
   const auto page = teleop::test::http_get(dash->port, "/");
   EXPECT_EQ(page.status, 200);
   EXPECT_NE(page.content_type.find("text/html"), std::string::npos);
-  for (const char* part : {"<canvas id=\"xy\"", "<canvas id=\"mode\"", "src=\"/js/chart.min.js\"", "src=\"/dashboard.js\""})
+  for (const char* part :
+       {"<canvas id=\"xy\"", "<canvas id=\"mode\"", "src=\"/js/chart.min.js\"", "src=\"/dashboard.js\""})
     EXPECT_NE(page.body.find(part), std::string::npos) << part;
 
   const auto script = teleop::test::http_get(dash->port, "/dashboard.js");
@@ -296,7 +309,9 @@ TEST_F(TeleopDashboard, FoxgloveClientGetsSchemasAndTheSamplesBytesAsReceived) {
   const auto monitor_ch = by_topic[monitor_topic].at("id").get<std::uint32_t>();
   const auto follower_ch = by_topic[follower_topic].at("id").get<std::uint32_t>();
 
-  ws.send_text(json{{"op", "subscribe"}, {"subscriptions", {{{"id", 7}, {"channelId", leader_ch}}, {{"id", 9}, {"channelId", monitor_ch}}}}}.dump());
+  ws.send_text(json{{"op", "subscribe"},
+                    {"subscriptions", {{{"id", 7}, {"channelId", leader_ch}}, {{"id", 9}, {"channelId", monitor_ch}}}}}
+                   .dump());
   int states = 0, monitors = 0;
   std::uint64_t last_seq = 0;
   while (states < 50 || monitors < 2) {
@@ -443,7 +458,10 @@ TEST_F(TeleopDashboard, PageStreamsCarryTheDecimatedValues) {
     ASSERT_FALSE(m.binary);
     const json j = json::parse(m.data);
     ASSERT_EQ(j.at("op"), "frames");
-    EXPECT_GT(j.at("received").at(channel_topic("cyclonedds", domain_leader(), tp::topics::kLeaderState)).get<std::uint64_t>(), 0u);
+    EXPECT_GT(j.at("received")
+                  .at(channel_topic("cyclonedds", domain_leader(), tp::topics::kLeaderState))
+                  .get<std::uint64_t>(),
+              0u);
     for (const auto& fr : j.at("frames")) {
       EXPECT_GT(fr.at("i").get<std::int64_t>(), last);
       last = fr.at("i").get<std::int64_t>();
@@ -522,7 +540,8 @@ TEST_F(TeleopDashboard, CommandLine) {
   // A port already taken is refused with the address named (exit 1).
   dash = std::make_unique<Dashboard>(dir, qos_file);
   ASSERT_NE(dash->port, 0);
-  Proc p({kDashboard, "--domain", std::to_string(domain_leader()), "--port", std::to_string(dash->port)}, dir + "/taken.log");
+  Proc p({kDashboard, "--domain", std::to_string(domain_leader()), "--port", std::to_string(dash->port)},
+         dir + "/taken.log");
   EXPECT_EQ(p.wait_for(20s), 1);
   EXPECT_NE(teleop::test::slurp(dir + "/taken.log").find("cannot listen on 127.0.0.1:" + std::to_string(dash->port)),
             std::string::npos)

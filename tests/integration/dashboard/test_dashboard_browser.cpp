@@ -150,8 +150,15 @@ struct LivePage {
     open(domain, extra);  // gtest's ASSERTs return: not from a constructor
   }
   void open(int domain, const std::vector<std::string>& extra) {
-    std::vector<std::string> argv = {TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(domain),
-                                     "--port", "0", "--qos", qos_file};
+    std::vector<std::string> argv = {TELEOP_DASHBOARD_EXE,
+                                     "--dds",
+                                     "cyclonedds",
+                                     "--domain",
+                                     std::to_string(domain),
+                                     "--port",
+                                     "0",
+                                     "--qos",
+                                     qos_file};
     argv.insert(argv.end(), extra.begin(), extra.end());
     dash.emplace(argv, dir + "/dashboard.log");
     const std::string log = dir + "/dashboard.log";
@@ -166,11 +173,11 @@ struct LivePage {
     session->start();
 
     // Headless, as root (no sandbox), port 0: chromium prints the DevTools address it took.
-    browser.emplace(std::vector<std::string>{TELEOP_CHROMIUM_EXE, "--headless=new", "--no-sandbox", "--disable-gpu",
-                                             "--hide-scrollbars", "--window-size=1400,1700",
-                                             "--user-data-dir=" + dir + "/profile", "--remote-debugging-port=0",
-                                             "--remote-allow-origins=*", "about:blank"},
-                    dir + "/chromium.log");
+    browser.emplace(
+        std::vector<std::string>{TELEOP_CHROMIUM_EXE, "--headless=new", "--no-sandbox", "--disable-gpu",
+                                 "--hide-scrollbars", "--window-size=1400,1700", "--user-data-dir=" + dir + "/profile",
+                                 "--remote-debugging-port=0", "--remote-allow-origins=*", "about:blank"},
+        dir + "/chromium.log");
     ASSERT_TRUE(teleop::test::wait_for_log(dir + "/chromium.log", "DevTools listening on ws://127.0.0.1:", 60s))
         << teleop::test::slurp(dir + "/chromium.log");
     const std::string clog = teleop::test::slurp(dir + "/chromium.log");
@@ -179,14 +186,16 @@ struct LivePage {
     std::string page_target;
     for (const auto& t : json::parse(teleop::test::http_get(devtools_port, "/json/list").body))
       if (t.value("type", "") == "page")
-        page_target = std::regex_replace(t.at("webSocketDebuggerUrl").get<std::string>(), std::regex("^ws://[^/]+"), "");
+        page_target =
+            std::regex_replace(t.at("webSocketDebuggerUrl").get<std::string>(), std::regex("^ws://[^/]+"), "");
     ASSERT_FALSE(page_target.empty());
     page.emplace(devtools_port, page_target);
     ASSERT_TRUE(page->call("Page.navigate", {{"url", url}}).contains("result"));
 
     // Live, with samples counted, within 20 s.
     for (auto end = std::chrono::steady_clock::now() + 20s; std::chrono::steady_clock::now() < end;) {
-      const json st = page->eval("document.getElementById('status') ? document.getElementById('status').textContent : ''");
+      const json st =
+          page->eval("document.getElementById('status') ? document.getElementById('status').textContent : ''");
       status = st.is_string() ? st.get<std::string>() : "";
       if (status.find("live") != std::string::npos && status.find("samples received") != std::string::npos &&
           status.find("samples received: 0 ") == std::string::npos)
@@ -227,7 +236,9 @@ TEST(DashboardInChromium, PageGoesLiveShowsTheSessionsValuesAndTheyChange) {
       " if (c.length > 1 && c[0].textContent === 'seq') return c[1].textContent; } return ''; })()";
   auto leader_seq = [&] {
     const json v = page.eval(seq_js);
-    return v.is_string() && !v.get<std::string>().empty() && v.get<std::string>() != "-" ? std::stoll(v.get<std::string>()) : -1LL;
+    return v.is_string() && !v.get<std::string>().empty() && v.get<std::string>() != "-"
+               ? std::stoll(v.get<std::string>())
+               : -1LL;
   };
   long long first = -1;
   for (auto end = std::chrono::steady_clock::now() + 10s; first < 0 && std::chrono::steady_clock::now() < end;) {

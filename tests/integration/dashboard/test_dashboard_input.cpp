@@ -64,8 +64,9 @@ struct DashboardProc {
   std::optional<Proc> proc;
   std::uint16_t port{0};
   DashboardProc(const std::string& dir, int domain, std::vector<std::string> extra) : log(dir + "/dashboard.log") {
-    std::vector<std::string> argv = {TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(domain),
-                                     "--port", "0", "--duration", "60"};
+    std::vector<std::string> argv = {
+        TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(domain), "--port", "0",
+        "--duration",         "60"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     proc.emplace(argv, log);
     const std::regex serving("serving on http://127\\.0\\.0\\.1:([0-9]+)/");
@@ -83,9 +84,10 @@ nlohmann::json read_json(WsClient& ws) {
 }
 
 std::string advertise(const std::string& topic, const std::string& encoding = "json") {
-  return nlohmann::json{{"op", "advertise"},
-                        {"channels", {{{"id", 1}, {"topic", topic}, {"encoding", encoding},
-                                       {"schemaName", "teleop::msg::dds_::OperatorCommand_"}}}}}
+  return nlohmann::json{
+      {"op", "advertise"},
+      {"channels",
+       {{{"id", 1}, {"topic", topic}, {"encoding", encoding}, {"schemaName", "teleop::msg::dds_::OperatorCommand_"}}}}}
       .dump();
 }
 
@@ -118,7 +120,9 @@ struct TipLog {
     std::vector<std::string> names;
     std::istringstream hs(line);
     for (std::string h; std::getline(hs, h, ',');) names.push_back(h);
-    auto index = [&](const std::string& n) { return static_cast<int>(std::find(names.begin(), names.end(), n) - names.begin()); };
+    auto index = [&](const std::string& n) {
+      return static_cast<int>(std::find(names.begin(), names.end(), n) - names.begin());
+    };
     const int it = index("t"), ix = index("r_X_x"), iy = index("r_X_y"), iz = index("r_X_z");
     const int last = std::max({it, ix, iy, iz});
     if (last >= static_cast<int>(names.size())) return;  // a column is missing: no rows, the test says so
@@ -155,8 +159,8 @@ TEST(TeleopDashboardInput, PageDragMovesTheLeaderReleaseHoldsSilenceHoldsAndReEn
   Proc follower({TELEOP_FOLLOWER_EXE, "--config", kScenario, "--dds", "cyclonedds", "--domain", d, "--duration", "12",
                  "--log", dir + "/follower", "--no-plots", "-q"},
                 dir + "/f.log");
-  Proc leader({TELEOP_LEADER_EXE, "--config", kScenario, "--dds", "cyclonedds", "--domain", d, "--duration", "12", "--log",
-               dir + "/leader", "--no-plots", "--input", "browser"},
+  Proc leader({TELEOP_LEADER_EXE, "--config", kScenario, "--dds", "cyclonedds", "--domain", d, "--duration", "12",
+               "--log", dir + "/leader", "--no-plots", "--input", "browser"},
               dir + "/l.log");
   DashboardProc dash(dir, kSessionDomain, {"--allow-input"});
   ASSERT_NE(dash.port, 0) << slurp(dash.log);
@@ -234,13 +238,14 @@ TEST(TeleopDashboardInput, PageDragMovesTheLeaderReleaseHoldsSilenceHoldsAndReEn
 
   const auto& in = summary.at("input");
   EXPECT_EQ(in.at("device"), "browser");
-  EXPECT_EQ(in.at("connects").get<int>(), 1);       // one page, one connection
-  EXPECT_EQ(in.at("engagements").get<int>(), 2);    // the drag and the re-engage
-  EXPECT_GE(in.at("losses").get<int>(), 1);         // the silence
+  EXPECT_EQ(in.at("connects").get<int>(), 1);     // one page, one connection
+  EXPECT_EQ(in.at("engagements").get<int>(), 2);  // the drag and the re-engage
+  EXPECT_GE(in.at("losses").get<int>(), 1);       // the silence
   const std::string llog = slurp(dir + "/l.log");
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(llog, m, std::regex("input browser: ([0-9]+) commands accepted; rejected: 0 stale, 0 "
-                                                    "non_finite, 0 bad_dimension, 0 out_of_range, 0 old_seq, 0 duplicate_seq")))
+  ASSERT_TRUE(std::regex_search(llog, m,
+                                std::regex("input browser: ([0-9]+) commands accepted; rejected: 0 stale, 0 "
+                                           "non_finite, 0 bad_dimension, 0 out_of_range, 0 old_seq, 0 duplicate_seq")))
       << llog;
   EXPECT_GT(std::stoi(m[1]), 200);
   EXPECT_NE(slurp(dash.log).find("client 1 has control of the leader"), std::string::npos) << slurp(dash.log);
@@ -298,7 +303,8 @@ TEST(TeleopDashboardInput, OneClientAtATimeOnlyTheCommandTopicAndWhatIsTakenReac
   }
   b.send_text(advertise("rt/teleop/leader/state"));
   auto st = read_json(b);
-  EXPECT_NE(st.at("message").get<std::string>().find("only rt/teleop/operator/command as json"), std::string::npos) << st.dump();
+  EXPECT_NE(st.at("message").get<std::string>().find("only rt/teleop/operator/command as json"), std::string::npos)
+      << st.dump();
   b.send_text(advertise(tp::topics::kOperatorCommand, "cdr"));
   EXPECT_EQ(read_json(b).at("op"), "status");
   a.send_text(advertise(tp::topics::kOperatorCommand));
@@ -366,15 +372,15 @@ TEST(TeleopDashboardInput, NonLoopbackBindWithTheFlagIsRefusedUnlessOverridden) 
     EXPECT_EQ(p.wait_for(20s), 2) << "--allow-remote-input needs --allow-input";
   }
   {
-    Proc p({TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(kBindDomain), "--bind",
-            "0.0.0.0", "--allow-input", "--allow-remote-input", "--port", "0", "--duration", "0.5"},
+    Proc p({TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(kBindDomain), "--bind", "0.0.0.0",
+            "--allow-input", "--allow-remote-input", "--port", "0", "--duration", "0.5"},
            dir + "/override.log");
     EXPECT_EQ(p.wait_for(30s), 0) << slurp(dir + "/override.log");
     EXPECT_NE(slurp(dir + "/override.log").find("input allowed"), std::string::npos);
   }
   {
-    Proc p({TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(kBindDomain), "--bind",
-            "127.0.0.2", "--allow-input", "--port", "0", "--duration", "0.5"},
+    Proc p({TELEOP_DASHBOARD_EXE, "--dds", "cyclonedds", "--domain", std::to_string(kBindDomain), "--bind", "127.0.0.2",
+            "--allow-input", "--port", "0", "--duration", "0.5"},
            dir + "/loopback.log");
     EXPECT_EQ(p.wait_for(30s), 0) << "127.0.0.0/8 is loopback: " << slurp(dir + "/loopback.log");
   }

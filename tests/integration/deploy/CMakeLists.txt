@@ -21,4 +21,6 @@ if(TARGET teleop_leader AND TARGET teleop_follower AND TARGET teleop_delay_app)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_compose.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   set_tests_properties(Deploy.ComposeCycle PROPERTIES
     LABELS "integration;compose" TIMEOUT 900 RUN_SERIAL TRUE)
+  teleop_flaky(Deploy.ComposeCycle LABELS integration compose
+    REASON "four containers on 2 cores: under load the relay drops samples as too_late and the check fails")
 endif()

@@ -21,11 +21,12 @@ TEST(HardwarePort, MeasureAndCommandAllocateNothingWhileBothLinksRun) {
   const std::string dir = teleop::test::fresh_dir("hwport-alloc");
   const std::string link = dir + "/pneumatic";
   const auto port = static_cast<std::uint16_t>(20000 + (::getpid() + 2500) % 10000);
-  Proc emu({TELEOP_PNEUMATIC_EMULATOR, "--link", link, "--segments", "3", "--segment-length", "0.125",
-            "--boot-delay-ms", "200", "--natnet", "--natnet-port", std::to_string(port), "--rate", "120",
-            "--duration-s", "30"},
-           dir + "/emu.log");
-  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  Proc emu(
+      {TELEOP_PNEUMATIC_EMULATOR, "--link", link, "--segments", "3", "--segment-length", "0.125", "--boot-delay-ms",
+       "200", "--natnet", "--natnet-port", std::to_string(port), "--rate", "120", "--duration-s", "30"},
+      dir + "/emu.log");
+  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(std::filesystem::exists(link)) << slurp(dir + "/emu.log");
 
   auto model = teleop::model::make_preset("planar3_exp");  // 3 segments = the rig's

@@ -15,10 +15,10 @@
 
 namespace {
 
+using std::chrono::seconds;
 using teleop::test::load_json;
 using teleop::test::Proc;
 using teleop::test::slurp;
-using std::chrono::seconds;
 
 const std::string kLeader = TELEOP_LEADER_EXE;
 const std::string kFollower = TELEOP_FOLLOWER_EXE;
@@ -43,9 +43,26 @@ const std::string kEmulatorFifo = "70";
 
 std::vector<std::string> node(const std::string& exe, int domain, const std::string& log,
                               std::vector<std::string> extra = {}) {
-  std::vector<std::string> a{exe,        "--config", kScenario,  "--dds",         "cyclonedds", "--domain",
-                             std::to_string(domain), "--log", log, "--duration", kDuration, "--no-plots",
-                             "--peer-timeout", "30", "--hold-timeout", "1", "--late-margin", "1", "--fifo", kNodeFifo};
+  std::vector<std::string> a{exe,
+                             "--config",
+                             kScenario,
+                             "--dds",
+                             "cyclonedds",
+                             "--domain",
+                             std::to_string(domain),
+                             "--log",
+                             log,
+                             "--duration",
+                             kDuration,
+                             "--no-plots",
+                             "--peer-timeout",
+                             "30",
+                             "--hold-timeout",
+                             "1",
+                             "--late-margin",
+                             "1",
+                             "--fifo",
+                             kNodeFifo};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
@@ -105,8 +122,24 @@ Session run_session(const std::string& dir, int domain, const std::vector<std::s
 // The emulated rig as docs/hil.md runs it: the scenario's PCC plant behind the valves (dead time
 // and pressure lag from its follower.actuator), 120 Hz motion capture with 0.1 mm marker noise.
 std::vector<std::string> emulator(const std::string& link, std::uint16_t port) {
-  return {kEmulator, "--scenario", kScenario, "--link", link, "--boot-delay-ms", "200", "--natnet", "--natnet-port",
-          std::to_string(port), "--rate", "120", "--noise", "0.0001", "--duration-s", "60", "--fifo", kEmulatorFifo};
+  return {kEmulator,
+          "--scenario",
+          kScenario,
+          "--link",
+          link,
+          "--boot-delay-ms",
+          "200",
+          "--natnet",
+          "--natnet-port",
+          std::to_string(port),
+          "--rate",
+          "120",
+          "--noise",
+          "0.0001",
+          "--duration-s",
+          "60",
+          "--fifo",
+          kEmulatorFifo};
 }
 
 TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance) {
@@ -117,10 +150,11 @@ TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance
   const std::string link = dir + "/pneumatic";
   const auto port = static_cast<std::uint16_t>(20000 + ::getpid() % 10000);
   Proc emu(emulator(link, port), dir + "/emu.log");
-  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(std::filesystem::exists(link)) << slurp(dir + "/emu.log");
-  const Session hw = run_session(dir + "/hw", 82,
-                                 {"--plant", "hardware", "--serial", link, "--natnet", "127.0.0.1:" + std::to_string(port)});
+  const Session hw = run_session(
+      dir + "/hw", 82, {"--plant", "hardware", "--serial", link, "--natnet", "127.0.0.1:" + std::to_string(port)});
   emu.signal(SIGTERM);  // prints its step cost and lateness
   (void)emu.wait_for(seconds(5));
   std::printf("%s", slurp(dir + "/emu.log").c_str());
@@ -156,12 +190,13 @@ TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance
   ASSERT_GT(common, static_cast<int>(0.7 * kRows));
   const double tip_rms = std::sqrt(sum_sq / common);
   const double sim_rms = rms_sync(sim.rows), hw_rms = rms_sync(hw.rows);
-  std::printf("sync error rms: sim %.2f mm, hardware %.2f mm (|diff| %.2f mm, tolerance %.1f); follower tip hw vs sim: "
-              "rms %.2f mm (tolerance %.1f), max %.2f mm (tolerance %.1f), over %d instants; a straight follower: "
-              "rms %.2f mm; holds %d\n",
-              sim_rms * 1e3, hw_rms * 1e3, std::abs(hw_rms - sim_rms) * 1e3, kSyncRmsTol * 1e3, tip_rms * 1e3,
-              kTipRmsTol * 1e3, tip_max * 1e3, kTipMaxTol * 1e3, common, std::sqrt(straight_sq / common) * 1e3,
-              hw.follower["node"]["holds"].get<int>());
+  std::printf(
+      "sync error rms: sim %.2f mm, hardware %.2f mm (|diff| %.2f mm, tolerance %.1f); follower tip hw vs sim: "
+      "rms %.2f mm (tolerance %.1f), max %.2f mm (tolerance %.1f), over %d instants; a straight follower: "
+      "rms %.2f mm; holds %d\n",
+      sim_rms * 1e3, hw_rms * 1e3, std::abs(hw_rms - sim_rms) * 1e3, kSyncRmsTol * 1e3, tip_rms * 1e3, kTipRmsTol * 1e3,
+      tip_max * 1e3, kTipMaxTol * 1e3, common, std::sqrt(straight_sq / common) * 1e3,
+      hw.follower["node"]["holds"].get<int>());
   // The loop really closes through both emulators: the duties bend the arm and the motion
   // capture sees it (the operator pulls the tip from y = 0.375 to ~0.32 m).
   EXPECT_GT(y_hi - y_lo, 0.03) << "hardware follower tip y range [" << y_lo << ", " << y_hi << "] m";
@@ -180,9 +215,11 @@ TEST(HardwareInTheLoop, RigLostMidSessionHoldsThenEndsWithExitCode7NamingTheCaus
   const std::string link = dir + "/pneumatic";
   const auto port = static_cast<std::uint16_t>(20000 + (::getpid() + 5000) % 10000);
   Proc emu(emulator(link, port), dir + "/emu.log");
-  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(std::filesystem::exists(link)) << slurp(dir + "/emu.log");
-  Proc f(node(kFollower, 84, dir + "/f", {"--plant", "hardware", "--serial", link, "--natnet", "127.0.0.1:" + std::to_string(port)}),
+  Proc f(node(kFollower, 84, dir + "/f",
+              {"--plant", "hardware", "--serial", link, "--natnet", "127.0.0.1:" + std::to_string(port)}),
          dir + "/f.log");
   Proc l(node(kLeader, 84, dir + "/l"), dir + "/l.log");
   for (int i = 0; i < 1500 && slurp(dir + "/f.log").find("compatible") == std::string::npos; ++i)

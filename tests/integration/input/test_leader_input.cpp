@@ -72,13 +72,14 @@ TEST(LeaderInput, BadDeviceMapIsAConfigErrorNamingTheField) {
 TEST(LeaderInput, EmulatedSpacemouseMovesTheLeaderHoldsAndReconnects) {
   const std::string dir = fresh_dir("session");
   const std::string sock = dir + "/spnav.sock";
-  Proc emu({TELEOP_SPNAVD_EMULATOR_EXE, "--socket", sock, "--script", kRoot + "/tests/integration/input/data/push_x.spnav"},
-           dir + "/emu.log");
+  Proc emu(
+      {TELEOP_SPNAVD_EMULATOR_EXE, "--socket", sock, "--script", kRoot + "/tests/integration/input/data/push_x.spnav"},
+      dir + "/emu.log");
   Proc f({TELEOP_FOLLOWER_EXE, "--config", kScenario, "--dds", "cyclonedds", "--domain", "93", "--duration", "14",
           "--log", dir + "/follower", "--no-plots", "-q"},
          dir + "/f.log");
-  Proc l({TELEOP_LEADER_EXE, "--config", kScenario, "--dds", "cyclonedds", "--domain", "93", "--duration", "14", "--log",
-          dir + "/leader", "--no-plots", "--input", "spacemouse", "--input-device", sock},
+  Proc l({TELEOP_LEADER_EXE, "--config", kScenario, "--dds", "cyclonedds", "--domain", "93", "--duration", "14",
+          "--log", dir + "/leader", "--no-plots", "--input", "spacemouse", "--input-device", sock},
          dir + "/l.log");
   ASSERT_EQ(l.wait_for(std::chrono::seconds(90)), 0) << slurp(dir + "/l.log");
   ASSERT_EQ(f.wait_for(std::chrono::seconds(30)), 0) << slurp(dir + "/f.log");
@@ -99,8 +100,9 @@ TEST(LeaderInput, EmulatedSpacemouseMovesTheLeaderHoldsAndReconnects) {
   ASSERT_GT(x.size(), 100u);
   double x_max = x.front();
   for (double v : x) x_max = std::max(x_max, v);
-  EXPECT_GT(x_max - x.front(), 0.1);       // pushed along +x with the dead-man held
-  EXPECT_LT(x_max - x.front(), 0.5 + 0.05);  // never past the workspace box (start +- 0.5 m) by more than the spring's give
+  EXPECT_GT(x_max - x.front(), 0.1);  // pushed along +x with the dead-man held
+  EXPECT_LT(x_max - x.front(),
+            0.5 + 0.05);  // never past the workspace box (start +- 0.5 m) by more than the spring's give
   double y_span = 0.0;
   for (double v : y) y_span = std::max(y_span, std::abs(v - y.front()));
   EXPECT_LT(y_span, 0.05);  // the other axes were not commanded

@@ -102,15 +102,24 @@ int main(int argc, char** argv) {
     if (sent_bad[kind] >= bad) continue;
     transport::TaskSpaceState b = s;
     switch (kind) {
-      case 0: b.x[0] = std::numeric_limits<double>::quiet_NaN(); ++b.seq; break;  // non-finite
-      case 1: b.x[1] = 1e6; ++b.seq; break;                                        // out of range
-      case 2: break;                                                               // duplicate of s
-      case 3: b.stamp_ns -= 5'000'000'000; break;                                  // 5 s old: too late
+      case 0:
+        b.x[0] = std::numeric_limits<double>::quiet_NaN();
+        ++b.seq;
+        break;  // non-finite
+      case 1:
+        b.x[1] = 1e6;
+        ++b.seq;
+        break;  // out of range
+      case 2:
+        break;  // duplicate of s
+      case 3:
+        b.stamp_ns -= 5'000'000'000;
+        break;  // 5 s old: too late
     }
     (void)lw.write(b);
     ++sent_bad[kind];
   }
-  std::printf("inject: sent %llu samples, bad %d/%d/%d/%d\n", static_cast<unsigned long long>(n), sent_bad[0], sent_bad[1],
-              sent_bad[2], sent_bad[3]);
+  std::printf("inject: sent %llu samples, bad %d/%d/%d/%d\n", static_cast<unsigned long long>(n), sent_bad[0],
+              sent_bad[1], sent_bad[2], sent_bad[3]);
   return 0;
 }

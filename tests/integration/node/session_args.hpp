@@ -21,8 +21,9 @@ inline const std::string kScenario = kRoot + "/sim/scenarios/spatial_rtsbt.yaml"
 // profile: a path, or a file name under deploy/profiles/. json: the relay's statistics file (optional).
 inline std::vector<std::string> relay(const std::string& profile, int ld, int fd, const std::string& json = {}) {
   const std::string path = profile.find('/') == std::string::npos ? kRoot + "/deploy/profiles/" + profile : profile;
-  std::vector<std::string> a{kDelayExe, "--profile", path, "--leader-domain", std::to_string(ld), "--leader-dds",
-                             "fastdds", "--follower-domain", std::to_string(fd), "--follower-dds", "cyclonedds", "-q"};
+  std::vector<std::string> a{kDelayExe,          "--profile",      path,         "--leader-domain",
+                             std::to_string(ld), "--leader-dds",   "fastdds",    "--follower-domain",
+                             std::to_string(fd), "--follower-dds", "cyclonedds", "-q"};
   if (!json.empty()) a.insert(a.end(), {"--json", json});
   return a;
 }
@@ -30,8 +31,9 @@ inline std::vector<std::string> relay(const std::string& profile, int ld, int fd
 inline std::vector<std::string> node(const std::string& exe, const std::string& dds, int domain, const std::string& log,
                                      const std::string& duration, std::vector<std::string> extra = {},
                                      const std::string& scenario = kScenario) {
-  std::vector<std::string> a{exe, "--config", scenario, "--dds", dds, "--domain", std::to_string(domain),
-                             "--log", log, "--duration", duration, "--no-plots", "--peer-timeout", "40"};
+  std::vector<std::string> a{
+      exe,     "--config", scenario,     "--dds",  dds,          "--domain",       std::to_string(domain),
+      "--log", log,        "--duration", duration, "--no-plots", "--peer-timeout", "40"};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }

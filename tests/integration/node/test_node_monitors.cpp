@@ -13,12 +13,11 @@ namespace {
 
 using teleop::test::load_json;
 
-
 // A loaded 2-core machine can stall the relay for 100+ ms: these tests are about the monitors,
 // not about the hold on silence (test_nodes.cpp pins that).
 // The operator pushes from t = 5 s: the ultimate bound to check is Cor. 4.1.2's (with forces).
-const std::vector<std::string> kTolerant = {"--hold-timeout", "2", "--late-margin", "2", "--set",
-                                            "monitor.bound.with_forces=true"};
+const std::vector<std::string> kTolerant = {
+    "--hold-timeout", "2", "--late-margin", "2", "--set", "monitor.bound.with_forces=true"};
 
 std::vector<std::string> csv_header(const std::string& path) {
   std::ifstream f(path);
@@ -30,7 +29,9 @@ std::vector<std::string> csv_header(const std::string& path) {
   return h;
 }
 
-bool has(const std::vector<std::string>& h, const std::string& c) { return std::find(h.begin(), h.end(), c) != h.end(); }
+bool has(const std::vector<std::string>& h, const std::string& c) {
+  return std::find(h.begin(), h.end(), c) != h.end();
+}
 
 // A relay profile (deploy/profiles format) with the given state links; announce undelayed,
 // monitor reports with the state's base delays.
@@ -40,8 +41,12 @@ void write_profile(const std::string& path, const std::string& state_l2f, const 
        "  state:\n"
        "    qos: {reliability: best_effort, durability: volatile, history: keep_last, depth: 4, deadline_ms: 50, "
        "liveliness: automatic, lease_ms: 1000}\n"
-       "    leader_to_follower: " << state_l2f << "\n"
-       "    follower_to_leader: " << state_f2l << "\n"
+       "    leader_to_follower: "
+    << state_l2f
+    << "\n"
+       "    follower_to_leader: "
+    << state_f2l
+    << "\n"
        "  announce:\n"
        "    qos: {reliability: reliable, durability: transient_local, history: keep_last, depth: 1, "
        "deadline_ms: infinite, liveliness: automatic, lease_ms: 2000}\n"

@@ -12,9 +12,9 @@
 
 namespace {
 
+using std::chrono::seconds;
 using teleop::test::load_json;
 using teleop::test::Proc;
-using std::chrono::seconds;
 
 const std::string kLeader = teleop::test::kLeaderExe;
 const std::string kFollower = teleop::test::kFollowerExe;
@@ -114,9 +114,11 @@ TEST(NodesThroughRelay, AcrossTwoNetworkNamespaces) {
   const std::string vl = "vl" + tag, vf = "vf" + tag;
   ASSERT_EQ(sh("ip link add " + vl + " netns " + nl + " type veth peer name " + vf + " netns " + nf), 0);
   ASSERT_EQ(sh("ip -n " + nl + " addr add 10.231.0.1/24 dev " + vl + " && ip -n " + nl + " link set " + vl +
-               " up multicast on && ip -n " + nl + " link set lo up multicast on"), 0);
+               " up multicast on && ip -n " + nl + " link set lo up multicast on"),
+            0);
   ASSERT_EQ(sh("ip -n " + nf + " addr add 10.231.0.2/24 dev " + vf + " && ip -n " + nf + " link set " + vf +
-               " up multicast on && ip -n " + nf + " link set lo up multicast on"), 0);
+               " up multicast on && ip -n " + nf + " link set lo up multicast on"),
+            0);
   auto in_ns = [](const std::string& ns, std::vector<std::string> argv) {
     argv.insert(argv.begin(), {"ip", "netns", "exec", ns});
     return argv;
@@ -228,7 +230,7 @@ TEST(ClockSync, LeaderWithAClockOffRunsTheSessionOnTheFollowersClock) {
   EXPECT_EQ(fs["node"]["rejects"]["too_late"].get<int>(), 0);
   EXPECT_EQ(ls["node"]["rejects"]["too_late"].get<int>(), 0);
   EXPECT_EQ(ls["node"]["rejects"]["queue_full"].get<int>(), 0);  // the states before the sync are not session rejects
-  EXPECT_LT(fs["sync_error_m"]["rms"].get<double>(), 0.05);     // and it tracks (sim: 0.017 m over 4 s)
+  EXPECT_LT(fs["sync_error_m"]["rms"].get<double>(), 0.05);      // and it tracks (sim: 0.017 m over 4 s)
   d.signal(SIGTERM);
 }
 
@@ -296,11 +298,11 @@ TEST(Validation, BadSamplesAreRejectedAndCountedByReason) {
 
 TEST(DelayEmulator, LossAndDelayStatisticsMatchTheProfile) {
   const std::string dir = teleop::test::fresh_dir("emu");
-  Proc d({kDelay, "--profile", kRoot + "/deploy/profiles/lossy.yaml", "--leader-domain", "70", "--follower-domain", "71",
-          "--json", dir + "/delay.json", "-q", "--seed", "11"},
+  Proc d({kDelay, "--profile", kRoot + "/deploy/profiles/lossy.yaml", "--leader-domain", "70", "--follower-domain",
+          "71", "--json", dir + "/delay.json", "-q", "--seed", "11"},
          dir + "/delay.log");
-  Proc inj({kInject, "--mode", "stream", "--dds", "fastdds", "--domain", "70", "--dds2", "cyclonedds", "--domain2", "71",
-            "--seconds", "10"},
+  Proc inj({kInject, "--mode", "stream", "--dds", "fastdds", "--domain", "70", "--dds2", "cyclonedds", "--domain2",
+            "71", "--seconds", "10"},
            dir + "/inject.log");
   EXPECT_EQ(inj.wait_for(seconds(60)), 0) << teleop::test::slurp(dir + "/inject.log");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -324,7 +326,8 @@ TEST(DelayEmulator, LossAndDelayStatisticsMatchTheProfile) {
   // Scheduled delays. Reordering allowed (follower->leader, normal jitter): the mean is the
   // configured one, to 0.5 ms. Order kept (leader->follower, uniform jitter): releases are
   // clamped behind earlier ones, which can only lengthen delays, and the clamp is counted.
-  EXPECT_NEAR((*f2l)["scheduled_delay_s"]["mean"].get<double>(), (*f2l)["configured"]["mean_delay_s"].get<double>(), 5e-4);
+  EXPECT_NEAR((*f2l)["scheduled_delay_s"]["mean"].get<double>(), (*f2l)["configured"]["mean_delay_s"].get<double>(),
+              5e-4);
   const double l2f_mean = (*l2f)["scheduled_delay_s"]["mean"].get<double>();
   const double l2f_cfg = (*l2f)["configured"]["mean_delay_s"].get<double>();
   EXPECT_GE(l2f_mean, l2f_cfg - 5e-4);

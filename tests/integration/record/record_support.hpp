@@ -60,7 +60,8 @@ inline tp::TaskSpaceState make_state(std::uint64_t seq, std::uint32_t session) {
   s.x = {0.1 * static_cast<double>(seq), -0.2, 1.5 + 1e-3 * static_cast<double>(seq)};
   s.xdot = {1e-7 * static_cast<double>(seq), 2.0, -3.25};
   s.force = {0.5, -0.5, static_cast<double>(seq) / 3.0};
-  for (std::size_t i = 0; i < s.storage.size(); ++i) s.storage[i] = static_cast<double>(seq) + 0.125 * static_cast<double>(i);
+  for (std::size_t i = 0; i < s.storage.size(); ++i)
+    s.storage[i] = static_cast<double>(seq) + 0.125 * static_cast<double>(i);
   s.storage_count = 8;
   s.energy_in = 0.01 * static_cast<double>(seq);
   return s;
@@ -132,8 +133,9 @@ struct Recorder {
     proc = std::make_unique<Proc>(argv, log);
   }
   [[nodiscard]] bool wait_matched(const std::string& topic, tp::Vendor v, int domain) const {
-    return wait_for_log(log, std::string("matched ") + topic + " (" + tp::to_string(v) + " domain " + std::to_string(domain) + ")",
-                        20s);
+    return wait_for_log(
+        log, std::string("matched ") + topic + " (" + tp::to_string(v) + " domain " + std::to_string(domain) + ")",
+        20s);
   }
   std::string log;
   std::unique_ptr<Proc> proc;

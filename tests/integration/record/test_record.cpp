@@ -97,7 +97,8 @@ TEST_F(TeleopRecord, RecordsEverySampleOfBothVendorsWithItsBytesAndMetadata) {
   Publisher pa(tp::Vendor::cyclonedds, domain_a(), qos);
   Publisher pb(tp::Vendor::fastdds, domain_b(), qos);
   ASSERT_TRUE(r.wait_matched(tp::topics::kLeaderState, tp::Vendor::fastdds, domain_a())) << teleop::test::slurp(r.log);
-  ASSERT_TRUE(r.wait_matched(tp::topics::kLeaderState, tp::Vendor::cyclonedds, domain_b())) << teleop::test::slurp(r.log);
+  ASSERT_TRUE(r.wait_matched(tp::topics::kLeaderState, tp::Vendor::cyclonedds, domain_b()))
+      << teleop::test::slurp(r.log);
   ASSERT_TRUE(pa.state.wait_for_match(10s));
   ASSERT_TRUE(pb.state.wait_for_match(10s));
   constexpr std::uint64_t kN = 200;
@@ -165,7 +166,8 @@ TEST_F(TeleopRecord, SigkillLeavesEveryFlushedChunkReadable) {
   Recorder r(dir, {"--dds", "cyclonedds", "--domain", std::to_string(domain_a()), "--qos", qos_file, "--out", out,
                    "--flush-s", "0.2"});
   Publisher pub(tp::Vendor::fastdds, domain_a(), qos);
-  ASSERT_TRUE(r.wait_matched(tp::topics::kLeaderState, tp::Vendor::cyclonedds, domain_a())) << teleop::test::slurp(r.log);
+  ASSERT_TRUE(r.wait_matched(tp::topics::kLeaderState, tp::Vendor::cyclonedds, domain_a()))
+      << teleop::test::slurp(r.log);
   ASSERT_TRUE(pub.state.wait_for_match(10s));
   constexpr std::uint64_t kN = 150;
   publish(pub, 5, kN, 500us);
@@ -181,11 +183,12 @@ TEST_F(TeleopRecord, SigkillLeavesEveryFlushedChunkReadable) {
   expect_all_states(read_states(reader, tp::topics::kLeaderState, t_start), 5, kN, "after SIGKILL");
 }
 
-void expect_rotation(const std::string& dir, const std::string& qos_file, const tp::QosProfile& qos, std::int64_t t_start,
-                     const std::vector<std::string>& rotate_args) {
+void expect_rotation(const std::string& dir, const std::string& qos_file, const tp::QosProfile& qos,
+                     std::int64_t t_start, const std::vector<std::string>& rotate_args) {
   const std::string out = dir + "/rot.mcap";
-  std::vector<std::string> args = {"--dds", "fastdds", "--domain", std::to_string(domain_a()), "--qos", qos_file,
-                                   "--out", out, "--compression", "none"};
+  std::vector<std::string> args = {"--dds",         "fastdds", "--domain", std::to_string(domain_a()),
+                                   "--qos",         qos_file,  "--out",    out,
+                                   "--compression", "none"};
   args.insert(args.end(), rotate_args.begin(), rotate_args.end());
   Recorder r(dir, args);
   Publisher pub(tp::Vendor::fastdds, domain_a(), qos);
@@ -290,7 +293,8 @@ TEST_F(TeleopRecord, DropsWhileTheWriterIsStalledAreCountedAndReported) {
 }
 
 // Records a short session for the export tests.
-std::string record_session(const std::string& dir, const std::string& qos_file, const tp::QosProfile& qos, std::uint64_t n) {
+std::string record_session(const std::string& dir, const std::string& qos_file, const tp::QosProfile& qos,
+                           std::uint64_t n) {
   const std::string out = dir + "/session.mcap";
   Recorder r(dir, {"--dds", "fastdds", "--domain", std::to_string(domain_a()), "--qos", qos_file, "--out", out});
   Publisher pub(tp::Vendor::cyclonedds, domain_a(), qos);
@@ -322,7 +326,8 @@ TEST_F(TeleopRecord, CsvExportHasOneRowPerMessageWithTheSentValues) {
   constexpr std::uint64_t kN = 60;
   const std::string file = record_session(dir, qos_file, qos, kN);
   const std::string csv_dir = dir + "/csv";
-  ASSERT_EQ(run_export(dir, {"--export", "csv", file, "--out", csv_dir}), 0) << teleop::test::slurp(dir + "/export.log");
+  ASSERT_EQ(run_export(dir, {"--export", "csv", file, "--out", csv_dir}), 0)
+      << teleop::test::slurp(dir + "/export.log");
   std::ifstream in(csv_dir + "/rt_teleop_leader_state.csv");
   ASSERT_TRUE(in.good());
   std::string line;

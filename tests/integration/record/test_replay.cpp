@@ -32,7 +32,8 @@ std::optional<nlohmann::json> replay_summary(const std::string& log) {
   std::istringstream in(slurp(log));
   std::string line;
   while (std::getline(in, line))
-    if (!line.empty() && line.front() == '{' && line.find("\"passes\"") != std::string::npos) return nlohmann::json::parse(line);
+    if (!line.empty() && line.front() == '{' && line.find("\"passes\"") != std::string::npos)
+      return nlohmann::json::parse(line);
   return std::nullopt;
 }
 
@@ -70,7 +71,8 @@ struct Subscriber {
           o.name = "test_replay_sub";
           return o;
         }()),
-        state(p.make_reader<tp::TaskSpaceState>(tp::topics::kLeaderState, qos.at(tp::kQosState), tp::ReaderOptions{{}, false},
+        state(p.make_reader<tp::TaskSpaceState>(tp::topics::kLeaderState, qos.at(tp::kQosState),
+                                                tp::ReaderOptions{{}, false},
                                                 [this](const tp::TaskSpaceState& s) {
                                                   std::lock_guard l(m);
                                                   got.push_back(s);
@@ -97,7 +99,8 @@ class TeleopReplay : public ::testing::Test {
   // 300 leader states 1 ms apart and their announce, recorded from Fast DDS on domain(0).
   std::string make_recording() {
     const std::string out = dir + "/in.mcap";
-    Proc r({kRecord, "--dds", "fastdds", "--domain", std::to_string(domain(0)), "--qos", qos_file, "--out", out}, dir + "/record.log");
+    Proc r({kRecord, "--dds", "fastdds", "--domain", std::to_string(domain(0)), "--qos", qos_file, "--out", out},
+           dir + "/record.log");
     Publisher pub(tp::Vendor::fastdds, domain(0), qos);
     EXPECT_TRUE(wait_for_log(dir + "/record.log", std::string("matched ") + tp::topics::kLeaderState, 20s));
     EXPECT_TRUE(pub.state.wait_for_match(10s));
@@ -195,9 +198,9 @@ TEST_F(TeleopReplay, BadSelectionsAreRefusedWithTheReasonAndUndecodableSamplesCo
     const auto sid = w.add_schema(tp::wire_type_name(tp::WireType::task_space_state), std::string("module teleop {};"));
     for (int d : {0, 1}) {
       const std::map<std::string, std::string> meta = {{"dds_topic", tp::topics::kLeaderState},
-                                                        {"dds_type", tp::wire_type_name(tp::WireType::task_space_state)},
-                                                        {"domain", std::to_string(d)},
-                                                        {"qos_class", tp::kQosState}};
+                                                       {"dds_type", tp::wire_type_name(tp::WireType::task_space_state)},
+                                                       {"domain", std::to_string(d)},
+                                                       {"qos_class", tp::kQosState}};
       const auto cid = w.add_channel("fastdds/d" + std::to_string(d) + "/" + tp::topics::kLeaderState, sid.value, meta);
       const std::vector<std::uint8_t> junk = {0x00, 0x01, 0x00, 0x00, 0xde, 0xad};
       ASSERT_TRUE(w.write(cid.value, 1, 1'000'000'000ULL + static_cast<std::uint64_t>(d), 0, junk).ok);
@@ -211,9 +214,11 @@ TEST_F(TeleopReplay, BadSelectionsAreRefusedWithTheReasonAndUndecodableSamplesCo
     return p.wait_for(30s);
   };
   EXPECT_EQ(run({}, "both"), 2);
-  EXPECT_NE(slurp(dir + "/both.log").find("recorded from domains 0 and 1"), std::string::npos) << slurp(dir + "/both.log");
+  EXPECT_NE(slurp(dir + "/both.log").find("recorded from domains 0 and 1"), std::string::npos)
+      << slurp(dir + "/both.log");
   EXPECT_EQ(run({"--topic", "rt/teleop/nonsense"}, "topic"), 2);
-  EXPECT_NE(slurp(dir + "/topic.log").find("rt/teleop/leader/state"), std::string::npos) << "the error lists what is there";
+  EXPECT_NE(slurp(dir + "/topic.log").find("rt/teleop/leader/state"), std::string::npos)
+      << "the error lists what is there";
   EXPECT_EQ(run({"--from-domain", "1", "--start", "5"}, "window"), 2);
   EXPECT_NE(slurp(dir + "/window.log").find("is empty"), std::string::npos) << slurp(dir + "/window.log");
   ASSERT_EQ(run({"--from-domain", "1"}, "one"), 0) << slurp(dir + "/one.log");
@@ -221,9 +226,7 @@ TEST_F(TeleopReplay, BadSelectionsAreRefusedWithTheReasonAndUndecodableSamplesCo
   ASSERT_TRUE(s);
   EXPECT_EQ((*s)["channels"][0]["decode_failures"], 1);
   EXPECT_EQ((*s)["published"], 0);
-  {
-    std::ofstream(dir + "/not.mcap") << "not an mcap file";
-  }
+  { std::ofstream(dir + "/not.mcap") << "not an mcap file"; }
   Proc p({kReplay, dir + "/not.mcap", "-q"}, dir + "/not.log");
   EXPECT_EQ(p.wait_for(30s), 1);
   Proc h({kReplay, "--help"}, dir + "/help.log");
@@ -248,8 +251,10 @@ std::map<long, std::vector<double>> follower_tips(const std::string& csv) {
     long t_ms = -1;
     std::size_t i = 0;
     for (std::string v; std::getline(r, v, ','); ++i) {
-      if (i == 0) t_ms = std::lround(std::stod(v) * 1e3);
-      else if (i < cols.size() && cols[i].rfind("s_X_", 0) == 0) tip.push_back(std::stod(v));
+      if (i == 0)
+        t_ms = std::lround(std::stod(v) * 1e3);
+      else if (i < cols.size() && cols[i].rfind("s_X_", 0) == 0)
+        tip.push_back(std::stod(v));
     }
     out[t_ms] = tip;
   }
@@ -262,16 +267,18 @@ std::map<long, std::vector<double>> follower_tips(const std::string& csv) {
 TEST_F(TeleopReplay, RecordedLeaderSessionDrivesALiveFollowerAlongTheOriginalTrajectory) {
   const std::string scenario = kScenarios + "planar_rtsbt_exp.yaml";
   auto node = [&](const std::string& exe, int d, const std::string& log) {
-    return std::vector<std::string>{exe, "--config", scenario, "--dds", "fastdds", "--domain", std::to_string(d), "--log", log,
-                                    "--duration", "2", "--no-plots", "--playout", "--peer-timeout", "40"};
+    return std::vector<std::string>{
+        exe,     "--config", scenario,     "--dds", "fastdds",    "--domain",  std::to_string(d),
+        "--log", log,        "--duration", "2",     "--no-plots", "--playout", "--peer-timeout",
+        "40"};
   };
   // The recorder can match the leader's writer late (DDS discovery, about one run in three
   // here) and miss the stream's start; a replay of such a file starts mid-session. Retry then.
   const std::string in = dir + "/orig.mcap";
   bool complete = false;
   for (int attempt = 0; attempt < 4 && !complete; ++attempt) {
-    Proc r({kRecord, "--dds", "fastdds", "--domain", std::to_string(domain(0)), "--out", in, "--topic", tp::topics::kLeaderState,
-            "--topic", tp::topics::kLeaderAnnounce, "--topic", tp::topics::kLeaderMonitor},
+    Proc r({kRecord, "--dds", "fastdds", "--domain", std::to_string(domain(0)), "--out", in, "--topic",
+            tp::topics::kLeaderState, "--topic", tp::topics::kLeaderAnnounce, "--topic", tp::topics::kLeaderMonitor},
            dir + "/record.log");
     ASSERT_TRUE(wait_for_log(dir + "/record.log", "subscribed on", 20s));
     std::filesystem::remove_all(dir + "/f1");
@@ -287,7 +294,8 @@ TEST_F(TeleopReplay, RecordedLeaderSessionDrivesALiveFollowerAlongTheOriginalTra
   ASSERT_TRUE(complete) << "the recorder missed the start of the leader's stream in every attempt";
 
   Proc f(node(kFollower, domain(1), dir + "/f2"), dir + "/f2.log");
-  Proc p({kReplay, in, "--side", "leader", "--domain", std::to_string(domain(1)), "--wait-match", "20"}, dir + "/replay.log");
+  Proc p({kReplay, in, "--side", "leader", "--domain", std::to_string(domain(1)), "--wait-match", "20"},
+         dir + "/replay.log");
   ASSERT_EQ(p.wait_for(90s), 0) << slurp(dir + "/replay.log");
   ASSERT_EQ(f.wait_for(30s), 0) << slurp(dir + "/f2.log");
   const auto fs = load_json(dir + "/f2/summary.json");

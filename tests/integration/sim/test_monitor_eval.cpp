@@ -128,7 +128,8 @@ TEST(MonitorEval, SuiteAndSensorFaultErrorsNameFileAndField) {
             "suite.yaml: cases.0.kind: expected nominal or fault, got 'maybe'");
   EXPECT_EQ(message("cases: [{name: a, scenario: x.yaml, kind: fault}]"),
             "suite.yaml: cases.0.fault: a fault case says what it injects");
-  EXPECT_EQ(message("cases: [{name: a, scenario: x.yaml, kind: nominal, speed: 3}]"), "suite.yaml: cases.0.speed: unknown key");
+  EXPECT_EQ(message("cases: [{name: a, scenario: x.yaml, kind: nominal, speed: 3}]"),
+            "suite.yaml: cases.0.speed: unknown key");
   EXPECT_EQ(message("divergence: {tip_speed: 3}\ncases: [{name: a, scenario: x.yaml, kind: nominal}]"),
             "suite.yaml: divergence.tip_speed: unknown key");
   EXPECT_EQ(message("perturbation_rad: 0.01"), "suite.yaml: cases: required: a list of cases");
@@ -137,7 +138,8 @@ TEST(MonitorEval, SuiteAndSensorFaultErrorsNameFileAndField) {
                         {"follower.sensor_fault={freeze_at_s: 1, freeze_for_s: 0}"});
     FAIL() << "accepted freeze_for_s 0";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("follower.sensor_fault.freeze_for_s: must be > 0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("follower.sensor_fault.freeze_for_s: must be > 0"), std::string::npos)
+        << e.what();
   }
   // A failing case is an error of its run, not a crash of the batch.
   EvalSuite s = suite();

@@ -82,13 +82,13 @@ TEST(MonitorWiring, GainPremiseViolationIsCounted) {
 TEST(MonitorWiring, DelayStepBeyondBoundsIsDetectedAndSupervised) {
   double max_sync_after = 0.0;
   int modes_seen = 0;
-  const auto sup = run("spatial_rtsbt_delay_step", {"monitor.supervise=true", "duration_s=14"},
-                       [&](const sim::TickRecord& rec) {
-                         if (rec.t_s > 9.0) {
-                           max_sync_after = std::max(max_sync_after, rec.follower.X.norm());
-                           if (rec.monitor.mode_s == 3) ++modes_seen;
-                         }
-                       });
+  const auto sup =
+      run("spatial_rtsbt_delay_step", {"monitor.supervise=true", "duration_s=14"}, [&](const sim::TickRecord& rec) {
+        if (rec.t_s > 9.0) {
+          max_sync_after = std::max(max_sync_after, rec.follower.X.norm());
+          if (rec.monitor.mode_s == 3) ++modes_seen;
+        }
+      });
   ASSERT_FALSE(sup.diverged);
   const auto& m = sup.summary["monitor"];
   const double hold_f = first_change(m, "follower", "hold");
@@ -99,8 +99,8 @@ TEST(MonitorWiring, DelayStepBeyondBoundsIsDetectedAndSupervised) {
   EXPECT_LE(hold_l, 8.0 + 0.4 + 0.25 + 0.002);
   EXPECT_GT(m["late_samples"].get<std::uint64_t>(), 1000u);
   EXPECT_LE(m["lambda_min_applied"].get<double>(), 0.95 / 3.0 + 1e-6);
-  EXPECT_GT(modes_seen, 4000);               // the follower stays in hold while the link is unusable
-  EXPECT_LT(max_sync_after, 2.0);            // the follower tip stays within its workspace
+  EXPECT_GT(modes_seen, 4000);     // the follower stays in hold while the link is unusable
+  EXPECT_LT(max_sync_after, 2.0);  // the follower tip stays within its workspace
 
   // Unsupervised the same run also stays bounded (RTSBT is robust to this step; see the doc),
   // but the monitors report the same detection and the late samples.
@@ -129,14 +129,15 @@ TEST(MonitorWiring, DelayStepThatDestabilisesTheUnsupervisedRunIsHeldBySuperviso
   ASSERT_FALSE(constant.diverged) << constant.divergence_reason;
   const auto un = run("spatial_rtsbt_delay_step", {"gains.lambda=12", "duration_s=60", step3});
   EXPECT_TRUE(un.diverged) << "the unsupervised run no longer diverges: find another setting (docs/monitor.md)";
-  const auto un2 = run("spatial_rtsbt_delay_step",
-                       {"gains.lambda=12", "duration_s=60", step3, "follower.q0.0=0.45344984205855446"});
+  const auto un2 =
+      run("spatial_rtsbt_delay_step", {"gains.lambda=12", "duration_s=60", step3, "follower.q0.0=0.45344984205855446"});
   EXPECT_TRUE(un2.diverged) << "a start 1e-9 away no longer diverges";
   double max_tip_after = 0.0;
-  const auto sup = run("spatial_rtsbt_delay_step", {"gains.lambda=12", "duration_s=60", "monitor.supervise=true", step3},
-                       [&](const sim::TickRecord& rec) {
-                         if (rec.t_s > 9.0) max_tip_after = std::max(max_tip_after, rec.follower.X.norm());
-                       });
+  const auto sup =
+      run("spatial_rtsbt_delay_step", {"gains.lambda=12", "duration_s=60", "monitor.supervise=true", step3},
+          [&](const sim::TickRecord& rec) {
+            if (rec.t_s > 9.0) max_tip_after = std::max(max_tip_after, rec.follower.X.norm());
+          });
   ASSERT_FALSE(sup.diverged) << sup.divergence_reason;
   const auto& m = sup.summary["monitor"];
   const double hold_f = first_change(m, "follower", "hold", 8.0);
@@ -155,8 +156,10 @@ TEST(MonitorWiring, DelayStepThatDestabilisesTheUnsupervisedRunIsHeldBySuperviso
 // samples late and the supervisors leave run on the late rate.
 TEST(MonitorWiring, JitterInsideTheBoundsBehindPlayoutKeepsTheChecksQuiet) {
   const std::string link =
-      "link={leader_to_follower: {delay_ms: 250, jitter: {kind: normal, sigma_ms: 15, clip_ms: 45}, loss: {kind: iid, p: 0.02}},"
-      " follower_to_leader: {delay_ms: 350, jitter: {kind: normal, sigma_ms: 15, clip_ms: 45}, loss: {kind: iid, p: 0.02}}}";
+      "link={leader_to_follower: {delay_ms: 250, jitter: {kind: normal, sigma_ms: 15, clip_ms: 45}, loss: {kind: iid, "
+      "p: 0.02}},"
+      " follower_to_leader: {delay_ms: 350, jitter: {kind: normal, sigma_ms: 15, clip_ms: 45}, loss: {kind: iid, p: "
+      "0.02}}}";
   const auto r = run("spatial_rtsbt", {"duration_s=12", link, "playout={interpolate: true}",
                                        "monitor={supervise: true, bound: {with_forces: true}}"});
   ASSERT_FALSE(r.diverged);
@@ -172,7 +175,8 @@ TEST(MonitorWiring, JitterInsideTheBoundsBehindPlayoutKeepsTheChecksQuiet) {
   const std::string heavy =
       "link={leader_to_follower: {delay_ms: 250, jitter: {kind: normal, sigma_ms: 60}},"
       " follower_to_leader: {delay_ms: 350, jitter: {kind: normal, sigma_ms: 60}}}";
-  const auto h = run("spatial_rtsbt", {"duration_s=6", heavy, "playout={interpolate: true}", "monitor={supervise: true}"});
+  const auto h =
+      run("spatial_rtsbt", {"duration_s=6", heavy, "playout={interpolate: true}", "monitor={supervise: true}"});
   const auto& hm = h.summary["monitor"];
   EXPECT_GT(hm["late_samples"].get<std::uint64_t>(), 100u);
   EXPECT_GT(first_change(hm, "follower", "degraded") + first_change(hm, "follower", "hold"), -2.0);

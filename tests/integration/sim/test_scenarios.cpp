@@ -2,13 +2,13 @@
 // models. Each run is a full scenario in simulated time (a few seconds of wall time).
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include "teleop/sim/runner.hpp"
 #include "teleop/sim/scenario.hpp"
@@ -52,7 +52,8 @@ TEST(SpatialRtsbt, BoundedOver80sAndSynchronisedAtEveryFreePhaseEnd) {
   EXPECT_NEAR(r.sim_time_s, 80.0, 1e-9);
   int free_phases = 0;
   for (const auto& p : r.phases) {
-    EXPECT_LT(p.final_sync_error_m, p.phase.target ? 2.0 * threshold : threshold) << "phase ending at " << p.phase.end_s;
+    EXPECT_LT(p.final_sync_error_m, p.phase.target ? 2.0 * threshold : threshold)
+        << "phase ending at " << p.phase.end_s;
     if (!p.phase.target) ++free_phases;
   }
   EXPECT_EQ(free_phases, 6);
@@ -61,9 +62,10 @@ TEST(SpatialRtsbt, BoundedOver80sAndSynchronisedAtEveryFreePhaseEnd) {
   EXPECT_LE(f["tip_speed_m_s"]["max"].get<double>(), 5.0);
   EXPECT_LE(f["torque_variation_Nm_per_s"].get<double>(), 726.0 / 5.0);  // 5x below the explicit (theta, phi) run
   EXPECT_EQ(f["saturated_ticks"].get<int>(), 0);
-  std::printf("sync rms %.4f m, follower |tau| after 0.5 s %.2f Nm, tip speed max %.2f m/s, torque variation %.1f Nm/s\n",
-              r.summary["sync_error_m"]["rms"].get<double>(), f["max_abs_torque_after_settle"].get<double>(),
-              f["tip_speed_m_s"]["max"].get<double>(), f["torque_variation_Nm_per_s"].get<double>());
+  std::printf(
+      "sync rms %.4f m, follower |tau| after 0.5 s %.2f Nm, tip speed max %.2f m/s, torque variation %.1f Nm/s\n",
+      r.summary["sync_error_m"]["rms"].get<double>(), f["max_abs_torque_after_settle"].get<double>(),
+      f["tip_speed_m_s"]["max"].get<double>(), f["torque_variation_Nm_per_s"].get<double>());
 }
 
 // A chaotic run is a sampled-data symptom, not a property of the law: starts perturbed by
@@ -76,7 +78,8 @@ TEST(SpatialRtsbt, StartsPerturbedBy1e9GiveNearlyTheSameRun) {
     std::string q0 = "follower.q0=[";
     for (std::size_t i = 0; i < sc.follower.q0.size(); ++i) {
       char b[40];
-      std::snprintf(b, sizeof b, "%s%.17g", i ? ", " : "", sc.follower.q0[i] + ((k >> (i % 2)) & 1 ? 1e-9 : -1e-9) * (k > 0));
+      std::snprintf(b, sizeof b, "%s%.17g", i ? ", " : "",
+                    sc.follower.q0[i] + ((k >> (i % 2)) & 1 ? 1e-9 : -1e-9) * (k > 0));
       q0 += b;
     }
     q0 += "]";
@@ -95,12 +98,13 @@ TEST(SpatialRtsbt, StartsPerturbedBy1e9GiveNearlyTheSameRun) {
 // and the run stays smooth.
 TEST(SpatialRtsbt, SegmentsPassThroughStraight) {
   double min_bend = 1e9, min_x = 1e9;
-  const auto r = run("spatial_rtsbt", {"duration_s=12", "follower.q0=[0.12, 0.0, 0.26, 0.0]", "follower.qdot0=[-2.0, 0, 0, 0]"},
-                     [&](const sim::TickRecord& t) {
-                       if (!t.follower.present) return;
-                       min_bend = std::min(min_bend, std::hypot(t.follower.q[0], t.follower.q[1]));
-                       min_x = std::min(min_x, t.follower.q[0]);
-                     });
+  const auto r =
+      run("spatial_rtsbt", {"duration_s=12", "follower.q0=[0.12, 0.0, 0.26, 0.0]", "follower.qdot0=[-2.0, 0, 0, 0]"},
+          [&](const sim::TickRecord& t) {
+            if (!t.follower.present) return;
+            min_bend = std::min(min_bend, std::hypot(t.follower.q[0], t.follower.q[1]));
+            min_x = std::min(min_x, t.follower.q[0]);
+          });
   ASSERT_FALSE(r.diverged) << r.divergence_reason;
   EXPECT_LT(min_x, 0.0);  // it crossed to the other side of straight
   EXPECT_LT(min_bend, 0.05);
@@ -138,7 +142,8 @@ TEST(SpatialAtsbtVsRtsbt, AdaptiveHasLargerLetGoTransient) {
   ASSERT_EQ(dr.size(), 2u);
   ASSERT_EQ(da.size(), 2u);
   for (std::size_t i = 0; i < dr.size(); ++i) {
-    std::printf("let-go %zu: leader drift robust %.4f m, adaptive %.4f m (ratio %.1f)\n", i, dr[i], da[i], da[i] / dr[i]);
+    std::printf("let-go %zu: leader drift robust %.4f m, adaptive %.4f m (ratio %.1f)\n", i, dr[i], da[i],
+                da[i] / dr[i]);
     EXPECT_GT(da[i], 2.0 * dr[i]);
   }
 }
@@ -164,8 +169,8 @@ TEST(SpatialWall, PenetrationBoundedAndOperatorFeelsBlockedFollower) {
   EXPECT_LT(pen, 0.05);
   EXPECT_GT(wall.summary["contact"]["time_s"].get<double>(), 5.0);
   const double with_wall = s1 / n1, without_wall = s0 / n0;
-  std::printf("||F_h|| over 20-25 s: with wall mean %.2f N (min %.2f), without %.2f N; penetration %.4f m\n",
-              with_wall, m1, without_wall, pen);
+  std::printf("||F_h|| over 20-25 s: with wall mean %.2f N (min %.2f), without %.2f N; penetration %.4f m\n", with_wall,
+              m1, without_wall, pen);
   EXPECT_GT(m1, 1.0);
   EXPECT_GT(with_wall, without_wall + 0.5);
 }
@@ -174,11 +179,11 @@ TEST(SpatialWall, PenetrationBoundedAndOperatorFeelsBlockedFollower) {
 // cancels the real spatial models exactly and the start-up sync error (0.17 m) converges
 // (exponentially, rate lambda).
 TEST(SpatialRtsbt, ExactNominalCancellationConvergesWithZeroDelay) {
-  const auto r = run("spatial_rtsbt", {"duration_s=8", "integrator=rk4", "operator.schedule=[]", "delay.leader_to_follower_s=0",
-                                       "delay.follower_to_leader_s=0", "follower.theta0=[1.0, 1.0, 0.4, 0.25]",
-                                       "leader.theta0=[1.0, 1.0]", "follower.disturbance={}", "follower.robust.gamma=0",
-                                       "leader.robust.gamma=0", "follower.disturbance_rejection=null",
-                                       "leader.disturbance_rejection=null"});
+  const auto r = run("spatial_rtsbt", {"duration_s=8", "integrator=rk4", "operator.schedule=[]",
+                                       "delay.leader_to_follower_s=0", "delay.follower_to_leader_s=0",
+                                       "follower.theta0=[1.0, 1.0, 0.4, 0.25]", "leader.theta0=[1.0, 1.0]",
+                                       "follower.disturbance={}", "follower.robust.gamma=0", "leader.robust.gamma=0",
+                                       "follower.disturbance_rejection=null", "leader.disturbance_rejection=null"});
   ASSERT_FALSE(r.diverged) << r.divergence_reason;
   EXPECT_GT(r.summary["sync_error_m"]["max"].get<double>(), 0.1);
   EXPECT_LT(r.summary["sync_error_m"]["final"].get<double>(), 1e-5);
@@ -202,8 +207,8 @@ TEST(TeleopSimCli, UnknownKeyStopsWithFileAndKey) {
   const auto bad = dir / "bad.yaml";
   std::ifstream in(file("planar_rtsbt_exp"));
   std::ofstream(bad) << in.rdbuf() << "follower_typo: 1\n";
-  const std::string cmd = std::string(TELEOP_SIM_EXE) + " --scenario " + bad.string() + " --out " + (dir / "o").string() +
-                          " 2>" + (dir / "err.txt").string();
+  const std::string cmd = std::string(TELEOP_SIM_EXE) + " --scenario " + bad.string() + " --out " +
+                          (dir / "o").string() + " 2>" + (dir / "err.txt").string();
   const int rc = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(rc));
   EXPECT_EQ(WEXITSTATUS(rc), 1);

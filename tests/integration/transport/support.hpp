@@ -87,17 +87,19 @@ class EventLog {
   }
   template <class Pred>
   [[nodiscard]] bool wait_for_if(Pred pred, std::chrono::milliseconds timeout, Event* found = nullptr) {
-    return eventually([&] {
-      Event e;
-      while (p_.poll_event(e)) seen_.push_back(e);
-      for (const Event& s : seen_) {
-        if (pred(s)) {
-          if (found) *found = s;
-          return true;
-        }
-      }
-      return false;
-    }, timeout);
+    return eventually(
+        [&] {
+          Event e;
+          while (p_.poll_event(e)) seen_.push_back(e);
+          for (const Event& s : seen_) {
+            if (pred(s)) {
+              if (found) *found = s;
+              return true;
+            }
+          }
+          return false;
+        },
+        timeout);
   }
 
  private:

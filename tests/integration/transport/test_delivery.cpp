@@ -111,7 +111,8 @@ TEST_P(TransportDelivery, EveryTypeRoundTripsFieldForField) {
   ASSERT_TRUE(take_within(rc, c, 10s));
   EXPECT_EQ(c, sample_clock());
   EXPECT_EQ(rs.rejects().total_rejected() + ra.rejects().total_rejected() + rm.rejects().total_rejected() +
-                rc.rejects().total_rejected(), 0u);
+                rc.rejects().total_rejected(),
+            0u);
 }
 
 TEST_P(TransportDelivery, StreamArrivesCompleteAndInOrder) {

@@ -108,16 +108,18 @@ TEST_P(TransportEvents, InvalidSamplesAreRejectedAndCountedByReason) {
   wrong_role.role = tp::Role::follower;
   tp::TaskSpaceState huge = state(5);
   huge.force[0] = 1e6;
-  const std::vector<tp::TaskSpaceState> sent = {state(1), nan, bad_dim, wrong_role, huge, state(6),
-                                                state(6) /*duplicate*/, state(3) /*old*/, state(8)};
+  const std::vector<tp::TaskSpaceState> sent = {
+      state(1), nan, bad_dim, wrong_role, huge, state(6), state(6) /*duplicate*/, state(3) /*old*/, state(8)};
   for (const auto& s : sent) ASSERT_TRUE(w.write(s));
 
   std::vector<std::uint64_t> accepted;
-  ASSERT_TRUE(eventually([&] {
-    tp::TaskSpaceState s;
-    while (r.try_take(s)) accepted.push_back(s.seq);
-    return accepted.size() >= 3 && r.rejects().total_rejected() >= 6;
-  }, 15s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        tp::TaskSpaceState s;
+        while (r.try_take(s)) accepted.push_back(s.seq);
+        return accepted.size() >= 3 && r.rejects().total_rejected() >= 6;
+      },
+      15s));
   EXPECT_EQ(accepted, (std::vector<std::uint64_t>{1, 6, 8}));
   EXPECT_EQ(r.rejects().count(tp::RejectReason::non_finite), 1u);
   EXPECT_EQ(r.rejects().count(tp::RejectReason::bad_dimension), 1u);
@@ -145,5 +147,6 @@ TEST_P(TransportMatchTimeout, WaitForMatchReturnsFalseWhenNobodyIsThere) {
   EXPECT_FALSE(r.try_take(c));
 }
 
-INSTANTIATE_TEST_SUITE_P(BothVendors, TransportMatchTimeout, ::testing::Values(tp::Vendor::fastdds, tp::Vendor::cyclonedds),
+INSTANTIATE_TEST_SUITE_P(BothVendors, TransportMatchTimeout,
+                         ::testing::Values(tp::Vendor::fastdds, tp::Vendor::cyclonedds),
                          [](const auto& i) { return std::string(tp::to_string(i.param)); });

@@ -88,7 +88,8 @@ TEST(TransportPingCli, PingPrintsOneJsonLineWithTheDocumentedFields) {
 TEST(TransportPingCli, RawPingAgainstRawPongWorksAcrossVendors) {
   Pong pong({"--dds", "fastdds", "--raw", "--reliable"});
   ASSERT_TRUE(pong.started());
-  const Result r = run(kPing + " ping --dds cyclonedds --raw --reliable --domain " + domain() + " --samples 100 --json");
+  const Result r =
+      run(kPing + " ping --dds cyclonedds --raw --reliable --domain " + domain() + " --samples 100 --json");
   ASSERT_EQ(r.rc, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j.at("mode"), "raw");
@@ -123,7 +124,8 @@ TEST(TransportPingCli, PingInAnotherModeThanThePongRefusesWithAReason) {
 TEST(TransportPingCli, ReliabilityMismatchIsReportedWithThePolicy) {
   Pong pong({"--dds", "fastdds"});  // best effort
   ASSERT_TRUE(pong.started());
-  const Result r = run(kPing + " ping --dds cyclonedds --reliable --match-timeout 3 --domain " + domain() + " --samples 10");
+  const Result r =
+      run(kPing + " ping --dds cyclonedds --reliable --match-timeout 3 --domain " + domain() + " --samples 10");
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("policy RELIABILITY"), std::string::npos) << r.output;
 }

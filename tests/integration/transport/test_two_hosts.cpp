@@ -46,8 +46,10 @@ class TransportTwoHosts : public ::testing::TestWithParam<Pairing> {
         "ip link add " + va + " netns " + ns_a_ + " type veth peer name " + vb + " netns " + ns_b_,
         "ip -n " + ns_a_ + " addr add 10.231.0.1/24 dev " + va,
         "ip -n " + ns_b_ + " addr add 10.231.0.2/24 dev " + vb,
-        "ip -n " + ns_a_ + " link set lo up", "ip -n " + ns_a_ + " link set lo multicast on",
-        "ip -n " + ns_b_ + " link set lo up", "ip -n " + ns_b_ + " link set lo multicast on",
+        "ip -n " + ns_a_ + " link set lo up",
+        "ip -n " + ns_a_ + " link set lo multicast on",
+        "ip -n " + ns_b_ + " link set lo up",
+        "ip -n " + ns_b_ + " link set lo multicast on",
         "ip -n " + ns_a_ + " link set " + va + " multicast on up",
         "ip -n " + ns_b_ + " link set " + vb + " multicast on up",
         // A LAN host has a default route; without any, Fast DDS's multicast discovery sends fail
@@ -62,7 +64,8 @@ class TransportTwoHosts : public ::testing::TestWithParam<Pairing> {
     for (const auto& cmd : setup) {
       const Result r = run(cmd);
       if (r.rc != 0) {
-        skip_reason_ = "cannot create network namespaces (needs root / CAP_SYS_ADMIN): `" + cmd + "` failed: " + r.output;
+        skip_reason_ =
+            "cannot create network namespaces (needs root / CAP_SYS_ADMIN): `" + cmd + "` failed: " + r.output;
         return;
       }
     }
@@ -85,10 +88,12 @@ TEST_P(TransportTwoHosts, PublisherInOneNamespaceReachesSubscriberInTheOther) {
   const std::string peer = TELEOP_NETNS_PEER;
   const std::string common = " --domain 7 --count 100 --timeout 25 --topic rt/test/transport/netns";
   auto sub = std::async(std::launch::async, [&] {
-    return run("timeout 40 ip netns exec " + ns_b_ + " " + peer + " sub --dds " + tp::to_string(GetParam().reader) + common);
+    return run("timeout 40 ip netns exec " + ns_b_ + " " + peer + " sub --dds " + tp::to_string(GetParam().reader) +
+               common);
   });
   std::this_thread::sleep_for(200ms);
-  const Result pub = run("timeout 40 ip netns exec " + ns_a_ + " " + peer + " pub --dds " + tp::to_string(GetParam().writer) + common);
+  const Result pub =
+      run("timeout 40 ip netns exec " + ns_a_ + " " + peer + " pub --dds " + tp::to_string(GetParam().writer) + common);
   const Result s = sub.get();
   EXPECT_EQ(s.rc, 0) << s.output;
   EXPECT_EQ(pub.rc, 0) << pub.output;
@@ -100,10 +105,12 @@ TEST_P(TransportTwoHosts, LoopbackWithoutMulticastStillDiscovers) {
   const std::string peer = TELEOP_NETNS_PEER;
   const std::string common = " --domain 8 --count 50 --timeout 25 --topic rt/test/transport/lo";
   auto sub = std::async(std::launch::async, [&] {
-    return run("timeout 40 ip netns exec " + ns_lo_ + " " + peer + " sub --dds " + tp::to_string(GetParam().reader) + common);
+    return run("timeout 40 ip netns exec " + ns_lo_ + " " + peer + " sub --dds " + tp::to_string(GetParam().reader) +
+               common);
   });
   std::this_thread::sleep_for(200ms);
-  const Result pub = run("timeout 40 ip netns exec " + ns_lo_ + " " + peer + " pub --dds " + tp::to_string(GetParam().writer) + common);
+  const Result pub = run("timeout 40 ip netns exec " + ns_lo_ + " " + peer + " pub --dds " +
+                         tp::to_string(GetParam().writer) + common);
   const Result s = sub.get();
   EXPECT_EQ(s.rc, 0) << s.output;
   EXPECT_EQ(pub.rc, 0) << pub.output;

@@ -55,8 +55,8 @@ TEST(CalibrationFit, InverseMapHoldsPlantAtTorqueOverStiffness) {
 }
 
 TEST(CalibrationFit, NeedsFourDistinctDutiesPerCompartment) {
-  std::vector<tb::StepSample> s = {{0, 'a', 0.1, 0.1}, {0, 'a', 0.2, 0.2}, {0, 'a', 0.3, 0.3},
-                                   {0, 'b', 0.1, -0.1}, {0, 'b', 0.2, -0.2}, {0, 'b', 0.3, -0.3}, {0, 'b', 0.4, -0.4}};
+  std::vector<tb::StepSample> s = {{0, 'a', 0.1, 0.1},  {0, 'a', 0.2, 0.2},  {0, 'a', 0.3, 0.3}, {0, 'b', 0.1, -0.1},
+                                   {0, 'b', 0.2, -0.2}, {0, 'b', 0.3, -0.3}, {0, 'b', 0.4, -0.4}};
   try {
     (void)tb::fit_calibration(s, 1.0);
     FAIL() << "fit accepted 3 duties";

@@ -231,7 +231,8 @@ tb::SpatialEstimatorConfig bend_vector_config(int segments) {
 void bend_vector_frame(const em::RigGeometry& g, const std::vector<double>& qv, bn::FrameOfData& f) {
   std::vector<double> qa(qv.size());
   for (std::size_t i = 0; i + 1 < qv.size(); i += 2) {
-    const auto a = teleop::model::bend_angles_from_vector({Eigen::Vector2d(qv[i], qv[i + 1]), Eigen::Vector2d::Zero()}, 0.3);
+    const auto a =
+        teleop::model::bend_angles_from_vector({Eigen::Vector2d(qv[i], qv[i + 1]), Eigen::Vector2d::Zero()}, 0.3);
     qa[i] = a.q[0];
     qa[i + 1] = a.q[1];
   }
@@ -244,7 +245,7 @@ TEST(BendVector, RecoversTheRotationVectorOfTheSegment) {
   for (double u : {-2.5, -0.7, -1e-9, 0.0, 3e-7, 0.4, 2.9}) {
     for (double v : {-1.9, -1e-6, 0.0, 1e-10, 0.6, 2.0}) {
       const Eigen::Vector3d w(-v, u, 0.0);  // the rotation vector of the whole segment (s = 1)
-      if (w.norm() >= M_PI) continue;      // the log map is unique below pi
+      if (w.norm() >= M_PI) continue;       // the log map is unique below pi
       const Eigen::Matrix3d r =
           w.norm() > 0 ? Eigen::Matrix3d(Eigen::AngleAxisd(w.norm(), w.normalized())) : Eigen::Matrix3d::Identity();
       const Eigen::Vector2d b = tb::bend_vector_from_rotation(r);
@@ -291,7 +292,7 @@ TEST(SpatialEstimator, BendVectorContinuousAcrossStraightWithVelocity) {
   em::RigGeometry g;
   tb::ConfigurationEstimator est(bend_vector_config(2));
   const double dt = 1.0 / 120.0;
-  const Eigen::Vector2d rate1(-0.6, -0.4), rate2(0.3, -0.5);  // rad/s
+  const Eigen::Vector2d rate1(-0.6, -0.4), rate2(0.3, -0.5);   // rad/s
   const Eigen::Vector2d start1(0.3, 0.2), start2(-0.25, 0.1);  // segment 1 is straight at t = 0.5 s
   double worst = 0.0, at_straight = 1.0;
   bool crossed = false;

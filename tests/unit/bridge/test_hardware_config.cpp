@@ -89,14 +89,17 @@ TEST(HardwareConfig, UnknownKeysAreRefusedNamingTheAllowedOnes) {
   p = config_with("command_rate_hz: 100", "command_rate: 100");
   e = error_of(p);
   EXPECT_NE(e.find(": command_rate: unknown field (allowed: serial, natnet, calibration, estimator, command_rate_hz)"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
 }
 
 TEST(HardwareConfig, SpatialEstimatorWithAlignment) {
-  const auto p = (std::filesystem::temp_directory_path() / ("hw_spatial_" + std::to_string(::getpid()) + ".yaml")).string();
+  const auto p =
+      (std::filesystem::temp_directory_path() / ("hw_spatial_" + std::to_string(::getpid()) + ".yaml")).string();
   std::ofstream(p) << "serial: {device: /dev/ttyACM0}\n"
                       "natnet: {server: 10.0.0.5, multicast: true}\n"
-                      "calibration: " TELEOP_BRIDGE_CONFIG_DIR "/calibration_emulated.yaml\n"
+                      "calibration: " TELEOP_BRIDGE_CONFIG_DIR
+                      "/calibration_emulated.yaml\n"
                       "estimator:\n  kind: spatial\n  rigid_bodies: [1, 2, 3, 4]\n"
                       "  alignment: [[0, 0, 0, 1], [0, 0, 0, 1], [1, 0, 0, 0], [0, 0, 0, 2]]\n";
   const auto h = tb::load_hardware_config(p);
@@ -107,17 +110,21 @@ TEST(HardwareConfig, SpatialEstimatorWithAlignment) {
   EXPECT_NEAR(s.body_to_backbone[3].w(), 1.0, 1e-12);  // normalised
   EXPECT_TRUE(h.natnet.multicast);
   std::ofstream(p) << "serial: {device: /dev/ttyACM0}\nnatnet: {}\n"
-                      "calibration: " TELEOP_BRIDGE_CONFIG_DIR "/calibration_emulated.yaml\n"
+                      "calibration: " TELEOP_BRIDGE_CONFIG_DIR
+                      "/calibration_emulated.yaml\n"
                       "estimator:\n  kind: spatial\n  rigid_bodies: [1, 2, 3, 4]\n  alignment: [[0, 0, 1]]\n";
   EXPECT_NE(error_of(p).find("estimator.alignment: expected one [qx, qy, qz, qw] per rigid body"), std::string::npos);
 }
 
 TEST(HardwareConfig, SpatialEstimatorChartIsReadAndChecked) {
-  const auto p = (std::filesystem::temp_directory_path() / ("hw_chart_" + std::to_string(::getpid()) + ".yaml")).string();
+  const auto p =
+      (std::filesystem::temp_directory_path() / ("hw_chart_" + std::to_string(::getpid()) + ".yaml")).string();
   auto write = [&](const std::string& chart_line) {
     std::ofstream(p) << "serial: {device: /dev/ttyACM0}\nnatnet: {}\n"
-                        "calibration: " TELEOP_BRIDGE_CONFIG_DIR "/calibration_emulated.yaml\n"
-                        "estimator:\n  kind: spatial\n  rigid_bodies: [1, 2, 3, 4]\n" + chart_line;
+                        "calibration: " TELEOP_BRIDGE_CONFIG_DIR
+                        "/calibration_emulated.yaml\n"
+                        "estimator:\n  kind: spatial\n  rigid_bodies: [1, 2, 3, 4]\n" +
+                            chart_line;
   };
   write("  chart: bend_vector\n");
   EXPECT_EQ(std::get<tb::SpatialEstimatorConfig>(tb::load_hardware_config(p).estimator).chart,
@@ -137,11 +144,13 @@ TEST(HardwareConfig, SpatialEstimatorChartIsReadAndChecked) {
 }
 
 TEST(HardwareConfig, RigidBodiesByNameAndBitstreamAreReadAndChecked) {
-  const auto p = (std::filesystem::temp_directory_path() / ("hw_names_" + std::to_string(::getpid()) + ".yaml")).string();
+  const auto p =
+      (std::filesystem::temp_directory_path() / ("hw_names_" + std::to_string(::getpid()) + ".yaml")).string();
   auto write = [&](const std::string& natnet, const std::string& bodies) {
     std::ofstream(p) << "serial: {device: /dev/ttyACM0}\nnatnet: " << natnet << "\n"
                      << "calibration: " TELEOP_BRIDGE_CONFIG_DIR "/calibration_emulated.yaml\n"
-                     << "estimator:\n  kind: spatial\n" << bodies;
+                     << "estimator:\n  kind: spatial\n"
+                     << bodies;
   };
   write("{bitstream: '3.1'}", "  rigid_body_names: [base, segment_1, segment_2, segment_3]\n");
   const auto h = tb::load_hardware_config(p);
@@ -161,7 +170,8 @@ TEST(HardwareConfig, RigidBodiesByNameAndBitstreamAreReadAndChecked) {
   write("{bitstream: '4.2'}", "  rigid_bodies: [1, 2, 3, 4]\n");
   auto e = error_of(p);
   EXPECT_NE(e.find(p + ": natnet.bitstream: NatNet 4.2 is not supported (supported: 3.0, 3.1, 4.0, 4.1"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   write("{multicast: true, bitstream: '4.1'}", "  rigid_bodies: [1, 2, 3, 4]\n");
   e = error_of(p);
   EXPECT_NE(e.find("natnet.bitstream: Motive switches the stream version for unicast clients only"), std::string::npos)

@@ -21,16 +21,16 @@ using teleop::bridge::testing::k40;
 using teleop::bridge::testing::k41;
 
 void rigid_body(Bytes& p) {
-  p.i32(7).f32(0.1f).f32(0.2f).f32(0.3f);             // id, position
-  p.f32(0.0f).f32(0.0f).f32(0.6f).f32(0.8f);          // qx qy qz qw
-  p.f32(0.0005f).i16(1);                              // mean error, params: tracked
+  p.i32(7).f32(0.1f).f32(0.2f).f32(0.3f);     // id, position
+  p.f32(0.0f).f32(0.0f).f32(0.6f).f32(0.8f);  // qx qy qz qw
+  p.f32(0.0005f).i16(1);                      // mean error, params: tracked
 }
 
 void suffix(Bytes& p, bool v41) {
-  p.u32(0x01020304).u32(5).f64(12.5);                 // timecode, subframe, timestamp
-  p.u64(1000000).u64(1000100).u64(1000200);           // mid-exposure, received, transmit
-  if (v41) p.u32(1700000000).u32(123456);             // precision timestamp
-  p.i16(0).i32(0);                                    // params, end of data
+  p.u32(0x01020304).u32(5).f64(12.5);        // timecode, subframe, timestamp
+  p.u64(1000000).u64(1000100).u64(1000200);  // mid-exposure, received, transmit
+  if (v41) p.u32(1700000000).u32(123456);    // precision timestamp
+  p.i16(0).i32(0);                           // params, end of data
 }
 
 // One rigid body and nothing else (HARDWARE.md: 116 payload bytes in 3.1, 160 in 4.1).
@@ -40,16 +40,16 @@ std::vector<std::uint8_t> one_rigid_body_payload(bool v41) {
     p.i32(n);
     if (v41) p.i32(bytes);
   };
-  p.i32(42);                    // frame number
-  count(0, 0);                  // marker sets
-  count(0, 0);                  // legacy unlabeled markers
-  count(1, 38);                 // rigid bodies
+  p.i32(42);     // frame number
+  count(0, 0);   // marker sets
+  count(0, 0);   // legacy unlabeled markers
+  count(1, 38);  // rigid bodies
   rigid_body(p);
-  count(0, 0);                  // skeletons
-  if (v41) count(0, 0);         // assets
-  count(0, 0);                  // labeled markers
-  count(0, 0);                  // force plates
-  count(0, 0);                  // devices
+  count(0, 0);           // skeletons
+  if (v41) count(0, 0);  // assets
+  count(0, 0);           // labeled markers
+  count(0, 0);           // force plates
+  count(0, 0);           // devices
   suffix(p, v41);
   return p.b;
 }

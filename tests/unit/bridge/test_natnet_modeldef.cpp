@@ -173,7 +173,8 @@ TEST(NatNetModelDef, GarbageAndMutationsNeverCrash) {
       for (auto& b : in) b = static_cast<std::uint8_t>(byte(rng));
     } else {
       in = payload(v);
-      for (int k = 0; k < 1 + static_cast<int>(rng() % 4); ++k) in[rng() % in.size()] = static_cast<std::uint8_t>(byte(rng));
+      for (int k = 0; k < 1 + static_cast<int>(rng() % 4); ++k)
+        in[rng() % in.size()] = static_cast<std::uint8_t>(byte(rng));
     }
     bn::ModelDefinitions d;
     const auto e = bn::parse_model_definitions(in, v, d);

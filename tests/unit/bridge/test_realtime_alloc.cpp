@@ -12,10 +12,10 @@
 #include "teleop/bridge/natnet_parser.hpp"
 #include "teleop/bridge/pneumatic_link.hpp"
 #include "teleop/bridge/torque_map.hpp"
-#include "teleop/sim/emulators/pty_board.hpp"
-#include "teleop/sim/emulators/rig_geometry.hpp"
 #include "teleop/sim/emulators/natnet_server.hpp"
 #include "teleop/sim/emulators/natnet_writer.hpp"
+#include "teleop/sim/emulators/pty_board.hpp"
+#include "teleop/sim/emulators/rig_geometry.hpp"
 #include "teleop/testing/alloc_counter.hpp"
 
 namespace tb = teleop::bridge;

@@ -40,7 +40,7 @@ std::string load_error(const std::string& path) {
 
 TEST(TorqueToPwm, SignSelectsCompartmentAndLinearMapInverts) {
   const tb::TorqueToPwm map(linear(2.0, 1.0));
-  EXPECT_NEAR(map.duty(0, 1.0), 0.5, 1e-9);   // A: tau = 2u
+  EXPECT_NEAR(map.duty(0, 1.0), 0.5, 1e-9);    // A: tau = 2u
   EXPECT_NEAR(map.duty(0, -0.5), -0.5, 1e-9);  // B: |tau| = u
   EXPECT_EQ(map.duty(0, 0.0), 0.0);
 }
@@ -95,7 +95,8 @@ TEST(CalibrationFile, SaveLoadRoundTrip) {
   tb::Calibration c = linear(1.5, 0.7);
   c.segments[1].a.coefficients = {0.01, 0.5, 0.3, -0.1};
   c.segments[1].a.duty_max = 0.9;
-  const auto path = (std::filesystem::temp_directory_path() / ("calib_rt" + std::to_string(::getpid()) + ".yaml")).string();
+  const auto path =
+      (std::filesystem::temp_directory_path() / ("calib_rt" + std::to_string(::getpid()) + ".yaml")).string();
   tb::save_calibration(path, c, "test");
   const tb::Calibration back = tb::load_calibration(path);
   ASSERT_EQ(back.segments.size(), 2u);
@@ -105,7 +106,8 @@ TEST(CalibrationFile, SaveLoadRoundTrip) {
 }
 
 TEST(CalibrationFile, ErrorsNameFileAndField) {
-  const auto p1 = write_temp("c1", "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0]}\n    b: {coefficients: [0, 1, 0, 0]}\n");
+  const auto p1 = write_temp(
+      "c1", "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0]}\n    b: {coefficients: [0, 1, 0, 0]}\n");
   const auto e1 = load_error(p1);
   EXPECT_NE(e1.find(p1), std::string::npos) << e1;
   EXPECT_NE(e1.find("segments[0].a.coefficients"), std::string::npos) << e1;
@@ -116,18 +118,26 @@ TEST(CalibrationFile, ErrorsNameFileAndField) {
   const auto p3 = write_temp("c3", "stiffness: soft\nsegments: []\n");
   EXPECT_NE(load_error(p3).find("stiffness: expected a number"), std::string::npos) << load_error(p3);
 
-  const auto p4 = write_temp("c4", "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0, 0], duty_max: 1.5}\n    b: {coefficients: [0, 1, 0, 0]}\n");
-  EXPECT_NE(load_error(p4).find("segments[0].a: need 0 <= duty_min < duty_max <= 1"), std::string::npos) << load_error(p4);
+  const auto p4 = write_temp("c4",
+                             "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0, 0], duty_max: 1.5}\n    b: "
+                             "{coefficients: [0, 1, 0, 0]}\n");
+  EXPECT_NE(load_error(p4).find("segments[0].a: need 0 <= duty_min < duty_max <= 1"), std::string::npos)
+      << load_error(p4);
 
   EXPECT_NE(load_error("/nonexistent/c.yaml").find("/nonexistent/c.yaml: cannot open file"), std::string::npos);
 }
 
 TEST(CalibrationFile, UnknownKeysAreRefusedAtEveryLevel) {
   const auto p1 = write_temp("c5", "stiffness: 1\ntorque_dead_band: 0.1\nsegments: []\n");
-  EXPECT_NE(load_error(p1).find(p1 + ": torque_dead_band: unknown field (allowed: stiffness, torque_deadband, segments)"),
-            std::string::npos) << load_error(p1);
-  const auto p2 = write_temp("c6", "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0, 0]}\n    c: {coefficients: [0, 1, 0, 0]}\n");
+  EXPECT_NE(
+      load_error(p1).find(p1 + ": torque_dead_band: unknown field (allowed: stiffness, torque_deadband, segments)"),
+      std::string::npos)
+      << load_error(p1);
+  const auto p2 = write_temp(
+      "c6", "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0, 0]}\n    c: {coefficients: [0, 1, 0, 0]}\n");
   EXPECT_NE(load_error(p2).find("segments[0].c: unknown field (allowed: a, b)"), std::string::npos) << load_error(p2);
-  const auto p3 = write_temp("c7", "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0, 0], dutymax: 1}\n    b: {coefficients: [0, 1, 0, 0]}\n");
+  const auto p3 = write_temp("c7",
+                             "stiffness: 1\nsegments:\n  - a: {coefficients: [0, 1, 0, 0], dutymax: 1}\n    b: "
+                             "{coefficients: [0, 1, 0, 0]}\n");
   EXPECT_NE(load_error(p3).find("segments[0].a.dutymax: unknown field"), std::string::npos) << load_error(p3);
 }

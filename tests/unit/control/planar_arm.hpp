@@ -56,8 +56,8 @@ class PlanarArm final : public model::Model {
   }
 
   // Position, Jacobian and its time derivative of the end of link i (0-based) scaled by s.
-  void point(const model::VecQ& q, const model::VecQ& qd, int body, double s, model::VecX& p,
-             model::MatXQ& jp, model::MatXQ* jpd) const {
+  void point(const model::VecQ& q, const model::VecQ& qd, int body, double s, model::VecX& p, model::MatXQ& jp,
+             model::MatXQ* jpd) const {
     const int n = dof();
     p.setZero(2);
     jp.setZero(2, n);

@@ -187,7 +187,9 @@ TEST(ImplicitStep, NominalInertiaBelowTwiceTheTruthKeepsTheLoopContracting) {
 }
 
 namespace {
-teleop::testing::PlanarArm arm() { return teleop::testing::PlanarArm({0.5, 0.4, 0.3}, {1.0, 0.8, 0.6}, 0.4, 0.25, 9.81); }
+teleop::testing::PlanarArm arm() {
+  return teleop::testing::PlanarArm({0.5, 0.4, 0.3}, {1.0, 0.8, 0.6}, 0.4, 0.25, 9.81);
+}
 
 control::LawParams params(const model::Model& m, control::Discretization d) {
   control::LawParams p;

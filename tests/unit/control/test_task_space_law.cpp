@@ -15,7 +15,9 @@ using model::VecQ;
 using model::VecX;
 
 namespace {
-teleop::testing::PlanarArm follower_arm() { return teleop::testing::PlanarArm({0.5, 0.4, 0.3}, {1.0, 0.8, 0.6}, 0.4, 0.25, 9.81); }
+teleop::testing::PlanarArm follower_arm() {
+  return teleop::testing::PlanarArm({0.5, 0.4, 0.3}, {1.0, 0.8, 0.6}, 0.4, 0.25, 9.81);
+}
 
 control::LawParams base_params(const model::Model& m) {
   control::LawParams p;

@@ -9,8 +9,8 @@ using namespace teleop::delay;
 
 namespace {
 // One ping-pong: the remote clock reads local - true_offset. Delays in seconds.
-void exchange(ClockOffsetEstimator& est, std::int64_t t1_local, std::int64_t true_offset, double fwd_s,
-              double turn_s, double back_s) {
+void exchange(ClockOffsetEstimator& est, std::int64_t t1_local, std::int64_t true_offset, double fwd_s, double turn_s,
+              double back_s) {
   const auto ns = [](double s) { return static_cast<std::int64_t>(s * 1e9); };
   const std::int64_t t2 = t1_local + ns(fwd_s) - true_offset;
   const std::int64_t t3 = t2 + ns(turn_s);

@@ -29,14 +29,14 @@ TEST(PlayoutBuffer, EffectiveDelayWithinOnePeriodOfTbarUnderBoundedJitter) {
   rig.link.jitter.sigma_s = 0.03;
   rig.link.jitter.clip_s = 0.09;  // delay never above 0.29 s
   rig.link.allow_reorder = true;
-  rig.pc.delay_s = 0.3;           // Tbar above the worst delay
+  rig.pc.delay_s = 0.3;  // Tbar above the worst delay
   DelayLine<double> line(rig.link, 1024);
   PlayoutBuffer<double> buf(rig.pc);
   buf.set_offset_ns(rig.offset_ns);
   double out = 0;
   int checked = 0;
   for (int k = 0; k < 20000; ++k) {
-    const std::int64_t send = k * kMs;                   // sender clock
+    const std::int64_t send = k * kMs;  // sender clock
     (void)line.push(send, std::sin(1e-3 * k));
     const std::int64_t now_sender = send + rig.phase_ns;  // same instant on the sender clock
     while (auto r = line.pop(now_sender)) (void)buf.push(r->send_ns, r->release_ns + rig.offset_ns, r->sample);
@@ -67,7 +67,7 @@ TEST(PlayoutBuffer, LateSamplesCountedAndBridgedByHold) {
     (void)buf.output(t + 10 * kMs, out);
   }
   EXPECT_EQ(buf.counters().late, 10u);
-    // The late batch is older than what was already released: discarded, not replayed.
+  // The late batch is older than what was already released: discarded, not replayed.
   EXPECT_EQ(buf.counters().discarded_late, 10u);
   EXPECT_EQ(buf.counters().held, 9u);
 }

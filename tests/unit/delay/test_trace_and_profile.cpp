@@ -42,7 +42,8 @@ TEST(Trace, ParsesUnitsCommentsAndLosses) {
 
 TEST(Trace, ErrorNamesFileAndLine) {
   std::istringstream bad_unit("1\n2\n3 min\n");
-  EXPECT_NE(error_of([&] { (void)parse_trace(bad_unit, "d.txt"); }).find("d.txt:3: unknown unit 'min'"), std::string::npos);
+  EXPECT_NE(error_of([&] { (void)parse_trace(bad_unit, "d.txt"); }).find("d.txt:3: unknown unit 'min'"),
+            std::string::npos);
   std::istringstream negative("1\n-4\n");
   EXPECT_NE(error_of([&] { (void)parse_trace(negative, "d.txt"); }).find("d.txt:2:"), std::string::npos);
   std::istringstream junk("abc\n");
@@ -94,8 +95,10 @@ TEST(Profile, ErrorsNameFileFieldAndReason) {
   };
   check("p1.yaml", "link:\n  leader_to_follower:\n    delay_s: -1\n", "link.leader_to_follower.delay_s: must be >= 0");
   check("p2.yaml", "link:\n  leader_to_follower:\n    dealy_s: 1\n", "link.leader_to_follower.dealy_s: unknown field");
-  check("p3.yaml", "link:\n  follower_to_leader:\n    jitter: {kind: gamma}\n", "link.follower_to_leader.jitter.kind: unknown jitter kind");
-  check("p4.yaml", "link:\n  leader_to_follower:\n    loss: {kind: iid, p: 1.5}\n", "loss.p: probability must be in [0, 1]");
+  check("p3.yaml", "link:\n  follower_to_leader:\n    jitter: {kind: gamma}\n",
+        "link.follower_to_leader.jitter.kind: unknown jitter kind");
+  check("p4.yaml", "link:\n  leader_to_follower:\n    loss: {kind: iid, p: 1.5}\n",
+        "loss.p: probability must be in [0, 1]");
   check("p5.yaml", "link:\n  leader_to_follower:\n    delay_s: 1\n    delay_ms: 2\n", "not both");
   check("p6.yaml", "link:\n  leader_to_follower:\n    trace: missing.txt\n", "link.leader_to_follower.trace: ");
   check("p7.yaml", "link:\n  leader_to_follower:\n    delay_s: abc\n", "delay_s: expected a number");
@@ -112,7 +115,6 @@ TEST(Profile, PlayoutSettingsParsedAndChecked) {
   EXPECT_TRUE(pc.interpolate);
   EXPECT_EQ(pc.capacity, 512u);
   EXPECT_DOUBLE_EQ(pc.period_s, 0.002);
-  const std::string e =
-      error_of([] { (void)parse_playout_config(YAML::Load("{bridge: wait}"), "s.yaml", "playout"); });
+  const std::string e = error_of([] { (void)parse_playout_config(YAML::Load("{bridge: wait}"), "s.yaml", "playout"); });
   EXPECT_NE(e.find("s.yaml: playout.bridge: unknown bridge 'wait'"), std::string::npos) << e;
 }

@@ -23,13 +23,15 @@ constexpr int kUnitDomain = 95;  // no other test uses it
 
 TEST(DeviceSetup, BrowserIsAPointingDeviceOnButtonZeroAndRefusesAForceCommand) {
   teleop::sim::InputSpec spec;
-  const auto d = teleop::input::resolve_device(spec, teleop::input::DeviceKind::browser, VecX::Zero(3), "f.yaml: operator.input");
+  const auto d =
+      teleop::input::resolve_device(spec, teleop::input::DeviceKind::browser, VecX::Zero(3), "f.yaml: operator.input");
   EXPECT_TRUE(d.shaper.absolute);
   EXPECT_EQ(d.shaper.engage_bit, 0);
   EXPECT_DOUBLE_EQ(d.shaper.workspace_max[2], 0.5);
   spec.command = "force";
   try {
-    (void)teleop::input::resolve_device(spec, teleop::input::DeviceKind::browser, VecX::Zero(3), "f.yaml: operator.input");
+    (void)teleop::input::resolve_device(spec, teleop::input::DeviceKind::browser, VecX::Zero(3),
+                                        "f.yaml: operator.input");
     FAIL() << "a force command from the browser was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("f.yaml: operator.input.command:"), std::string::npos) << e.what();
@@ -64,10 +66,11 @@ TEST(BrowserReader, TakesValidCommandsIntoTheSlotAndCountsEachRejectByReason) {
     ASSERT_TRUE(writer.write(c));
   };
   auto wait_seen = [&](std::uint64_t n) {
-    auto seen = [&] { return reader.accepted() + reader.stale() + reader.rejected(tp::RejectReason::non_finite) +
-                             reader.rejected(tp::RejectReason::bad_dimension) +
-                             reader.rejected(tp::RejectReason::out_of_range) + reader.rejected(tp::RejectReason::old_seq) +
-                             reader.rejected(tp::RejectReason::duplicate_seq); };
+    auto seen = [&] {
+      return reader.accepted() + reader.stale() + reader.rejected(tp::RejectReason::non_finite) +
+             reader.rejected(tp::RejectReason::bad_dimension) + reader.rejected(tp::RejectReason::out_of_range) +
+             reader.rejected(tp::RejectReason::old_seq) + reader.rejected(tp::RejectReason::duplicate_seq);
+    };
     for (int i = 0; i < 2000 && seen() < n; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     return seen();
   };
@@ -92,7 +95,7 @@ TEST(BrowserReader, TakesValidCommandsIntoTheSlotAndCountsEachRejectByReason) {
   deliver([](tp::OperatorCommand& c) { c.engaged = 2; });
   deliver([](tp::OperatorCommand& c) { c.stamp_ns -= 2'000'000'000; });  // 2 s old
   deliver([](tp::OperatorCommand& c) { c.stamp_ns += 2'000'000'000; });  // 2 s ahead: another clock
-  deliver([&](tp::OperatorCommand& c) { c.seq = 1; });                    // replayed
+  deliver([&](tp::OperatorCommand& c) { c.seq = 1; });                   // replayed
   EXPECT_EQ(reader.accepted(), 1u);
   EXPECT_EQ(reader.rejected(tp::RejectReason::non_finite), 1u);
   EXPECT_EQ(reader.rejected(tp::RejectReason::bad_dimension), 1u);
@@ -101,7 +104,11 @@ TEST(BrowserReader, TakesValidCommandsIntoTheSlotAndCountsEachRejectByReason) {
   EXPECT_EQ(reader.rejected(tp::RejectReason::old_seq), 1u);
   EXPECT_FALSE(reader.slot().take(&s)) << "nothing rejected reaches the slot";
 
-  deliver([](tp::OperatorCommand& c) { c.source_id = 8; c.engaged = 0; c.target = {-0.1, 0.0, 0.0}; });
+  deliver([](tp::OperatorCommand& c) {
+    c.source_id = 8;
+    c.engaged = 0;
+    c.target = {-0.1, 0.0, 0.0};
+  });
   ASSERT_TRUE(reader.slot().take(&s));
   EXPECT_EQ(reader.connects(), 2u) << "another dashboard client";
   EXPECT_EQ(s.connection, 2u);

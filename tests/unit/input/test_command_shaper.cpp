@@ -244,7 +244,7 @@ TEST(PointingShaper, ReleaseHoldsAndReEngagingElsewhereContinuesFromTheHeldTarge
   run(sh, at(0.3, 0.0, 0.0, false), 500);  // released: moving the page does nothing
   EXPECT_EQ(sh.state(), DeviceState::idle);
   EXPECT_DOUBLE_EQ(sh.target()[0], held);
-  run(sh, at(-3.0, 2.0, 0.0, true), 10);   // pressed again somewhere else
+  run(sh, at(-3.0, 2.0, 0.0, true), 10);  // pressed again somewhere else
   EXPECT_DOUBLE_EQ(sh.target()[0], held);
   EXPECT_DOUBLE_EQ(sh.target()[1], 0.0);
   run(sh, at(-3.0, 2.05, 0.0, true), 1000);

@@ -42,7 +42,8 @@ TEST(DeviceSetup, ErrorsNameTheFileTheFieldAndTheReason) {
     (void)resolve_device(spec, DeviceKind::gamepad, VecX::Zero(3), "f.yaml: operator.input");
     FAIL() << "no error";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("f.yaml: operator.input.gamepad.axes: unknown axis 'ABS_NOPE'"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("f.yaml: operator.input.gamepad.axes: unknown axis 'ABS_NOPE'"),
+              std::string::npos)
         << e.what();
   }
   spec = {};

@@ -36,14 +36,14 @@ TEST(GamepadMapping, RecordedStreamGivesOneFramePerSynReport) {
   GamepadMapping m = xbox_mapping(s);
   const auto f = frames(m, s.events);
   ASSERT_EQ(f.size(), 5u);
-  EXPECT_EQ(f[0].buttons, 1u);                // BTN_TL pressed
-  EXPECT_NEAR(f[1].axes[0], 0.5, 1e-4);       // ABS_X 16384 of 32767.5
-  EXPECT_NEAR(f[1].axes[1], -0.5, 1e-4);      // ABS_Y -16384: stick up (evdev y grows downward)
-  EXPECT_NEAR(f[2].axes[0], 1.0, 1e-6);       // ABS_X full right
+  EXPECT_EQ(f[0].buttons, 1u);                  // BTN_TL pressed
+  EXPECT_NEAR(f[1].axes[0], 0.5, 1e-4);         // ABS_X 16384 of 32767.5
+  EXPECT_NEAR(f[1].axes[1], -0.5, 1e-4);        // ABS_Y -16384: stick up (evdev y grows downward)
+  EXPECT_NEAR(f[2].axes[0], 1.0, 1e-6);         // ABS_X full right
   EXPECT_FLOAT_EQ(f[2].axes[2], f[1].axes[2]);  // ABS_Z (a trigger) is not mapped: nothing moved
-  EXPECT_EQ(f[3].buttons, 1u);                // value 2 = autorepeat: still held
-  EXPECT_EQ(f[4].buttons, 0u);                // released
-  EXPECT_NEAR(f[4].axes[0], 1.0, 1e-6);       // the stick stays where it was
+  EXPECT_EQ(f[3].buttons, 1u);                  // value 2 = autorepeat: still held
+  EXPECT_EQ(f[4].buttons, 0u);                  // released
+  EXPECT_NEAR(f[4].axes[0], 1.0, 1e-6);         // the stick stays where it was
 }
 
 TEST(GamepadMapping, EventsApplyOnlyAtTheEndOfTheirFrame) {

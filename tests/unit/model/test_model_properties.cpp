@@ -54,8 +54,7 @@ TEST_P(EveryPreset, CoriolisTermMatchesLagrangian) {
     const auto qd = random_v(n, rng);
     const double h = 1e-6;
     const auto e = evaluate(*model, q, qd);
-    const Eigen::MatrixXd Mdot =
-        (evaluate(*model, q + h * qd, qd).M - evaluate(*model, q - h * qd, qd).M) / (2 * h);
+    const Eigen::MatrixXd Mdot = (evaluate(*model, q + h * qd, qd).M - evaluate(*model, q - h * qd, qd).M) / (2 * h);
     Eigen::VectorXd dT(n);
     for (int i = 0; i < n; ++i) {
       Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);

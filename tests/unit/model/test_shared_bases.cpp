@@ -44,8 +44,7 @@ TEST_P(SharedBases, SharedEvaluationIsBitwiseAFreshOne) {
   const auto fresh_other = truth->with_params(theta_other);
   ASSERT_TRUE(share_bases(*truth, *other));
   const int n = truth->dof();
-  Data dt = truth->make_data(), d_o = other->make_data(), ft = fresh_truth->make_data(),
-       fo = fresh_other->make_data();
+  Data dt = truth->make_data(), d_o = other->make_data(), ft = fresh_truth->make_data(), fo = fresh_other->make_data();
   std::mt19937 rng(7);
   for (int k = 0; k < 4; ++k) {
     const VecQ q = test::random_q(GetParam(), n, rng), qd = test::random_v(n, rng);

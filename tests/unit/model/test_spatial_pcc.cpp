@@ -24,10 +24,10 @@ Eigen::Matrix4d h_segment(double th, double ph, double s, double L) {
   // away from 0 only (the tests call this with |theta| >= 0.2).
   const double is = L * (1.0 - std::cos(a)) / th, ic = L * std::sin(a) / th;
   Eigen::Matrix4d H = Eigen::Matrix4d::Identity();
-  H.topLeftCorner<3, 3>() = (Eigen::AngleAxisd(ph, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()) *
-                             Eigen::AngleAxisd(-ph, Eigen::Vector3d::UnitZ()))
-                                .toRotationMatrix();
+  H.topLeftCorner<3, 3>() =
+      (Eigen::AngleAxisd(ph, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(-ph, Eigen::Vector3d::UnitZ()))
+          .toRotationMatrix();
   H.topRightCorner<3, 1>() << std::cos(ph) * is, std::sin(ph) * is, ic;
   return H;
 }

@@ -133,8 +133,8 @@ TEST_F(BendVectorChart, StiffnessAndDampingAreIsotropic) {
   q << 0.3, -0.2, 0.0, 0.5;
   qd << 0.1, 0.7, -0.4, 0.2;
   const auto e = evaluate(*cv, q, qd);
-  EXPECT_LT((e.Kq - 0.4 * q).norm(), 1e-15);                                      // K_i = k I
-  EXPECT_LT((e.B - 0.25 * Eigen::MatrixXd::Identity(4, 4)).norm(), 1e-15);      // B_i = beta I
+  EXPECT_LT((e.Kq - 0.4 * q).norm(), 1e-15);                                // K_i = k I
+  EXPECT_LT((e.B - 0.25 * Eigen::MatrixXd::Identity(4, 4)).norm(), 1e-15);  // B_i = beta I
   EXPECT_LT((e.Bqdot - 0.25 * qd).norm(), 1e-15);
   // Elastic energy k theta^2 / 2 at straight gravity-free: the potential is P_g + k |q|^2 / 2.
   auto p = spatial2_sim_cv_params();
@@ -183,12 +183,10 @@ TEST_F(BendVectorChart, SmoothAcrossStraight) {
   std::vector<Eval> ev;
   for (int k = -N; k <= N; ++k) ev.push_back(evaluate(*cv, (static_cast<double>(k) / N) * dq, qd));
   using Get = Eigen::MatrixXd (*)(const Eval&);
-  const Get outputs[] = {[](const Eval& e) { return Eigen::MatrixXd(e.M); },
-                         [](const Eval& e) { return Eigen::MatrixXd(e.C); },
-                         [](const Eval& e) { return Eigen::MatrixXd(e.J); },
-                         [](const Eval& e) { return Eigen::MatrixXd(e.Jdot); },
-                         [](const Eval& e) { return Eigen::MatrixXd(e.G); },
-                         [](const Eval& e) { return Eigen::MatrixXd(e.h); }};
+  const Get outputs[] = {
+      [](const Eval& e) { return Eigen::MatrixXd(e.M); }, [](const Eval& e) { return Eigen::MatrixXd(e.C); },
+      [](const Eval& e) { return Eigen::MatrixXd(e.J); }, [](const Eval& e) { return Eigen::MatrixXd(e.Jdot); },
+      [](const Eval& e) { return Eigen::MatrixXd(e.G); }, [](const Eval& e) { return Eigen::MatrixXd(e.h); }};
   double worst = 0.0;
   for (const Get get : outputs) {
     for (std::size_t k = 1; k + 2 < ev.size(); ++k) {
@@ -501,7 +499,8 @@ TEST(PccChartConversion, RoundTripsAndStraightSegments) {
   EXPECT_NEAR(s.qdot[0], 0.4, 1e-15);
   EXPECT_EQ(s.qdot[1], 0.0);
   // (-theta, phi) is (theta, phi + pi): theta comes back >= 0.
-  const SegmentState neg = bend_angles_from_vector(bend_vector_from_angles({Eigen::Vector2d(-0.5, 0.2), Eigen::Vector2d::Zero()}), 0.0);
+  const SegmentState neg =
+      bend_angles_from_vector(bend_vector_from_angles({Eigen::Vector2d(-0.5, 0.2), Eigen::Vector2d::Zero()}), 0.0);
   EXPECT_NEAR(neg.q[0], 0.5, 1e-15);
   EXPECT_NEAR(std::remainder(neg.q[1] - (0.2 + pi), 2 * pi), 0.0, 1e-12);
   // Whole vectors, with the hints of a previous configuration.
@@ -513,8 +512,8 @@ TEST(PccChartConversion, RoundTripsAndStraightSegments) {
   EXPECT_LT((qa2.head<2>() - qa.head<2>()).norm(), 1e-14);
   EXPECT_LT((qda2.head<2>() - qda.head<2>()).norm(), 1e-14);
   EXPECT_EQ(qa2[2], 0.0);
-  EXPECT_EQ(qa2[3], 1.2);                 // the hinted plane
-  EXPECT_NEAR(qda2[2], -0.3, 1e-15);      // thetadot survives at theta = 0
+  EXPECT_EQ(qa2[3], 1.2);                // the hinted plane
+  EXPECT_NEAR(qda2[2], -0.3, 1e-15);     // thetadot survives at theta = 0
   bend_angle_state(qv, qdv, qa2, qda2);  // no hint: phi = 0 when straight
   EXPECT_EQ(qa2[3], 0.0);
 }

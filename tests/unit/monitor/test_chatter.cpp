@@ -30,7 +30,7 @@ TEST(ChatterCheck, SmoothRampsAndStepsAreNotChatter) {
   ChatterCheck c(ChatterConfig{});
   for (int k = 0; k < 20000; ++k) {
     VecQ tau = command(k, 0.0, 0);
-    if (k >= 7000) tau[0] += 3.0;  // a step (contact, a phase change): one second difference
+    if (k >= 7000) tau[0] += 3.0;   // a step (contact, a phase change): one second difference
     if (k % 7 == 3) tau[1] += 0.5;  // isolated one-tick blips at no fixed parity (lost samples)
     EXPECT_FALSE(c.push(tau)) << k;
   }

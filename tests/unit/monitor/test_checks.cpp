@@ -104,9 +104,9 @@ TEST(BoundCheck, ViolationOnlyAfterTransientAndDwell) {
   for (int k = 0; k < 3000; ++k) {
     const double t = k * 1e-3;
     double z = 0.5 * r;
-    if (t < 0.9) z = 10 * r;                    // transient: ignored
-    if (t > 1.5 && t < 1.6) z = 2 * r;          // short excursion: shorter than dwell
-    if (t > 2.0 && t < 2.5) z = 2 * r;          // long excursion: violation
+    if (t < 0.9) z = 10 * r;            // transient: ignored
+    if (t > 1.5 && t < 1.6) z = 2 * r;  // short excursion: shorter than dwell
+    if (t > 2.0 && t < 2.5) z = 2 * r;  // long excursion: violation
     (void)b.push(t, z);
   }
   EXPECT_EQ(b.events(), 1u);
@@ -129,10 +129,10 @@ TEST(BoundCheck, NonPassiveForcesUseTheWiderCorollaryBound) {
 TEST(PreconditionCheck, DelaysPerDirectionAndGainProduct) {
   RtsbtParams p = scenario_45();
   PreconditionCheck c(p);
-  EXPECT_EQ(c.push_delay(Side::kLeader, 0.29, 1e-4), PremiseState::kHolds);       // T_r <= 0.3
+  EXPECT_EQ(c.push_delay(Side::kLeader, 0.29, 1e-4), PremiseState::kHolds);  // T_r <= 0.3
   EXPECT_EQ(c.push_delay(Side::kLeader, 0.3001, 1e-3), PremiseState::kPossiblyViolated);
   EXPECT_EQ(c.push_delay(Side::kLeader, 0.35, 1e-3), PremiseState::kViolated);
-  EXPECT_EQ(c.push_delay(Side::kFollower, 0.35, 1e-3), PremiseState::kHolds);     // T_s <= 0.4
+  EXPECT_EQ(c.push_delay(Side::kFollower, 0.35, 1e-3), PremiseState::kHolds);  // T_s <= 0.4
   EXPECT_TRUE(c.gains_ok());
   p.lambda = 1.5;
   c.set_params(p);

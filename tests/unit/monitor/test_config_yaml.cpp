@@ -51,11 +51,16 @@ TEST(MonitorSettings, AbsentSectionGivesDefaults) {
 
 TEST(MonitorSettings, ErrorsNameFileFieldAndReason) {
   EXPECT_NE(error_of("model: guess").find("scenario.yaml: monitor.model: unknown model 'guess'"), std::string::npos);
-  EXPECT_NE(error_of("dissipation: {window_ms: 0}").find("monitor.dissipation.window_s: must be > 0"), std::string::npos);
-  EXPECT_NE(error_of("bound: {dwel_s: 1}").find("monitor.bound.dwel_s: unknown field"), std::string::npos);
-  EXPECT_NE(error_of("supervisor: {late_degrade: 0.01, late_recover: 0.05}").find("must be < late_degrade (hysteresis)"),
+  EXPECT_NE(error_of("dissipation: {window_ms: 0}").find("monitor.dissipation.window_s: must be > 0"),
             std::string::npos);
-  EXPECT_NE(error_of("lambda_scheduler: {margin: 1.5}").find("monitor.lambda_scheduler.margin: must be < 1"), std::string::npos);
-  EXPECT_NE(error_of("late_window: -3").find("monitor.late_window: expected a non-negative integer"), std::string::npos);
-  EXPECT_NE(error_of("passivity: {enabled: maybe}").find("monitor.passivity.enabled: expected true or false"), std::string::npos);
+  EXPECT_NE(error_of("bound: {dwel_s: 1}").find("monitor.bound.dwel_s: unknown field"), std::string::npos);
+  EXPECT_NE(
+      error_of("supervisor: {late_degrade: 0.01, late_recover: 0.05}").find("must be < late_degrade (hysteresis)"),
+      std::string::npos);
+  EXPECT_NE(error_of("lambda_scheduler: {margin: 1.5}").find("monitor.lambda_scheduler.margin: must be < 1"),
+            std::string::npos);
+  EXPECT_NE(error_of("late_window: -3").find("monitor.late_window: expected a non-negative integer"),
+            std::string::npos);
+  EXPECT_NE(error_of("passivity: {enabled: maybe}").find("monitor.passivity.enabled: expected true or false"),
+            std::string::npos);
 }

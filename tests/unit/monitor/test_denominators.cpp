@@ -37,11 +37,12 @@ TEST(NodeMonitorDenominators, EveryPeerSampleIsCheckedOrSkippedForOneNamedReason
   (void)node.on_peer_sample(-5.0, x, peer);  // older than any local record
   const MonitorSummary sm = node.summary();
   EXPECT_EQ(sm.peer_samples, 2900u - 20u + 1u);
-  EXPECT_EQ(sm.peer_samples, sm.assembled + sm.not_assembled_too_old + sm.not_assembled_too_new + sm.not_assembled_empty +
-                                 sm.not_assembled_non_finite);
+  EXPECT_EQ(sm.peer_samples, sm.assembled + sm.not_assembled_too_old + sm.not_assembled_too_new +
+                                 sm.not_assembled_empty + sm.not_assembled_non_finite);
   EXPECT_EQ(sm.not_assembled_too_old, 1u);
-  EXPECT_EQ(sm.assembled, sm.dissipation_windows + sm.skipped_lambda_moving + sm.skipped_uncoupled + sm.skipped_non_finite +
-                              sm.skipped_gap + sm.skipped_warming_up + sm.skipped_law_not_covered);
+  EXPECT_EQ(sm.assembled, sm.dissipation_windows + sm.skipped_lambda_moving + sm.skipped_uncoupled +
+                              sm.skipped_non_finite + sm.skipped_gap + sm.skipped_warming_up +
+                              sm.skipped_law_not_covered);
   EXPECT_EQ(sm.skipped_law_not_covered, 0u);
   EXPECT_EQ(sm.skipped_lambda_moving, 200u);
   EXPECT_EQ(sm.skipped_uncoupled, 100u);
@@ -76,7 +77,8 @@ TEST(DissipationCheckAllowance, CoversAnInertiaErrorOfRhoTimesTheKineticTerm) {
   // Without the allowance the same 0.99 jump is a violation: the allowance is what spares it.
   DissipationCheck d(c);
   bool violated = false;
-  for (int k = 0; k < 200; ++k) violated = violated || d.push(k * 1e-3, k >= 100 ? 1.0 + 0.99 * 0.4 : 1.0, 0.0, 0.0).violated;
+  for (int k = 0; k < 200; ++k)
+    violated = violated || d.push(k * 1e-3, k >= 100 ? 1.0 + 0.99 * 0.4 : 1.0, 0.0, 0.0).violated;
   EXPECT_TRUE(violated);
 }
 

@@ -32,8 +32,8 @@ TEST(FrozenMeasurement, FlagsAStreamThatStopsWhileTheReferenceMoves) {
   int first = -1;
   for (int k = 0; k < 400; ++k) {
     const double t = k * kDt;
-    const VecQ q = q_of(t < 0.1 ? t : 0.1);    // the sensor freezes at 0.1 s ...
-    const VecX e = e_of(0.1 * t);              // ... while the reference moves on at 0.1 m/s
+    const VecQ q = q_of(t < 0.1 ? t : 0.1);  // the sensor freezes at 0.1 s ...
+    const VecX e = e_of(0.1 * t);            // ... while the reference moves on at 0.1 m/s
     if (c.push(q, e, kDt) && first < 0) first = k;
   }
   // Frozen from 0.1 s; the 0.1 s dwell and the 5 mm (50 ms at 0.1 m/s) are both met at 0.2 s.

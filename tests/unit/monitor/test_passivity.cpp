@@ -62,11 +62,11 @@ TEST(PassivityObserver, PassiveChannelNeedsNoActiveEnergyRemoved) {
 TEST(PassivityObserver, ActiveChannelIsObservedAndDampedBackToPassive) {
   const ChannelRun observed = run_channel(1.5, false);
   EXPECT_LT(observed.min_w_uncontrolled, -0.1);  // the observer sees the generated energy
-  EXPECT_EQ(observed.active, 0u);                 // observer only: nothing done
+  EXPECT_EQ(observed.active, 0u);                // observer only: nothing done
   const ChannelRun controlled = run_channel(1.5, true);
   EXPECT_GT(controlled.active, 100u);
   EXPECT_GT(controlled.dissipated, 0.1);
-  EXPECT_GE(controlled.worst_w_after, -1e-9);     // after control the port never outputs more than came in
+  EXPECT_GE(controlled.worst_w_after, -1e-9);  // after control the port never outputs more than came in
 }
 
 TEST(PassivityObserver, DampingBoundedByAlphaMax) {

@@ -35,8 +35,9 @@ TEST(StorageTerms, LocalTermsFollowEquation411) {
   EXPECT_NEAR(t.coupling, 0.5 * 1.4 * 0.1 * 0.02, 1e-12);
   EXPECT_NEAR(t.weighted, 1.4 * 1.0 * 0.4 * 0.4 / 2.0, 1e-9);  // lambda k_p Tbar_s^2 / 2
   EXPECT_NEAR(t.plain, 0.5 * 0.1 * 0.4, 1e-9);
-  EXPECT_NEAR(t.port, 2.0 * 1.0, 1e-9);                         // F^T r = 2 for 1 s
-  const double zqz = s.dot(d * s) + 1.4 * 1.4 * 0.02 + 0.5 * 0.1 * 0.04 + (1.0 - 1.4 * 0.7) * 1.0;  // k_J/2: see rtsbt_params.hpp
+  EXPECT_NEAR(t.port, 2.0 * 1.0, 1e-9);  // F^T r = 2 for 1 s
+  const double zqz =
+      s.dot(d * s) + 1.4 * 1.4 * 0.02 + 0.5 * 0.1 * 0.04 + (1.0 - 1.4 * 0.7) * 1.0;  // k_J/2: see rtsbt_params.hpp
   EXPECT_NEAR(t.zqz, zqz, 1e-12);
   EXPECT_NEAR(t.z2, s.squaredNorm() + 0.02 + 0.04 + 1.0, 1e-12);
   const auto packed = t.pack();
@@ -114,6 +115,6 @@ TEST(StorageFunction, DelayLongerThanTheMonitoredBoundTriggersTheDissipationChec
   o.duration = 8.0;
   const rig::Result r = rig::run(o);
   EXPECT_GT(r.summary.dissipation_windows_violated, 0u);
-  EXPECT_EQ(r.summary.late_samples, r.summary.assembled);  // every sample beyond its bound
+  EXPECT_EQ(r.summary.late_samples, r.summary.assembled);       // every sample beyond its bound
   EXPECT_EQ(r.first_cause, teleop::monitor::Cause::kLateRate);  // the supervisor sees it first
 }

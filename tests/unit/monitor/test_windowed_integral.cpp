@@ -58,7 +58,9 @@ TEST(WindowedIntegral, ExactForPiecewiseLinearSamplesAtIrregularTimes) {
   const double a = t - 0.1;
   const double plain = (2.0 * 0.1) + 1.5 * (t * t - a * a);
   // int (s - a)(2 + 3 s) ds over [a, t]
-  const auto F = [a](double s) { return (s - a) * (s - a) / 2.0 * (2.0 + 3.0 * a) + 3.0 * (s - a) * (s - a) * (s - a) / 3.0; };
+  const auto F = [a](double s) {
+    return (s - a) * (s - a) / 2.0 * (2.0 + 3.0 * a) + 3.0 * (s - a) * (s - a) * (s - a) / 3.0;
+  };
   ASSERT_FALSE(wi.truncated());
   EXPECT_NEAR(wi.plain(), plain, 1e-11);
   EXPECT_NEAR(wi.weighted(), F(t) - F(a), 1e-11);

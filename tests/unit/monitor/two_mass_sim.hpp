@@ -25,7 +25,7 @@ struct Options {
   double K_sign = 1.0;                 // -1: destabilised (positive velocity feedback)
   double k_h = 20.0, b_h = 5.0;        // operator spring-damper toward a target
   double duration = 6.0;
-  int substeps = 10;                   // simulation steps per 1 ms monitor tick
+  int substeps = 10;  // simulation steps per 1 ms monitor tick
 };
 
 struct Result {
@@ -108,7 +108,8 @@ inline Result run(const Options& o) {
     // Monitors at 1 kHz.
     const VecQ ss = s_s, sr = s_r;
     const VecX zero = VecX::Zero(2);
-    const mon::LocalTerms& ts = node_s.local_step(t, xs[k], mon::SideSignals{ss, Ms, Ds, e_s, ed_s, vs[k], s_s, zero, 0.0});
+    const mon::LocalTerms& ts =
+        node_s.local_step(t, xs[k], mon::SideSignals{ss, Ms, Ds, e_s, ed_s, vs[k], s_s, zero, 0.0});
     (void)node_r.local_step(t, xr[k], mon::SideSignals{sr, Mr, Dr, e_r, ed_r, vr[k], s_r, f_h, 0.0});
     in_flight.push_back(Pending{t, xs[k], ts});
     while (next_arrival < in_flight.size() && in_flight[next_arrival].t + o.T_s <= t + 1e-9) {

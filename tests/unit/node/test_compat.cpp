@@ -6,7 +6,9 @@
 namespace {
 using namespace teleop;
 
-sim::Scenario spatial() { return sim::load_scenario(std::string(TELEOP_SOURCE_DIR) + "/sim/scenarios/spatial_rtsbt.yaml"); }
+sim::Scenario spatial() {
+  return sim::load_scenario(std::string(TELEOP_SOURCE_DIR) + "/sim/scenarios/spatial_rtsbt.yaml");
+}
 
 TEST(Announce, CarriesGainsDelayBoundsAndTheRobotPairFromTheScenario) {
   const auto sc = spatial();
@@ -28,7 +30,8 @@ struct Pair {
 };
 Pair pair() {
   const auto sc = spatial();
-  return {node::make_announce(sc, transport::Role::leader, 0, 3), node::make_announce(sc, transport::Role::follower, 0, 3)};
+  return {node::make_announce(sc, transport::Role::leader, 0, 3),
+          node::make_announce(sc, transport::Role::follower, 0, 3)};
 }
 
 TEST(Compatibility, SameScenarioOnBothSidesIsCompatible) {

@@ -83,7 +83,7 @@ TEST(HoldGate, PeerBackRampsAtTheResyncSpeedThenRuns) {
     ++ticks;
   }
   EXPECT_EQ(r.gate->mode(), node::GateMode::run);
-  EXPECT_LE(max_step, 0.1 * 1e-3 + 1e-12);              // never faster than 0.1 m/s
+  EXPECT_LE(max_step, 0.1 * 1e-3 + 1e-12);           // never faster than 0.1 m/s
   EXPECT_NEAR(ticks * 1e-3, 0.5 / 0.1 + 0.2, 0.01);  // and not slower: |gap| / speed + the ramp
   EXPECT_TRUE(r.tick(0.0).X_ref.isApprox(r.rX));
 }
@@ -178,7 +178,8 @@ TEST(HoldGate, ALateJoinerHoldsWhereItIsAndResyncsWithoutAJump) {
   const node::GateOutput& o = r.tick(0.0);
   EXPECT_EQ(o.mode, node::GateMode::resync);
   EXPECT_EQ(o.cause, node::GateCause::peer_back);
-  EXPECT_LT((o.X_ref - r.own).norm(), 0.1 * 1e-3 + 1e-12) << "the first reference is its own position, one ramp step on";
+  EXPECT_LT((o.X_ref - r.own).norm(), 0.1 * 1e-3 + 1e-12)
+      << "the first reference is its own position, one ramp step on";
   int ticks = 1;
   while (r.gate->mode() == node::GateMode::resync && ticks < 10000) {
     (void)r.tick(0.0);

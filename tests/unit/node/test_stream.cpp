@@ -4,7 +4,7 @@
 
 namespace {
 using namespace teleop;
-constexpr std::int64_t kP = 1'000'000;        // 1 ms
+constexpr std::int64_t kP = 1'000'000;  // 1 ms
 constexpr std::int64_t kT0 = 1'000'000'000'000;
 
 transport::TaskSpaceState at(std::uint64_t seq, std::int64_t origin = kT0) {

@@ -254,7 +254,7 @@ TEST(NodeSupervision, PassivityControllerDampsTheChannelsDeficitOnlyWhenEnabled)
     const auto j = side->sup->summary("x")["passivity"];
     EXPECT_FALSE(j["control"].get<bool>());
     EXPECT_EQ(j["active_steps"].get<int>(), 0);
-    EXPECT_LT(j["min_observed_w"].get<double>(), 0.0) << j.dump();  // the delayed channel generates energy
+    EXPECT_LT(j["min_observed_w"].get<double>(), 0.0) << j.dump();    // the delayed channel generates energy
     EXPECT_GT(j["peer_energy_in_J"].get<double>(), 0.0) << j.dump();  // the peer's E_in arrived
   }
   for (auto* side : {&on.f, &on.l}) {

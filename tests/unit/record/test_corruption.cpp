@@ -51,7 +51,7 @@ TEST(McapCorruption, ScanPassesOverABadChunkAndKeepsTheRest) {
   auto bytes = sample(Compression::kZstd);
   const auto chunks = chunks_of(bytes);
   ASSERT_GE(chunks.size(), 4u);
-  bytes[chunks[1].chunk_start_offset + chunks[1].chunk_length - 6] ^= 0xFF;  // inside the zstd frame
+  bytes[chunks[1].chunk_start_offset + chunks[1].chunk_length - 6] ^= 0xFF;     // inside the zstd frame
   bytes.resize(chunks.back().chunk_start_offset + chunks.back().chunk_length);  // and no summary
 
   McapReader r;

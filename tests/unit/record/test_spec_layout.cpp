@@ -136,9 +136,8 @@ Bytes indexed_file(const Input& in, bool pad, Layout& lay) {
   }
   lay.fig.chunk_start = f.b.size();
   lay.fig.uncompressed = chunk.b.size();
-  lay.fig.chunk_length =
-      f.record(0x06, Fields().u64(start).u64(end).u64(chunk.b.size()).u32(crc32(chunk.b)).str("").bytes64(chunk.b),
-               false);
+  lay.fig.chunk_length = f.record(
+      0x06, Fields().u64(start).u64(end).u64(chunk.b.size()).u32(crc32(chunk.b)).str("").bytes64(chunk.b), false);
   Fields index_offsets;
   lay.fig.index_offset = f.b.size();
   for (const auto& [id, entries] : index) {
@@ -294,7 +293,7 @@ TEST(McapSpecLayout, EmptyFileIsMagicHeaderDataEndStatisticsFooterByteByByte) {
   const Bytes data_end = {0x0F, 4, 0, 0, 0, 0, 0, 0, 0};
   expected.insert(expected.end(), data_end.begin(), data_end.end());
   for (int i = 0; i < 4; ++i) expected.push_back(static_cast<std::uint8_t>(data_crc >> (8 * i)));
-  ASSERT_EQ(expected.size(), 38u);  // summary_start
+  ASSERT_EQ(expected.size(), 38u);                     // summary_start
   Bytes statistics = {0x0B, 46, 0, 0, 0, 0, 0, 0, 0};  // 8+2+4+4+4+4+8+8+4 content bytes, all zero
   statistics.resize(9 + 46, 0);
   expected.insert(expected.end(), statistics.begin(), statistics.end());

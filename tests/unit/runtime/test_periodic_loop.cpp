@@ -57,7 +57,7 @@ TEST(PeriodicLoop, WaitAllocatesNothing) {
 TEST(LoopStats, PercentilesFromTheHistogram) {
   LoopStats s;
   for (int i = 0; i < 99; ++i) s.record(10'500, 1'000'000);  // 10.5 us -> bin 10
-  s.record(2'000'000, 1'000'000);                              // one 2 ms overrun
+  s.record(2'000'000, 1'000'000);                            // one 2 ms overrun
   EXPECT_EQ(s.count(), 100u);
   EXPECT_DOUBLE_EQ(s.percentile_us(0.5), 11.0);
   EXPECT_DOUBLE_EQ(s.percentile_us(0.98), 11.0);

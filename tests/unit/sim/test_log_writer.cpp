@@ -3,10 +3,10 @@
 // and flush() hands rows to the kernel so a killed process keeps them.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "teleop/sim/log_writer.hpp"
 

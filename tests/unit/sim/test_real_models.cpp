@@ -95,8 +95,8 @@ TEST(RealModels, CollisionPsiRateMatchesPathDerivativeOnSpatialPcc) {
     (void)st.evaluate(*m, VecQ(q + h * qd), qd, pp, tmp);
     (void)st.evaluate(*m, VecQ(q - h * qd), qd, pm, tmp);
     const VecQ fd = (pp - pm) / (2 * h);
-    EXPECT_LT((psid - fd).norm(), 1e-4 * (1 + fd.norm())) << "dist " << dist << " psid " << psid.transpose()
-                                                          << " fd " << fd.transpose();
+    EXPECT_LT((psid - fd).norm(), 1e-4 * (1 + fd.norm()))
+        << "dist " << dist << " psid " << psid.transpose() << " fd " << fd.transpose();
   }
 }
 

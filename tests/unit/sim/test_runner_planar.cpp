@@ -89,9 +89,10 @@ TEST(Runner, PlanarPairSynchronisesAndWritesEveryOutput) {
 // Zero delay, true parameters, gamma = 0: the law cancels the nominal dynamics exactly and
 // the undelayed sync error goes to zero.
 TEST(Runner, ExactNominalCancellationWithZeroDelayConverges) {
-  auto sc = sim::parse_scenario(kPair, "pair.yaml",
-                                {"delay.leader_to_follower_s=0", "delay.follower_to_leader_s=0", "follower.robust.gamma=0",
-                                 "follower.theta0=[1.0, 0.8, 0.6, 0.4, 0.25]", "operator.schedule=[]"});
+  auto sc =
+      sim::parse_scenario(kPair, "pair.yaml",
+                          {"delay.leader_to_follower_s=0", "delay.follower_to_leader_s=0", "follower.robust.gamma=0",
+                           "follower.theta0=[1.0, 0.8, 0.6, 0.4, 0.25]", "operator.schedule=[]"});
   sim::RunOptions opt;
   const auto r = sim::run_scenario(sc, opt);
   EXPECT_LT(r.summary["sync_error_m"]["final"].get<double>(), 1e-4);

@@ -55,7 +55,8 @@ TEST(ScenarioParse, WrongTypeNamesKeyAndExpectedType) {
 }
 
 TEST(ScenarioParse, SetOverridesDottedKeysAndListItems) {
-  std::string text = std::string(kMinimal) + "operator:\n  stiffness: 1\n  damping: 1\n  schedule:\n"
+  std::string text = std::string(kMinimal) +
+                     "operator:\n  stiffness: 1\n  damping: 1\n  schedule:\n"
                      "    - {start_s: 1, end_s: 2, target: [0, 1]}\n";
   const Scenario s = parse_scenario(text, "scn.yaml",
                                     {"follower.robust.gamma=2.5", "law=atsbt", "leader.adaptive={Gamma: 3}",

@@ -60,7 +60,7 @@ TEST(PneumaticValves, TorquePlayHoldsUntilThePneumaticTorqueLeavesTheBand) {
   for (int k = 0; k < 2000; ++k) v.substep(1e-3, a);
   const double up = v.torque_nm()[0];
   EXPECT_NEAR(up, v.steady_torque(0.3) - 0.05, 1e-6);  // lags the rising torque by the half-width
-  const auto less = duties(1, 0, 0.29);  // a step down smaller than the band: the torque stays
+  const auto less = duties(1, 0, 0.29);                // a step down smaller than the band: the torque stays
   for (int k = 0; k < 2000; ++k) v.substep(1e-3, less);
   EXPECT_DOUBLE_EQ(v.torque_nm()[0], up);
 }
@@ -71,7 +71,7 @@ TEST(PccRig, SettlesAtTorqueOverStiffnessOnTheDrivenSegmentOnly) {
   em::PccRig rig(sc, c);
   ASSERT_EQ(rig.dof(), 3u);
   EXPECT_DOUBLE_EQ(rig.segment_length_m(), 0.125);
-  const double k = 0.75;  // the scenario's true k (follower.model.params[3])
+  const double k = 0.75;             // the scenario's true k (follower.model.params[3])
   const auto d = duties(3, 3, 0.5);  // segment 2, compartment B
   for (int t = 0; t < 3000; ++t) rig.step(d);
   EXPECT_NEAR(rig.curvature()[1], rig.valves().steady_torque(-0.5) / k, 1e-4);

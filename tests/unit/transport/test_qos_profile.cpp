@@ -64,11 +64,15 @@ TEST(TransportQosProfile, SectionParsesEveryPolicy) {
 
 TEST(TransportQosProfile, SectionEmbeddedInAnotherDocumentParses) {
   // The delay emulator's profile embeds the same per-topic format under its own keys.
-  const YAML::Node doc = YAML::Load(std::string("emulator:\n  forward:\n    qos:\n") +
-                                    replace(replace(replace(replace(replace(replace(replace(kValidSection,
-                                    "reliability", "      reliability"), "durability", "      durability"),
-                                    "history", "      history"), "depth", "      depth"), "deadline_ms", "      deadline_ms"),
-                                    "liveliness", "      liveliness"), "lease_ms", "      lease_ms"));
+  const YAML::Node doc = YAML::Load(
+      std::string("emulator:\n  forward:\n    qos:\n") +
+      replace(replace(replace(replace(replace(replace(replace(kValidSection, "reliability", "      reliability"),
+                                                      "durability", "      durability"),
+                                              "history", "      history"),
+                                      "depth", "      depth"),
+                              "deadline_ms", "      deadline_ms"),
+                      "liveliness", "      liveliness"),
+              "lease_ms", "      lease_ms"));
   const tp::TopicQos q = tp::parse_topic_qos(doc["emulator"]["forward"]["qos"], "emu.yaml: emulator.forward.qos");
   EXPECT_EQ(q.depth, 3);
 }
@@ -94,9 +98,12 @@ TEST(TransportQosProfile, UnknownFieldIsAnError) {
 
 TEST(TransportQosProfile, NonPositiveDepthAndDurationsAreRejected) {
   EXPECT_NE(error_of(replace(kValidSection, "depth: 3", "depth: 0")).find("qos.state.depth"), std::string::npos);
-  EXPECT_NE(error_of(replace(kValidSection, "depth: 3", "depth: three")).find("expected an integer"), std::string::npos);
-  EXPECT_NE(error_of(replace(kValidSection, "deadline_ms: 2.5", "deadline_ms: -1")).find("qos.state.deadline_ms"), std::string::npos);
-  EXPECT_NE(error_of(replace(kValidSection, "lease_ms: infinite", "lease_ms: forever")).find("qos.state.lease_ms"), std::string::npos);
+  EXPECT_NE(error_of(replace(kValidSection, "depth: 3", "depth: three")).find("expected an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(kValidSection, "deadline_ms: 2.5", "deadline_ms: -1")).find("qos.state.deadline_ms"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(kValidSection, "lease_ms: infinite", "lease_ms: forever")).find("qos.state.lease_ms"),
+            std::string::npos);
 }
 
 TEST(TransportQosProfile, FileErrorsNameTheFile) {

@@ -47,8 +47,14 @@ TEST(TransportMpmcQueue, RefusesWhenFullAndKeepsEveryItemFromSeveralProducers) {
   tp::MpmcQueue<int, 1024> q;
   constexpr int kPerThread = 20000;
   std::vector<int> seen(2 * kPerThread, 0);
-  std::thread a([&] { for (int i = 0; i < kPerThread;) if (q.try_push(i)) ++i; });
-  std::thread b([&] { for (int i = kPerThread; i < 2 * kPerThread;) if (q.try_push(i)) ++i; });
+  std::thread a([&] {
+    for (int i = 0; i < kPerThread;)
+      if (q.try_push(i)) ++i;
+  });
+  std::thread b([&] {
+    for (int i = kPerThread; i < 2 * kPerThread;)
+      if (q.try_push(i)) ++i;
+  });
   int got = 0, v = 0;
   while (got < 2 * kPerThread) {
     if (q.try_pop(v)) {

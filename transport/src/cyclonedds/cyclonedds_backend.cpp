@@ -14,35 +14,46 @@ using detail::EndpointShared;
 using detail::MessageType;
 using detail::SampleSink;
 
-template <class Plain> struct Wire;
-template <> struct Wire<TaskSpaceState> {
+template <class Plain>
+struct Wire;
+template <>
+struct Wire<TaskSpaceState> {
   using type = teleop_msg_dds__TaskSpaceState_;
   static const dds_topic_descriptor_t* desc() { return &teleop_msg_dds__TaskSpaceState__desc; }
 };
-template <> struct Wire<SessionAnnounce> {
+template <>
+struct Wire<SessionAnnounce> {
   using type = teleop_msg_dds__SessionAnnounce_;
   static const dds_topic_descriptor_t* desc() { return &teleop_msg_dds__SessionAnnounce__desc; }
 };
-template <> struct Wire<MonitorReport> {
+template <>
+struct Wire<MonitorReport> {
   using type = teleop_msg_dds__MonitorReport_;
   static const dds_topic_descriptor_t* desc() { return &teleop_msg_dds__MonitorReport__desc; }
 };
-template <> struct Wire<ClockSync> {
+template <>
+struct Wire<ClockSync> {
   using type = teleop_msg_dds__ClockSync_;
   static const dds_topic_descriptor_t* desc() { return &teleop_msg_dds__ClockSync__desc; }
 };
-template <> struct Wire<OperatorCommand> {
+template <>
+struct Wire<OperatorCommand> {
   using type = teleop_msg_dds__OperatorCommand_;
   static const dds_topic_descriptor_t* desc() { return &teleop_msg_dds__OperatorCommand__desc; }
 };
 
 const dds_topic_descriptor_t* descriptor(MessageType t) {
   switch (t) {
-    case MessageType::task_space_state: return Wire<TaskSpaceState>::desc();
-    case MessageType::session_announce: return Wire<SessionAnnounce>::desc();
-    case MessageType::monitor_report: return Wire<MonitorReport>::desc();
-    case MessageType::clock_sync: return Wire<ClockSync>::desc();
-    case MessageType::operator_command: return Wire<OperatorCommand>::desc();
+    case MessageType::task_space_state:
+      return Wire<TaskSpaceState>::desc();
+    case MessageType::session_announce:
+      return Wire<SessionAnnounce>::desc();
+    case MessageType::monitor_report:
+      return Wire<MonitorReport>::desc();
+    case MessageType::clock_sync:
+      return Wire<ClockSync>::desc();
+    case MessageType::operator_command:
+      return Wire<OperatorCommand>::desc();
   }
   return nullptr;
 }
@@ -67,7 +78,8 @@ class CycWriter final : public BackendWriter {
     dds_lset_offered_incompatible_qos(l.l, &CycWriter::on_incompatible);
     dds_lset_liveliness_lost(l.l, &CycWriter::on_liveliness_lost);
     writer_ = dds_create_writer(participant, topic, qos.q, l.l);
-    if (writer_ < 0) throw TransportError("cyclonedds: cannot create a writer on " + ep.topic + ": " + error_text(writer_));
+    if (writer_ < 0)
+      throw TransportError("cyclonedds: cannot create a writer on " + ep.topic + ": " + error_text(writer_));
   }
   ~CycWriter() override { dds_delete(writer_); }  // waits for listener calls in progress
   bool write(const void* plain) noexcept override {
@@ -79,12 +91,14 @@ class CycWriter final : public BackendWriter {
   static void on_matched(dds_entity_t, const dds_publication_matched_status_t s, void* arg) {
     auto* self = static_cast<CycWriter*>(arg);
     self->ep_.counters.matched.store(static_cast<std::int32_t>(s.current_count), std::memory_order_release);
-    self->ep_.events->raise(self->ep_, s.current_count_change > 0 ? EventKind::writer_matched : EventKind::writer_unmatched,
+    self->ep_.events->raise(self->ep_,
+                            s.current_count_change > 0 ? EventKind::writer_matched : EventKind::writer_unmatched,
                             static_cast<std::int32_t>(s.current_count), s.current_count_change);
   }
   static void on_deadline(dds_entity_t, const dds_offered_deadline_missed_status_t s, void* arg) {
     auto* self = static_cast<CycWriter*>(arg);
-    self->ep_.events->raise(self->ep_, EventKind::offered_deadline_missed, static_cast<std::int32_t>(s.total_count), s.total_count_change);
+    self->ep_.events->raise(self->ep_, EventKind::offered_deadline_missed, static_cast<std::int32_t>(s.total_count),
+                            s.total_count_change);
   }
   static void on_incompatible(dds_entity_t, const dds_offered_incompatible_qos_status_t s, void* arg) {
     auto* self = static_cast<CycWriter*>(arg);
@@ -93,7 +107,8 @@ class CycWriter final : public BackendWriter {
   }
   static void on_liveliness_lost(dds_entity_t, const dds_liveliness_lost_status_t s, void* arg) {
     auto* self = static_cast<CycWriter*>(arg);
-    self->ep_.events->raise(self->ep_, EventKind::liveliness_lost, static_cast<std::int32_t>(s.total_count), s.total_count_change);
+    self->ep_.events->raise(self->ep_, EventKind::liveliness_lost, static_cast<std::int32_t>(s.total_count),
+                            s.total_count_change);
   }
 
   EndpointShared& ep_;
@@ -116,7 +131,8 @@ class CycReader final : public BackendReader {
     dds_lset_requested_incompatible_qos(l.l, &CycReader::on_incompatible);
     dds_lset_sample_lost(l.l, &CycReader::on_lost);
     reader_ = dds_create_reader(participant, topic, qos.q, l.l);
-    if (reader_ < 0) throw TransportError("cyclonedds: cannot create a reader on " + ep.topic + ": " + error_text(reader_));
+    if (reader_ < 0)
+      throw TransportError("cyclonedds: cannot create a reader on " + ep.topic + ": " + error_text(reader_));
   }
   ~CycReader() override { dds_delete(reader_); }
 
@@ -139,17 +155,20 @@ class CycReader final : public BackendReader {
   static void on_matched(dds_entity_t, const dds_subscription_matched_status_t s, void* arg) {
     auto* self = static_cast<CycReader*>(arg);
     self->ep_.counters.matched.store(static_cast<std::int32_t>(s.current_count), std::memory_order_release);
-    self->ep_.events->raise(self->ep_, s.current_count_change > 0 ? EventKind::reader_matched : EventKind::reader_unmatched,
+    self->ep_.events->raise(self->ep_,
+                            s.current_count_change > 0 ? EventKind::reader_matched : EventKind::reader_unmatched,
                             static_cast<std::int32_t>(s.current_count), s.current_count_change);
   }
   static void on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t s, void* arg) {
     auto* self = static_cast<CycReader*>(arg);
-    self->ep_.events->raise(self->ep_, EventKind::requested_deadline_missed, static_cast<std::int32_t>(s.total_count), s.total_count_change);
+    self->ep_.events->raise(self->ep_, EventKind::requested_deadline_missed, static_cast<std::int32_t>(s.total_count),
+                            s.total_count_change);
   }
   static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t s, void* arg) {
     auto* self = static_cast<CycReader*>(arg);
     self->ep_.counters.alive_writers.store(static_cast<std::int32_t>(s.alive_count), std::memory_order_release);
-    self->ep_.events->raise(self->ep_, EventKind::liveliness_changed, static_cast<std::int32_t>(s.alive_count), s.alive_count_change);
+    self->ep_.events->raise(self->ep_, EventKind::liveliness_changed, static_cast<std::int32_t>(s.alive_count),
+                            s.alive_count_change);
   }
   static void on_incompatible(dds_entity_t, const dds_requested_incompatible_qos_status_t s, void* arg) {
     auto* self = static_cast<CycReader*>(arg);
@@ -158,7 +177,8 @@ class CycReader final : public BackendReader {
   }
   static void on_lost(dds_entity_t, const dds_sample_lost_status_t s, void* arg) {
     auto* self = static_cast<CycReader*>(arg);
-    self->ep_.events->raise(self->ep_, EventKind::sample_lost, static_cast<std::int32_t>(s.total_count), s.total_count_change);
+    self->ep_.events->raise(self->ep_, EventKind::sample_lost, static_cast<std::int32_t>(s.total_count),
+                            s.total_count_change);
   }
 
   EndpointShared& ep_;
@@ -180,11 +200,16 @@ class CycParticipant final : public detail::BackendParticipant {
                                                EndpointShared& ep) override {
     const dds_entity_t topic = topic_for(t, name);
     switch (t) {
-      case MessageType::task_space_state: return std::make_unique<CycWriter<TaskSpaceState>>(participant_, topic, q, ep);
-      case MessageType::session_announce: return std::make_unique<CycWriter<SessionAnnounce>>(participant_, topic, q, ep);
-      case MessageType::monitor_report: return std::make_unique<CycWriter<MonitorReport>>(participant_, topic, q, ep);
-      case MessageType::clock_sync: return std::make_unique<CycWriter<ClockSync>>(participant_, topic, q, ep);
-      case MessageType::operator_command: return std::make_unique<CycWriter<OperatorCommand>>(participant_, topic, q, ep);
+      case MessageType::task_space_state:
+        return std::make_unique<CycWriter<TaskSpaceState>>(participant_, topic, q, ep);
+      case MessageType::session_announce:
+        return std::make_unique<CycWriter<SessionAnnounce>>(participant_, topic, q, ep);
+      case MessageType::monitor_report:
+        return std::make_unique<CycWriter<MonitorReport>>(participant_, topic, q, ep);
+      case MessageType::clock_sync:
+        return std::make_unique<CycWriter<ClockSync>>(participant_, topic, q, ep);
+      case MessageType::operator_command:
+        return std::make_unique<CycWriter<OperatorCommand>>(participant_, topic, q, ep);
     }
     throw TransportError("cyclonedds: unknown message type");
   }
@@ -192,11 +217,16 @@ class CycParticipant final : public detail::BackendParticipant {
                                                EndpointShared& ep, SampleSink& sink) override {
     const dds_entity_t topic = topic_for(t, name);
     switch (t) {
-      case MessageType::task_space_state: return std::make_unique<CycReader<TaskSpaceState>>(participant_, topic, q, ep, sink);
-      case MessageType::session_announce: return std::make_unique<CycReader<SessionAnnounce>>(participant_, topic, q, ep, sink);
-      case MessageType::monitor_report: return std::make_unique<CycReader<MonitorReport>>(participant_, topic, q, ep, sink);
-      case MessageType::clock_sync: return std::make_unique<CycReader<ClockSync>>(participant_, topic, q, ep, sink);
-      case MessageType::operator_command: return std::make_unique<CycReader<OperatorCommand>>(participant_, topic, q, ep, sink);
+      case MessageType::task_space_state:
+        return std::make_unique<CycReader<TaskSpaceState>>(participant_, topic, q, ep, sink);
+      case MessageType::session_announce:
+        return std::make_unique<CycReader<SessionAnnounce>>(participant_, topic, q, ep, sink);
+      case MessageType::monitor_report:
+        return std::make_unique<CycReader<MonitorReport>>(participant_, topic, q, ep, sink);
+      case MessageType::clock_sync:
+        return std::make_unique<CycReader<ClockSync>>(participant_, topic, q, ep, sink);
+      case MessageType::operator_command:
+        return std::make_unique<CycReader<OperatorCommand>>(participant_, topic, q, ep, sink);
     }
     throw TransportError("cyclonedds: unknown message type");
   }

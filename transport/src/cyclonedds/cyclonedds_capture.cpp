@@ -15,11 +15,16 @@ namespace {
 
 const dds_topic_descriptor_t* descriptor(WireType t) {
   switch (t) {
-    case WireType::task_space_state: return &teleop_msg_dds__TaskSpaceState__desc;
-    case WireType::session_announce: return &teleop_msg_dds__SessionAnnounce__desc;
-    case WireType::monitor_report: return &teleop_msg_dds__MonitorReport__desc;
-    case WireType::clock_sync: return &teleop_msg_dds__ClockSync__desc;
-    case WireType::operator_command: return &teleop_msg_dds__OperatorCommand__desc;
+    case WireType::task_space_state:
+      return &teleop_msg_dds__TaskSpaceState__desc;
+    case WireType::session_announce:
+      return &teleop_msg_dds__SessionAnnounce__desc;
+    case WireType::monitor_report:
+      return &teleop_msg_dds__MonitorReport__desc;
+    case WireType::clock_sync:
+      return &teleop_msg_dds__ClockSync__desc;
+    case WireType::operator_command:
+      return &teleop_msg_dds__OperatorCommand__desc;
   }
   return nullptr;
 }
@@ -38,7 +43,8 @@ class CycCaptureReader final : public CaptureReader {
     reader_ = dds_create_reader(participant, topic, qos, l);
     dds_delete_listener(l);
     dds_delete_qos(qos);
-    if (reader_ < 0) throw TransportError("cyclonedds: cannot create a capture reader on " + name + ": " + error_text(reader_));
+    if (reader_ < 0)
+      throw TransportError("cyclonedds: cannot create a capture reader on " + name + ": " + error_text(reader_));
   }
   ~CycCaptureReader() override { dds_delete(reader_); }  // waits for listener calls in progress
 
@@ -72,7 +78,8 @@ class CycCaptureReader final : public CaptureReader {
     cb_(s);
   }
   static void on_matched(dds_entity_t, const dds_subscription_matched_status_t s, void* arg) {
-    static_cast<CycCaptureReader*>(arg)->matched_.store(static_cast<std::int32_t>(s.current_count), std::memory_order_release);
+    static_cast<CycCaptureReader*>(arg)->matched_.store(static_cast<std::int32_t>(s.current_count),
+                                                        std::memory_order_release);
   }
   static void on_lost(dds_entity_t, const dds_sample_lost_status_t s, void* arg) {
     static_cast<CycCaptureReader*>(arg)->lost_.fetch_add(static_cast<std::uint64_t>(s.total_count_change),

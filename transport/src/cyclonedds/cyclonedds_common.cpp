@@ -18,9 +18,13 @@ constexpr const char* kDefaultConfig =
 dds_duration_t duration(std::int64_t ns) noexcept { return ns == kInfinite ? DDS_INFINITY : ns; }
 
 template <std::size_t N>
-void copy(const std::array<double, N>& in, double (&out)[N]) noexcept { std::memcpy(out, in.data(), sizeof(out)); }
+void copy(const std::array<double, N>& in, double (&out)[N]) noexcept {
+  std::memcpy(out, in.data(), sizeof(out));
+}
 template <std::size_t N>
-void copy(const double (&in)[N], std::array<double, N>& out) noexcept { std::memcpy(out.data(), in, sizeof(in)); }
+void copy(const double (&in)[N], std::array<double, N>& out) noexcept {
+  std::memcpy(out.data(), in, sizeof(in));
+}
 
 }  // namespace
 
@@ -40,16 +44,19 @@ dds_entity_t create_participant(const ParticipantOptions& o) {
     }
   }
   const dds_entity_t p = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), nullptr, nullptr);
-  if (p < 0) throw TransportError("cyclonedds: cannot create a participant on domain " + std::to_string(o.domain_id) + ": " + error_text(p));
+  if (p < 0)
+    throw TransportError("cyclonedds: cannot create a participant on domain " + std::to_string(o.domain_id) + ": " +
+                         error_text(p));
   return p;
 }
 
 dds_qos_t* make_qos(const TopicQos& q) {
   dds_qos_t* qos = dds_create_qos();
-  dds_qset_reliability(qos, q.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+  dds_qset_reliability(qos,
+                       q.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
                        DDS_MSECS(100));
-  dds_qset_durability(qos, q.durability == Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
-                                                                       : DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(
+      qos, q.durability == Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, q.history == HistoryKind::keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
   dds_qset_deadline(qos, duration(q.deadline_ns));
   dds_liveliness_kind_t kind = DDS_LIVELINESS_AUTOMATIC;
@@ -64,7 +71,9 @@ dds_qos_t* make_qos(const TopicQos& q) {
 namespace {
 
 template <class To, class From>
-void assign(To& to, const From& from) noexcept { to = static_cast<To>(from); }
+void assign(To& to, const From& from) noexcept {
+  to = static_cast<To>(from);
+}
 
 template <class In, class Out>
 void state_fields(const In& in, Out& out) noexcept {

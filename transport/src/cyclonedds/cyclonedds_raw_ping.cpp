@@ -14,8 +14,10 @@ class CycRaw final : public RawPingEndpoint {
     participant_ = create_participant(o.participant);
     const std::string& out_name = echo ? o.reply_topic : o.request_topic;
     const std::string& in_name = echo ? o.request_topic : o.reply_topic;
-    const dds_entity_t out = dds_create_topic(participant_, &teleop_msg_dds__TaskSpaceState__desc, out_name.c_str(), nullptr, nullptr);
-    const dds_entity_t in = dds_create_topic(participant_, &teleop_msg_dds__TaskSpaceState__desc, in_name.c_str(), nullptr, nullptr);
+    const dds_entity_t out =
+        dds_create_topic(participant_, &teleop_msg_dds__TaskSpaceState__desc, out_name.c_str(), nullptr, nullptr);
+    const dds_entity_t in =
+        dds_create_topic(participant_, &teleop_msg_dds__TaskSpaceState__desc, in_name.c_str(), nullptr, nullptr);
     if (out < 0 || in < 0) throw TransportError("cyclonedds raw: topic creation failed");
     dds_qos_t* qos = make_qos(o.qos);
     writer_ = dds_create_writer(participant_, out, qos, nullptr);
@@ -77,8 +79,8 @@ class CycRaw final : public RawPingEndpoint {
 }  // namespace teleop::transport::cyclonedds
 
 namespace teleop::transport::detail {
-std::unique_ptr<RawPingEndpoint> make_cyclonedds_raw(const RawPingOptions& o, bool echo,
-                                                     std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply) {
+std::unique_ptr<RawPingEndpoint> make_cyclonedds_raw(
+    const RawPingOptions& o, bool echo, std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply) {
   return std::make_unique<cyclonedds::CycRaw>(o, echo, std::move(on_reply));
 }
 }  // namespace teleop::transport::detail

@@ -47,11 +47,12 @@ class FastWriter final : public BackendWriter, public dds::DataWriterListener {
                       s.current_count, s.current_count_change);
   }
   void on_offered_deadline_missed(dds::DataWriter*, const dds::OfferedDeadlineMissedStatus& s) override {
-    ep_.events->raise(ep_, EventKind::offered_deadline_missed, static_cast<std::int32_t>(s.total_count), s.total_count_change);
+    ep_.events->raise(ep_, EventKind::offered_deadline_missed, static_cast<std::int32_t>(s.total_count),
+                      s.total_count_change);
   }
   void on_offered_incompatible_qos(dds::DataWriter*, const dds::OfferedIncompatibleQosStatus& s) override {
-    ep_.events->raise(ep_, EventKind::offered_incompatible_qos, static_cast<std::int32_t>(s.total_count), s.total_count_change,
-                      detail::policy_name(Vendor::fastdds, s.last_policy_id));
+    ep_.events->raise(ep_, EventKind::offered_incompatible_qos, static_cast<std::int32_t>(s.total_count),
+                      s.total_count_change, detail::policy_name(Vendor::fastdds, s.last_policy_id));
   }
   void on_liveliness_lost(dds::DataWriter*, const dds::LivelinessLostStatus& s) override {
     ep_.events->raise(ep_, EventKind::liveliness_lost, static_cast<std::int32_t>(s.total_count), s.total_count_change);
@@ -90,8 +91,10 @@ class FastReader final : public BackendReader, public dds::DataReaderListener {
     ep_.events->raise(ep_, s.current_count_change > 0 ? EventKind::reader_matched : EventKind::reader_unmatched,
                       s.current_count, s.current_count_change);
   }
-  void on_requested_deadline_missed(dds::DataReader*, const eprosima::fastrtps::RequestedDeadlineMissedStatus& s) override {
-    ep_.events->raise(ep_, EventKind::requested_deadline_missed, static_cast<std::int32_t>(s.total_count), s.total_count_change);
+  void on_requested_deadline_missed(dds::DataReader*,
+                                    const eprosima::fastrtps::RequestedDeadlineMissedStatus& s) override {
+    ep_.events->raise(ep_, EventKind::requested_deadline_missed, static_cast<std::int32_t>(s.total_count),
+                      s.total_count_change);
   }
   void on_liveliness_changed(dds::DataReader*, const eprosima::fastrtps::LivelinessChangedStatus& s) override {
     ep_.counters.alive_writers.store(s.alive_count, std::memory_order_release);
@@ -126,7 +129,8 @@ class FastParticipant final : public detail::BackendParticipant {
     register_type<gen::OperatorCommand_PubSubType>(MessageType::operator_command);
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-    if (publisher_ == nullptr || subscriber_ == nullptr) throw TransportError("fastdds: cannot create publisher/subscriber");
+    if (publisher_ == nullptr || subscriber_ == nullptr)
+      throw TransportError("fastdds: cannot create publisher/subscriber");
   }
   ~FastParticipant() override {
     participant_->delete_contained_entities();
@@ -137,11 +141,16 @@ class FastParticipant final : public detail::BackendParticipant {
                                                EndpointShared& ep) override {
     dds::Topic* topic = topic_for(t, name);
     switch (t) {
-      case MessageType::task_space_state: return std::make_unique<FastWriter<TaskSpaceState, gen::TaskSpaceState_>>(publisher_, topic, q, shm_, ep);
-      case MessageType::session_announce: return std::make_unique<FastWriter<SessionAnnounce, gen::SessionAnnounce_>>(publisher_, topic, q, shm_, ep);
-      case MessageType::monitor_report: return std::make_unique<FastWriter<MonitorReport, gen::MonitorReport_>>(publisher_, topic, q, shm_, ep);
-      case MessageType::clock_sync: return std::make_unique<FastWriter<ClockSync, gen::ClockSync_>>(publisher_, topic, q, shm_, ep);
-      case MessageType::operator_command: return std::make_unique<FastWriter<OperatorCommand, gen::OperatorCommand_>>(publisher_, topic, q, shm_, ep);
+      case MessageType::task_space_state:
+        return std::make_unique<FastWriter<TaskSpaceState, gen::TaskSpaceState_>>(publisher_, topic, q, shm_, ep);
+      case MessageType::session_announce:
+        return std::make_unique<FastWriter<SessionAnnounce, gen::SessionAnnounce_>>(publisher_, topic, q, shm_, ep);
+      case MessageType::monitor_report:
+        return std::make_unique<FastWriter<MonitorReport, gen::MonitorReport_>>(publisher_, topic, q, shm_, ep);
+      case MessageType::clock_sync:
+        return std::make_unique<FastWriter<ClockSync, gen::ClockSync_>>(publisher_, topic, q, shm_, ep);
+      case MessageType::operator_command:
+        return std::make_unique<FastWriter<OperatorCommand, gen::OperatorCommand_>>(publisher_, topic, q, shm_, ep);
     }
     throw TransportError("fastdds: unknown message type");
   }
@@ -149,11 +158,19 @@ class FastParticipant final : public detail::BackendParticipant {
                                                EndpointShared& ep, SampleSink& sink) override {
     dds::Topic* topic = topic_for(t, name);
     switch (t) {
-      case MessageType::task_space_state: return std::make_unique<FastReader<TaskSpaceState, gen::TaskSpaceState_>>(subscriber_, topic, q, shm_, ep, sink);
-      case MessageType::session_announce: return std::make_unique<FastReader<SessionAnnounce, gen::SessionAnnounce_>>(subscriber_, topic, q, shm_, ep, sink);
-      case MessageType::monitor_report: return std::make_unique<FastReader<MonitorReport, gen::MonitorReport_>>(subscriber_, topic, q, shm_, ep, sink);
-      case MessageType::clock_sync: return std::make_unique<FastReader<ClockSync, gen::ClockSync_>>(subscriber_, topic, q, shm_, ep, sink);
-      case MessageType::operator_command: return std::make_unique<FastReader<OperatorCommand, gen::OperatorCommand_>>(subscriber_, topic, q, shm_, ep, sink);
+      case MessageType::task_space_state:
+        return std::make_unique<FastReader<TaskSpaceState, gen::TaskSpaceState_>>(subscriber_, topic, q, shm_, ep,
+                                                                                  sink);
+      case MessageType::session_announce:
+        return std::make_unique<FastReader<SessionAnnounce, gen::SessionAnnounce_>>(subscriber_, topic, q, shm_, ep,
+                                                                                    sink);
+      case MessageType::monitor_report:
+        return std::make_unique<FastReader<MonitorReport, gen::MonitorReport_>>(subscriber_, topic, q, shm_, ep, sink);
+      case MessageType::clock_sync:
+        return std::make_unique<FastReader<ClockSync, gen::ClockSync_>>(subscriber_, topic, q, shm_, ep, sink);
+      case MessageType::operator_command:
+        return std::make_unique<FastReader<OperatorCommand, gen::OperatorCommand_>>(subscriber_, topic, q, shm_, ep,
+                                                                                    sink);
     }
     throw TransportError("fastdds: unknown message type");
   }

@@ -37,11 +37,16 @@ std::uint32_t type_size() {
 
 std::uint32_t type_size(WireType t) {
   switch (t) {
-    case WireType::task_space_state: return type_size<gen::TaskSpaceState_PubSubType>();
-    case WireType::session_announce: return type_size<gen::SessionAnnounce_PubSubType>();
-    case WireType::monitor_report: return type_size<gen::MonitorReport_PubSubType>();
-    case WireType::clock_sync: return type_size<gen::ClockSync_PubSubType>();
-    case WireType::operator_command: return type_size<gen::OperatorCommand_PubSubType>();
+    case WireType::task_space_state:
+      return type_size<gen::TaskSpaceState_PubSubType>();
+    case WireType::session_announce:
+      return type_size<gen::SessionAnnounce_PubSubType>();
+    case WireType::monitor_report:
+      return type_size<gen::MonitorReport_PubSubType>();
+    case WireType::clock_sync:
+      return type_size<gen::ClockSync_PubSubType>();
+    case WireType::operator_command:
+      return type_size<gen::OperatorCommand_PubSubType>();
   }
   return 0;
 }
@@ -185,11 +190,16 @@ bool decode(std::span<const std::uint8_t> cdr, Plain& out) noexcept {
 
 const char* wire_type_name(WireType t) noexcept {
   switch (t) {
-    case WireType::task_space_state: return "teleop::msg::dds_::TaskSpaceState_";
-    case WireType::session_announce: return "teleop::msg::dds_::SessionAnnounce_";
-    case WireType::monitor_report: return "teleop::msg::dds_::MonitorReport_";
-    case WireType::clock_sync: return "teleop::msg::dds_::ClockSync_";
-    case WireType::operator_command: return "teleop::msg::dds_::OperatorCommand_";
+    case WireType::task_space_state:
+      return "teleop::msg::dds_::TaskSpaceState_";
+    case WireType::session_announce:
+      return "teleop::msg::dds_::SessionAnnounce_";
+    case WireType::monitor_report:
+      return "teleop::msg::dds_::MonitorReport_";
+    case WireType::clock_sync:
+      return "teleop::msg::dds_::ClockSync_";
+    case WireType::operator_command:
+      return "teleop::msg::dds_::OperatorCommand_";
   }
   return "";
 }

@@ -18,21 +18,28 @@ eprosima::fastrtps::Duration_t duration(std::int64_t ns) {
 
 template <class Qos>
 void apply(Qos& qos, const TopicQos& q, bool shm) {
-  qos.reliability().kind = q.reliability == Reliability::reliable ? dds::RELIABLE_RELIABILITY_QOS
-                                                                  : dds::BEST_EFFORT_RELIABILITY_QOS;
-  qos.durability().kind = q.durability == Durability::transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
-                                                                      : dds::VOLATILE_DURABILITY_QOS;
+  qos.reliability().kind =
+      q.reliability == Reliability::reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind =
+      q.durability == Durability::transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = q.history == HistoryKind::keep_all ? dds::KEEP_ALL_HISTORY_QOS : dds::KEEP_LAST_HISTORY_QOS;
   qos.history().depth = q.depth;
   qos.deadline().period = duration(q.deadline_ns);
   switch (q.liveliness) {
-    case LivelinessKind::automatic: qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS; break;
-    case LivelinessKind::manual_by_participant: qos.liveliness().kind = dds::MANUAL_BY_PARTICIPANT_LIVELINESS_QOS; break;
-    case LivelinessKind::manual_by_topic: qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS; break;
+    case LivelinessKind::automatic:
+      qos.liveliness().kind = dds::AUTOMATIC_LIVELINESS_QOS;
+      break;
+    case LivelinessKind::manual_by_participant:
+      qos.liveliness().kind = dds::MANUAL_BY_PARTICIPANT_LIVELINESS_QOS;
+      break;
+    case LivelinessKind::manual_by_topic:
+      qos.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+      break;
   }
   qos.liveliness().lease_duration = duration(q.lease_ns);
   // Fast DDS wants the assertion period below the lease.
-  qos.liveliness().announcement_period = q.lease_ns == kInfinite ? eprosima::fastrtps::c_TimeInfinite : duration(q.lease_ns / 2);
+  qos.liveliness().announcement_period =
+      q.lease_ns == kInfinite ? eprosima::fastrtps::c_TimeInfinite : duration(q.lease_ns / 2);
   if (shm) {
     qos.data_sharing().automatic();
   } else {
@@ -60,7 +67,8 @@ dds::DomainParticipantQos participant_qos(const ParticipantOptions& o) {
 dds::DomainParticipant* create_participant(const ParticipantOptions& o) {
   auto* p = dds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<dds::DomainId_t>(o.domain_id), participant_qos(o), nullptr, dds::StatusMask::none());
-  if (p == nullptr) throw TransportError("fastdds: cannot create a participant on domain " + std::to_string(o.domain_id));
+  if (p == nullptr)
+    throw TransportError("fastdds: cannot create a participant on domain " + std::to_string(o.domain_id));
   return p;
 }
 

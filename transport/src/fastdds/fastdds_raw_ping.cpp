@@ -24,7 +24,8 @@ class FastRaw final : public RawPingEndpoint, public dds::DataReaderListener {
     dds::Topic* in = participant_->create_topic(in_name, ts.get_type_name(), participant_->get_default_topic_qos());
     auto* pub = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     auto* sub = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-    if (out == nullptr || in == nullptr || pub == nullptr || sub == nullptr) throw TransportError("fastdds raw: set-up failed");
+    if (out == nullptr || in == nullptr || pub == nullptr || sub == nullptr)
+      throw TransportError("fastdds raw: set-up failed");
     writer_ = pub->create_datawriter(out, writer_qos(*pub, o.qos, shm), nullptr, dds::StatusMask::none());
     reader_ = sub->create_datareader(in, reader_qos(*sub, o.qos, shm), this, dds::StatusMask::data_available());
     if (writer_ == nullptr || reader_ == nullptr) throw TransportError("fastdds raw: endpoint creation failed");
@@ -81,8 +82,8 @@ class FastRaw final : public RawPingEndpoint, public dds::DataReaderListener {
 }  // namespace teleop::transport::fastdds
 
 namespace teleop::transport::detail {
-std::unique_ptr<RawPingEndpoint> make_fastdds_raw(const RawPingOptions& o, bool echo,
-                                                  std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply) {
+std::unique_ptr<RawPingEndpoint> make_fastdds_raw(
+    const RawPingOptions& o, bool echo, std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply) {
   return std::make_unique<fastdds::FastRaw>(o, echo, std::move(on_reply));
 }
 }  // namespace teleop::transport::detail

@@ -46,10 +46,10 @@ struct SpatialEstimatorConfig {
 };
 
 struct EstimatorTiming {
-  double hold_s{0.1};           // keep the last estimate this long while markers are missing
-  double alpha{0.5};            // alpha-beta position gain
-  double beta{0.1};             // alpha-beta velocity gain (x dt)
-  double max_dt_s{0.1};         // a longer gap restarts the velocity estimate
+  double hold_s{0.1};    // keep the last estimate this long while markers are missing
+  double alpha{0.5};     // alpha-beta position gain
+  double beta{0.1};      // alpha-beta velocity gain (x dt)
+  double max_dt_s{0.1};  // a longer gap restarts the velocity estimate
 };
 
 enum class EstimateStatus : std::uint8_t { kNone, kFresh, kHeld, kStale };
@@ -58,8 +58,8 @@ struct ConfigurationEstimate {
   model::VecQ q;
   model::VecQ qdot;
   EstimateStatus status{EstimateStatus::kNone};
-  double stamp_s{0};       // exposure time of the last fresh measurement
-  double age_s{0};         // now - stamp_s
+  double stamp_s{0};          // exposure time of the last fresh measurement
+  double age_s{0};            // now - stamp_s
   std::uint32_t rejected{0};  // frames whose markers failed the geometry check
 };
 

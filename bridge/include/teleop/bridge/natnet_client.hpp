@@ -43,9 +43,9 @@ struct NatNetStats {
   std::uint32_t frames{0};
   std::uint32_t parse_errors{0};
   std::uint32_t frames_before_server_info{0};
-  std::uint32_t frame_gaps{0};  // frame-number jumps (dropped frames upstream)
+  std::uint32_t frame_gaps{0};                 // frame-number jumps (dropped frames upstream)
   std::uint32_t model_definitions_ignored{0};  // MODELDEF arriving in poll(): parsed only in connect()
-  std::int32_t bitstream_response{0};  // the code for our "Bitstream" request: 0 switched, -1 unrecognized
+  std::int32_t bitstream_response{0};          // the code for our "Bitstream" request: 0 switched, -1 unrecognized
   natnet::ParseError last_error{natnet::ParseError::kOk};
 };
 

@@ -38,9 +38,9 @@ struct RigidBodyMarkerDescription {
 
 struct RigidBodyDescription {
   std::string name;
-  std::int32_t id{0};         // the id FRAMEOFDATA streams
+  std::int32_t id{0};  // the id FRAMEOFDATA streams
   std::int32_t parent_id{-1};
-  std::array<float, 3> offset{};  // pivot offset from the parent, m
+  std::array<float, 3> offset{};                    // pivot offset from the parent, m
   std::vector<RigidBodyMarkerDescription> markers;  // 3.0+
 };
 

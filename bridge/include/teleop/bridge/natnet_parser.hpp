@@ -25,8 +25,7 @@ struct PacketView {
 
 // FRAMEOFDATA payload for the versions of kSupportedVersions (4.1 with section sizes);
 // any other version is kUnsupportedVersion.
-[[nodiscard]] ParseError parse_frame(std::span<const std::uint8_t> payload, Version version,
-                                     FrameOfData& out) noexcept;
+[[nodiscard]] ParseError parse_frame(std::span<const std::uint8_t> payload, Version version, FrameOfData& out) noexcept;
 
 // NAT_RESPONSE payload: Motive answers a command with a 4-byte int32 code (0 = done) or
 // with a NUL-terminated string (e.g. "Bitstream,4.1" for the query "Bitstream").

@@ -28,21 +28,21 @@ enum MessageId : std::uint16_t {
 inline constexpr std::uint16_t kCommandPort = 1510;
 inline constexpr std::uint16_t kDataPort = 1511;
 inline constexpr const char* kDefaultMulticastGroup = "239.255.42.99";
-inline constexpr std::size_t kHeaderBytes = 4;       // uint16 id, uint16 payload bytes
-inline constexpr std::size_t kServerInfoBytes = 279;  // 256 + 4 + 4 + 8 + 2 + 1 + 4
-inline constexpr std::size_t kRigidBodyBytes = 38;    // 3.0+
+inline constexpr std::size_t kHeaderBytes = 4;          // uint16 id, uint16 payload bytes
+inline constexpr std::size_t kServerInfoBytes = 279;    // 256 + 4 + 4 + 8 + 2 + 1 + 4
+inline constexpr std::size_t kRigidBodyBytes = 38;      // 3.0+
 inline constexpr std::size_t kLabeledMarkerBytes = 26;  // 3.0+: id, xyz, size, params, residual
 
 enum class ParseError : std::uint8_t {
   kOk,
-  kTruncated,           // the packet ends inside a field
-  kBadHeader,           // payload length disagrees with the datagram
-  kWrongMessage,        // not the message this parser reads
-  kBadCount,            // negative count, or more items than bytes left could hold
-  kSectionSizeMismatch, // 4.1+: a section's declared size disagrees with its content
-  kUnsupportedVersion,  // not one of kSupportedVersions
+  kTruncated,            // the packet ends inside a field
+  kBadHeader,            // payload length disagrees with the datagram
+  kWrongMessage,         // not the message this parser reads
+  kBadCount,             // negative count, or more items than bytes left could hold
+  kSectionSizeMismatch,  // 4.1+: a section's declared size disagrees with its content
+  kUnsupportedVersion,   // not one of kSupportedVersions
   kUnterminatedString,
-  kUnknownDataset,      // MODELDEF: a dataset type that cannot be walked without a size (before 4.1)
+  kUnknownDataset,  // MODELDEF: a dataset type that cannot be walked without a size (before 4.1)
 };
 
 [[nodiscard]] const char* to_string(ParseError e) noexcept;
@@ -52,7 +52,7 @@ struct RigidBody {
   std::array<float, 3> position{};     // m
   std::array<float, 4> orientation{};  // qx, qy, qz, qw
   float mean_error{0};
-  bool tracked{false};                 // params bit 0
+  bool tracked{false};  // params bit 0
 };
 
 struct LabeledMarker {
@@ -62,7 +62,9 @@ struct LabeledMarker {
   std::uint16_t params{0};
   bool occluded{false};  // params bit 0
   float residual{0};
-  [[nodiscard]] std::uint16_t model_id() const noexcept { return static_cast<std::uint16_t>(static_cast<std::uint32_t>(id) >> 16); }
+  [[nodiscard]] std::uint16_t model_id() const noexcept {
+    return static_cast<std::uint16_t>(static_cast<std::uint32_t>(id) >> 16);
+  }
   [[nodiscard]] std::uint16_t marker_id() const noexcept { return static_cast<std::uint16_t>(id & 0xFFFF); }
 };
 
@@ -84,7 +86,7 @@ struct FrameOfData {
   std::uint64_t camera_mid_exposure_ticks{0};
   std::uint64_t camera_data_received_ticks{0};
   std::uint64_t transmit_ticks{0};
-  std::uint32_t precision_timestamp_s{0};        // 4.1+
+  std::uint32_t precision_timestamp_s{0};         // 4.1+
   std::uint32_t precision_timestamp_fraction{0};  // 4.1+
   std::int16_t params{0};
 

@@ -20,8 +20,8 @@ struct PneumaticConfig {
   std::string device;  // e.g. /dev/ttyACM0 or an emulator's pty link
   int baud{115200};
   tpu_configure board{100, 200, 1450, TPU_DUTY_FULL, 1000, 3};  // see PROTOCOL.md CONFIGURE
-  std::chrono::milliseconds hello_timeout{3000};    // Mega bootloader takes ~1-2 s after DTR
-  std::chrono::milliseconds get_hello_after{1500};  // ask explicitly if no hello came by then
+  std::chrono::milliseconds hello_timeout{3000};                // Mega bootloader takes ~1-2 s after DTR
+  std::chrono::milliseconds get_hello_after{1500};              // ask explicitly if no hello came by then
   std::chrono::milliseconds ack_timeout{250};
   std::chrono::milliseconds reopen_interval{500};
   std::chrono::milliseconds heartbeat_interval{50};  // well inside the board's watchdog
@@ -49,8 +49,8 @@ struct LinkTelemetry {
   std::uint16_t board_crc_errors{0};
   std::uint16_t board_frame_errors{0};
   std::uint8_t segments{0};
-  std::array<double, TPU_MAX_SEGMENTS> duty{};               // applied, signed, [-1, 1]
-  std::array<double, 2 * TPU_MAX_SEGMENTS> pressure_kpa{};   // [2i] A, [2i+1] B
+  std::array<double, TPU_MAX_SEGMENTS> duty{};              // applied, signed, [-1, 1]
+  std::array<double, 2 * TPU_MAX_SEGMENTS> pressure_kpa{};  // [2i] A, [2i+1] B
 };
 
 struct LinkStats {

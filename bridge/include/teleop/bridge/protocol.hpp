@@ -51,8 +51,7 @@ class Deframer {
 };
 
 // Encodes m into buf; an empty span means m was invalid (field out of range).
-[[nodiscard]] inline std::span<const std::uint8_t> encode(const tpu_message& m,
-                                                          WireBuffer& buf) noexcept {
+[[nodiscard]] inline std::span<const std::uint8_t> encode(const tpu_message& m, WireBuffer& buf) noexcept {
   const std::size_t n = tpu_encode(&m, buf, sizeof(buf));
   return {buf, n};
 }
@@ -74,8 +73,6 @@ class Deframer {
   return static_cast<std::int16_t>(scaled >= 0 ? scaled + 0.5 : scaled - 0.5);
 }
 
-[[nodiscard]] inline double duty_from_wire(std::int16_t d) noexcept {
-  return static_cast<double>(d) / TPU_DUTY_FULL;
-}
+[[nodiscard]] inline double duty_from_wire(std::int16_t d) noexcept { return static_cast<double>(d) / TPU_DUTY_FULL; }
 
 }  // namespace teleop::bridge

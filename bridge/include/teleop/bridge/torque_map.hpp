@@ -15,8 +15,8 @@ namespace teleop::bridge {
 
 struct CompartmentCalibration {
   std::array<double, 4> coefficients{0, 1, 0, 0};  // c0..c3, torque magnitude [Nm] vs duty [0, 1]
-  double duty_min{0};  // smallest duty that moves the segment (valve dead band edge)
-  double duty_max{1};  // largest calibrated / allowed duty
+  double duty_min{0};                              // smallest duty that moves the segment (valve dead band edge)
+  double duty_max{1};                              // largest calibrated / allowed duty
 };
 
 struct SegmentCalibration {
@@ -25,7 +25,7 @@ struct SegmentCalibration {
 };
 
 struct Calibration {
-  double stiffness{1.0};  // k [Nm/rad] used to turn curvature into torque (2.6.1.3: 1 Nm/rad)
+  double stiffness{1.0};        // k [Nm/rad] used to turn curvature into torque (2.6.1.3: 1 Nm/rad)
   double torque_deadband{0.0};  // |tau| below this -> both compartments off
   std::vector<SegmentCalibration> segments;
 };
@@ -52,7 +52,7 @@ class TorqueToPwm {
  private:
   struct Table {
     double duty_min{0}, duty_max{1};
-    double duty_at_max{1};  // first duty reaching the largest torque (a fit may droop after it)
+    double duty_at_max{1};             // first duty reaching the largest torque (a fit may droop after it)
     std::array<double, kTable> tau{};  // non-decreasing torque at duty_min + k * step
   };
   [[nodiscard]] static Table build(const CompartmentCalibration& c, const char* what, int segment);

@@ -27,10 +27,10 @@ struct ShaperConfig {
   CommandKind kind = CommandKind::target;
   int task_dim = 3;
   std::array<AxisRoute, model::kMaxTask> routes{};
-  int engage_bit = 0;                 // the dead-man button's bit in DeviceSample::buttons
-  double scale = 0.2;                 // m/s or N at full deflection
+  int engage_bit = 0;  // the dead-man button's bit in DeviceSample::buttons
+  double scale = 0.2;  // m/s or N at full deflection
   double dead_band = 0.1;
-  double rate_max = 0.25;             // m/s (target) or N/s (force)
+  double rate_max = 0.25;                    // m/s (target) or N/s (force)
   model::VecX workspace_min, workspace_max;  // target box
   double silence_timeout_s = 0.1;
   double blend_s = 0.2;

@@ -21,15 +21,15 @@ namespace teleop::input {
 struct BrowserLink {
   transport::Vendor vendor{transport::Vendor::fastdds};
   int domain = 0;
-  transport::TopicQos qos;     // class command
-  double max_age_s = 0.5;      // a command stamped longer ago (or this far ahead) is stale
-  double max_abs_m = 10.0;     // |target| beyond this is out of range (no arm reaches it)
+  transport::TopicQos qos;  // class command
+  double max_age_s = 0.5;   // a command stamped longer ago (or this far ahead) is stale
+  double max_abs_m = 10.0;  // |target| beyond this is out of range (no arm reaches it)
 };
 
 struct ReaderOptions {
-  std::string device;      // spacemouse: spacenavd socket (empty: libspnav's own search); gamepad: /dev/input/eventN
-  int heartbeat_ms = 10;   // a sample at least this often while the thread runs
-  int retry_ms = 200;      // reconnect attempts while the device is gone
+  std::string device;     // spacemouse: spacenavd socket (empty: libspnav's own search); gamepad: /dev/input/eventN
+  int heartbeat_ms = 10;  // a sample at least this often while the thread runs
+  int retry_ms = 200;     // reconnect attempts while the device is gone
 };
 
 class DeviceReader {

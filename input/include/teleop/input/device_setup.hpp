@@ -17,9 +17,9 @@ enum class DeviceKind { spacemouse, gamepad, browser };
 struct DeviceSetup {
   DeviceKind kind = DeviceKind::spacemouse;
   ShaperConfig shaper;
-  double full_scale = 0.0;            // raw reading at full deflection (0: the device's own range)
-  std::vector<unsigned> abs_codes;    // gamepad: EV_ABS code read into sample slot i
-  std::vector<unsigned> key_codes;    // gamepad: EV_KEY code read into button bit i
+  double full_scale = 0.0;          // raw reading at full deflection (0: the device's own range)
+  std::vector<unsigned> abs_codes;  // gamepad: EV_ABS code read into sample slot i
+  std::vector<unsigned> key_codes;  // gamepad: EV_KEY code read into button bit i
 };
 
 // The spacemouse's sample slots, in libspnav's motion order.

@@ -19,7 +19,7 @@ namespace teleop::node {
                                                        std::uint32_t session_id, int task_dim);
 
 struct Mismatch {
-  std::string field;   // e.g. "lambda"
+  std::string field;  // e.g. "lambda"
   std::string ours;
   std::string theirs;
   [[nodiscard]] std::string message() const;  // "lambda: ours 1.4, peer 1.2"

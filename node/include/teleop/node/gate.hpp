@@ -14,12 +14,23 @@
 namespace teleop::node {
 
 enum class GateMode : std::uint8_t { sync = 0, run = 1, hold = 3, resync = 5 };
-enum class GateCause : std::uint8_t { none, session_start, peer_silent, peer_unmatched, peer_not_alive, peer_back, resync_done, shutdown, supervisor, late_join };
+enum class GateCause : std::uint8_t {
+  none,
+  session_start,
+  peer_silent,
+  peer_unmatched,
+  peer_not_alive,
+  peer_back,
+  resync_done,
+  shutdown,
+  supervisor,
+  late_join
+};
 [[nodiscard]] const char* to_string(GateMode m) noexcept;
 [[nodiscard]] const char* to_string(GateCause c) noexcept;
 
 struct GateConfig {
-  double hold_timeout_s = 0.05;    // silence of the peer's stream that triggers hold (= state deadline QoS)
+  double hold_timeout_s = 0.05;  // silence of the peer's stream that triggers hold (= state deadline QoS)
   // Rate at which the offset between our reference and the peer's state closes while
   // resynchronising: reference = peer + offset, so relative to the peer the reference moves at
   // this speed, and resync ends after |gap| / speed however the peer moves (a ramp chasing the
@@ -31,24 +42,24 @@ struct GateConfig {
   // 10 ms at a resync start or end in the fault campaign, with the velocity switched at once).
   // Resync then lasts |gap| / speed + this.
   double resync_ramp_s = 0.2;
-  bool hold_tracks_self = false;   // leader: hold reference follows its own tip (no coupling force)
+  bool hold_tracks_self = false;  // leader: hold reference follows its own tip (no coupling force)
 };
 
 struct GateInput {
-  double silence_s = 0.0;          // since the last accepted peer sample arrived
-  bool peer_matched = true;        // the transport still has a matched writer
-  bool peer_alive = true;          // liveliness of the peer's writer (if known)
+  double silence_s = 0.0;    // since the last accepted peer sample arrived
+  bool peer_matched = true;  // the transport still has a matched writer
+  bool peer_alive = true;    // liveliness of the peer's writer (if known)
   bool shutdown = false;
-  bool coupling_allowed = true;    // the supervisor is in run/degraded (or its session-start sync)
-  const model::VecX* remote_X = nullptr;     // latest accepted peer state
+  bool coupling_allowed = true;           // the supervisor is in run/degraded (or its session-start sync)
+  const model::VecX* remote_X = nullptr;  // latest accepted peer state
   const model::VecX* remote_Xdot = nullptr;
   const model::VecX* own_X = nullptr;
 };
 
 struct GateOutput {
   GateMode mode = GateMode::sync;
-  model::VecX X_ref, Xdot_ref;     // what the law uses as the remote state
-  bool changed = false;            // mode changed this tick
+  model::VecX X_ref, Xdot_ref;  // what the law uses as the remote state
+  bool changed = false;         // mode changed this tick
   GateCause cause = GateCause::none;
 };
 
@@ -75,8 +86,8 @@ class HoldGate final : public SafetyGate {
   GateConfig c_;
   GateOutput out_;
   model::VecX held_;
-  model::VecX offset_;   // resync: reference minus the peer's state, closing at closing_speed_
-  model::VecX remote0_;  // resync: the peer's state when it began (its motion since is blended in)
+  model::VecX offset_;          // resync: reference minus the peer's state, closing at closing_speed_
+  model::VecX remote0_;         // resync: the peer's state when it began (its motion since is blended in)
   double closing_speed_ = 0.0;  // resync: the offset's closing speed now (trapezoidal profile)
   double blend_s_ = 0.0;        // resync: time since it began, up to resync_ramp_s
 };

@@ -13,10 +13,10 @@
 namespace teleop::node {
 
 struct HardwarePortOptions {
-  std::string config_file;      // bridge YAML (bridge/config/rig_emulated.yaml)
-  std::string serial;           // empty: the config's serial.device
-  std::string natnet;           // ADDR or ADDR:PORT; empty: the config's natnet.server
-  double stale_fail_s = 1.0;    // motion capture stale (or the board not ready) this long ends the session
+  std::string config_file;    // bridge YAML (bridge/config/rig_emulated.yaml)
+  std::string serial;         // empty: the config's serial.device
+  std::string natnet;         // ADDR or ADDR:PORT; empty: the config's natnet.server
+  double stale_fail_s = 1.0;  // motion capture stale (or the board not ready) this long ends the session
 };
 
 // Why the rig cannot drive the session any more (kNone while it can).

@@ -21,7 +21,7 @@ struct StreamVerdict {
   bool accepted = false;
   bool new_stream = false;  // first sample of a (new) peer stream
   StreamReject reason = StreamReject::duplicate_seq;
-  double age_s = 0.0;       // arrival - stamp (one-way delay if clocks agree)
+  double age_s = 0.0;  // arrival - stamp (one-way delay if clocks agree)
 };
 
 class InboundStream {

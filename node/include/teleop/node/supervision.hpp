@@ -26,8 +26,8 @@
 namespace teleop::node {
 
 struct SupervisionOptions {
-  bool apply = true;                  // false: observe only (modes logged, torque and lambda untouched)
-  double peer_timeout_s = 0.25;       // no accepted peer sample this long = peer lost (monitor.peer_timeout)
+  bool apply = true;             // false: observe only (modes logged, torque and lambda untouched)
+  double peer_timeout_s = 0.25;  // no accepted peer sample this long = peer lost (monitor.peer_timeout)
   // One-way delays are stamp differences of two hosts' clocks plus the transport's hop: a delay
   // within Tbar_i + this is not counted late nor a definite precondition violation.
   double delay_uncertainty_s = 0.002;
@@ -35,8 +35,8 @@ struct SupervisionOptions {
 
 // What the loop knows about the peer at this tick (the supervisor's liveness inputs).
 struct PeerStatus {
-  bool alive = false;    // an accepted sample within peer_timeout_s, writer matched, session compatible
-  bool synced = false;   // session epoch known, announce compatible
+  bool alive = false;   // an accepted sample within peer_timeout_s, writer matched, session compatible
+  bool synced = false;  // session epoch known, announce compatible
 };
 
 class NodeSupervision {

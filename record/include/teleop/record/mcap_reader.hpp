@@ -34,11 +34,11 @@ struct ReadReport {
   bool used_summary = false;    // true: through the footer and summary (an intact file)
   std::string summary_problem;  // why the summary was not used ("" when it was)
   // Linear scan only (used_summary false):
-  bool reached_data_end = false;  // the scan met the Data End record: no record lost
-  std::uint64_t stop_offset = 0;  // byte where the scan stopped
-  std::string stop_reason;        // why, when it stopped before Data End
+  bool reached_data_end = false;     // the scan met the Data End record: no record lost
+  std::uint64_t stop_offset = 0;     // byte where the scan stopped
+  std::string stop_reason;           // why, when it stopped before Data End
   std::vector<std::string> skipped;  // chunks passed over (bad CRC, undecodable), each "byte N: why"
-  std::uint64_t chunks = 0;       // chunks whose messages are readable
+  std::uint64_t chunks = 0;          // chunks whose messages are readable
 };
 
 // One message as iteration hands it out. `data` (and the pointers) stay valid until
@@ -53,8 +53,8 @@ struct MessageView {
 };
 
 struct MessageFilter {
-  std::vector<std::string> topics;  // empty: every topic
-  std::uint64_t start_ns = 0;       // log_time >= start_ns
+  std::vector<std::string> topics;                                   // empty: every topic
+  std::uint64_t start_ns = 0;                                        // log_time >= start_ns
   std::uint64_t end_ns = std::numeric_limits<std::uint64_t>::max();  // log_time < end_ns
 };
 

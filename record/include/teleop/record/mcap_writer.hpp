@@ -29,7 +29,7 @@ struct WriterOptions {
   int zstd_level = 3;
   std::uint64_t chunk_size_bytes = 1u << 20;  // a chunk closes once its uncompressed records reach this
   SyncMode sync = SyncMode::kWrite;
-  std::string profile;  // the Header's profile: none of the well-known ones fits DDS/CDR
+  std::string profile;                 // the Header's profile: none of the well-known ones fits DDS/CDR
   std::optional<std::string> library;  // the Header's library; unset: "teleop <version>"
 };
 

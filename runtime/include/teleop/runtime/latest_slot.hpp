@@ -18,8 +18,7 @@ class LatestSlot {
   void publish(const T& value) noexcept {
     buffers_[back_] = value;
     // Swap the back buffer with the middle one and mark it fresh.
-    const std::uint8_t prev = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh),
-                                               std::memory_order_acq_rel);
+    const std::uint8_t prev = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = prev & kIndex;
   }
 

@@ -8,9 +8,9 @@
 namespace teleop::runtime {
 
 struct RealtimeOptions {
-  bool lock_memory = false;   // mlockall(MCL_CURRENT | MCL_FUTURE)
-  int fifo_priority = 0;      // > 0: SCHED_FIFO with this priority for the calling thread
-  int cpu = -1;               // >= 0: pin the calling thread to this CPU
+  bool lock_memory = false;     // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int fifo_priority = 0;        // > 0: SCHED_FIFO with this priority for the calling thread
+  int cpu = -1;                 // >= 0: pin the calling thread to this CPU
   bool timer_slack_1ns = true;  // prctl(PR_SET_TIMERSLACK, 1): default slack is 50 us
 };
 

@@ -23,13 +23,13 @@ struct DivergenceCriteria {
 
 struct EvalCase {
   std::string name;
-  std::string scenario;            // path, relative to the suite file
-  bool nominal = true;             // kind: nominal (premises hold) | fault
-  std::string fault;               // what is injected (one line, for the table)
-  double fault_at_s = 0.0;         // alarms before this do not detect the fault
-  std::vector<std::string> set;    // scenario overrides, as teleop_sim --set
-  int starts = 0;                  // perturbed starts in addition to the file's own
-  double duration_s = 0.0;         // 0: the scenario's
+  std::string scenario;          // path, relative to the suite file
+  bool nominal = true;           // kind: nominal (premises hold) | fault
+  std::string fault;             // what is injected (one line, for the table)
+  double fault_at_s = 0.0;       // alarms before this do not detect the fault
+  std::vector<std::string> set;  // scenario overrides, as teleop_sim --set
+  int starts = 0;                // perturbed starts in addition to the file's own
+  double duration_s = 0.0;       // 0: the scenario's
 };
 
 struct EvalSuite {
@@ -56,17 +56,17 @@ struct EvalRun {
   std::string divergence_reason;
   // Alarms: supervisor transitions into degraded, hold or fault (either side).
   double first_alarm_t_s = std::numeric_limits<double>::quiet_NaN();  // first at or after fault_at_s
-  std::string first_alarm;           // "follower degraded (dissipation)"
-  int startup_alarms = 0;            // before transient_s
-  int alarms = 0;                    // at or after transient_s
-  std::string modes;                 // the transitions, compact
+  std::string first_alarm;                                            // "follower degraded (dissipation)"
+  int startup_alarms = 0;                                             // before transient_s
+  int alarms = 0;                                                     // at or after transient_s
+  std::string modes;                                                  // the transitions, compact
   // What the monitors checked (the denominators), the worse side.
   double checked_fraction = 0.0;
   std::uint64_t windows_checked = 0, assembled = 0;
   bool law_covered = true;           // false: ATSBT, no dissipation or bound check applies
   double chatter_worst_ratio = 0.0;  // the local chatter check's largest window statistic, either side
   double sync_rms_m = 0.0;
-  std::string error;                 // the scenario failed to load or run
+  std::string error;  // the scenario failed to load or run
   [[nodiscard]] bool detected() const noexcept { return diverged && first_alarm_t_s < divergence_t_s; }
   [[nodiscard]] double lead_s() const noexcept { return divergence_t_s - first_alarm_t_s; }
 };
@@ -85,7 +85,7 @@ struct EvalTotals {
   double min_checked_fraction = 1.0;  // over the runs whose law the checks cover
   int nominal_not_covered = 0;        // nominal runs of a law the storage checks do not cover (ATSBT)
   int fault_runs = 0, fault_bounded = 0, fault_bounded_alarmed = 0;
-  int failing = 0, detected = 0;      // failing = diverged (unsupervised), any kind
+  int failing = 0, detected = 0;  // failing = diverged (unsupervised), any kind
   double median_lead_s = std::numeric_limits<double>::quiet_NaN();
   double min_lead_s = std::numeric_limits<double>::quiet_NaN();
   int supervised_failing_pairs = 0, supervised_saved = 0;  // failing unsupervised -> bounded supervised
@@ -95,7 +95,7 @@ struct EvalTotals {
 [[nodiscard]] nlohmann::json to_json(const EvalTotals& t);
 
 // The docs' tables (markdown): totals, then one row per case (starts aggregated).
-[[nodiscard]] std::string eval_markdown(const EvalSuite& suite, const std::vector<EvalRun>& runs,
-                                        const EvalTotals& t, const std::string& label);
+[[nodiscard]] std::string eval_markdown(const EvalSuite& suite, const std::vector<EvalRun>& runs, const EvalTotals& t,
+                                        const std::string& label);
 
 }  // namespace teleop::sim

@@ -10,8 +10,8 @@
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "teleop/control/sides.hpp"
 #include "teleop/delay/delay_line.hpp"
@@ -30,11 +30,11 @@ struct Scenario;
 
 // What the scenario file says (sections `monitor:`, `link:`, `playout:`), parsed at load time.
 struct MonitoringSpec {
-  monitor::MonitorSettings settings;          // monitor: (core/monitor's own fields)
-  bool supervise = false;                      // monitor.supervise: apply the supervisor's actions
-  double peer_timeout_s = 0.25;                // monitor.peer_timeout_s/_ms: no sample this long = peer lost
-  std::optional<delay::LinkProfiles> link;     // link: time-varying delays, loss (core/delay format)
-  std::optional<delay::PlayoutConfig> playout; // playout: constant Tbar_i (the scenario's delay bounds)
+  monitor::MonitorSettings settings;            // monitor: (core/monitor's own fields)
+  bool supervise = false;                       // monitor.supervise: apply the supervisor's actions
+  double peer_timeout_s = 0.25;                 // monitor.peer_timeout_s/_ms: no sample this long = peer lost
+  std::optional<delay::LinkProfiles> link;      // link: time-varying delays, loss (core/delay format)
+  std::optional<delay::PlayoutConfig> playout;  // playout: constant Tbar_i (the scenario's delay bounds)
 };
 
 // Parses the three optional sections; errors "<file>: <field>: <reason>" (ScenarioError).
@@ -71,8 +71,8 @@ struct MonitoringSpec {
 // Per-side signals for one tick, from the law output and the plant.
 struct SideTick {
   const control::LawOutput* law = nullptr;
-  model::VecQ q, qdot;       // controller coordinates
-  model::VecX force_in;      // F_in with + sign (leader: F_h; follower: -F_e)
+  model::VecQ q, qdot;   // controller coordinates
+  model::VecX force_in;  // F_in with + sign (leader: F_h; follower: -F_e)
 };
 
 class SimMonitoring {

@@ -27,10 +27,10 @@ struct DeviceMapSpec {
 };
 
 struct InputSpec {
-  std::string command = "target";  // target: device = target velocity; force: device = force on the tip
-  double scale = 0.2;              // m/s (target) or N (force) at full deflection
-  double dead_band = 0.1;          // fraction of full deflection read as zero
-  double rate_max = 0.25;          // |target velocity| m/s, or |dF/dt| N/s
+  std::string command = "target";     // target: device = target velocity; force: device = force on the tip
+  double scale = 0.2;                 // m/s (target) or N (force) at full deflection
+  double dead_band = 0.1;             // fraction of full deflection read as zero
+  double rate_max = 0.25;             // |target velocity| m/s, or |dF/dt| N/s
   std::vector<double> workspace_min;  // box for the target (empty: the start tip -+ workspace_half_m)
   std::vector<double> workspace_max;
   double workspace_half_m = 0.5;
@@ -42,11 +42,11 @@ struct InputSpec {
 };
 
 struct OperatorParams {
-  double stiffness = 0.0;  // K_P, N/m per axis
-  double damping = 0.0;    // K_D, Ns/m per axis
+  double stiffness = 0.0;                                      // K_P, N/m per axis
+  double damping = 0.0;                                        // K_D, Ns/m per axis
   double force_max = std::numeric_limits<double>::infinity();  // |F_h,i| per axis, N
-  std::vector<Phase> schedule;  // forced phases; time not covered is free motion
-  InputSpec input;              // used only when a device drives the leader
+  std::vector<Phase> schedule;                                 // forced phases; time not covered is free motion
+  InputSpec input;                                             // used only when a device drives the leader
 };
 
 class Operator final : public TipForce {

@@ -32,10 +32,10 @@ struct ModelSpec {
 };
 
 struct SideSpec {
-  ModelSpec model;                      // the controller's robot (and the truth unless plant_model)
+  ModelSpec model;                       // the controller's robot (and the truth unless plant_model)
   std::optional<ModelSpec> plant_model;  // a different truth plant, e.g. fem3_sim (2.5.1)
-  std::vector<double> q0, qdot0;  // qdot0 empty = zero
-  control::LawParams law;         // lambda/k_r/k_J copied from Scenario::gains
+  std::vector<double> q0, qdot0;         // qdot0 empty = zero
+  control::LawParams law;                // lambda/k_r/k_J copied from Scenario::gains
   ActuatorParams actuator;
   SensorFaultParams sensor_fault;  // sensor_fault: a faulty measurement of q (evaluation of the monitors)
 };
@@ -84,12 +84,12 @@ struct Scenario {
   Gains gains;
   double delay_leader_to_follower_s = 0.0;  // T_r
   double delay_follower_to_leader_s = 0.0;  // T_s
-  std::optional<SideSpec> leader;          // absent in tracking mode
+  std::optional<SideSpec> leader;           // absent in tracking mode
   FollowerSpec follower;
   OperatorParams op;
   std::vector<Wall> walls;
-  std::vector<model::VecX> obstacles;                  // for clearance reporting (and avoidance)
-  std::vector<control::BodyPoint> clearance_points;    // points checked against obstacles
+  std::vector<model::VecX> obstacles;                // for clearance reporting (and avoidance)
+  std::vector<control::BodyPoint> clearance_points;  // points checked against obstacles
   ReferenceSpec reference;
   double divergence_limit = 1e3;  // |q|, |qdot| or |X| beyond this ends the run as diverged
   OutputSpec output;

@@ -11,8 +11,8 @@
 namespace teleop::transport {
 
 enum class EventKind : std::uint8_t {
-  writer_matched,              // a reader matched this writer
-  writer_unmatched,            // a matched reader went away (peer lost)
+  writer_matched,    // a reader matched this writer
+  writer_unmatched,  // a matched reader went away (peer lost)
   reader_matched,
   reader_unmatched,            // a matched writer went away (peer lost)
   offered_deadline_missed,     // this writer did not write within the deadline

@@ -69,7 +69,8 @@ template <class T>
 class ReaderCore final : public SampleSink {
  public:
   static constexpr std::size_t kQueueDepth = 64;
-  ReaderCore(ReaderOptions opts, std::function<void(const T&)> cb) : opts_(std::move(opts)), on_sample_(std::move(cb)) {}
+  ReaderCore(ReaderOptions opts, std::function<void(const T&)> cb)
+      : opts_(std::move(opts)), on_sample_(std::move(cb)) {}
 
   void on_sample(const void* plain, std::uint64_t writer_id) noexcept override {
     const T& msg = *static_cast<const T*>(plain);
@@ -89,7 +90,9 @@ class ReaderCore final : public SampleSink {
   RejectCounters rejects_;
 
  private:
-  void reject(RejectReason r) noexcept { rejects_.by_reason[static_cast<std::size_t>(r)].fetch_add(1, std::memory_order_relaxed); }
+  void reject(RejectReason r) noexcept {
+    rejects_.by_reason[static_cast<std::size_t>(r)].fetch_add(1, std::memory_order_relaxed);
+  }
   ReaderOptions opts_;
   std::function<void(const T&)> on_sample_;
   std::mutex producer_mutex_;
@@ -153,7 +156,8 @@ class Participant {
   template <class T>
   [[nodiscard]] Reader<T> make_reader(const std::string& topic, const TopicQos& qos, ReaderOptions opts = {},
                                       std::function<void(const T&)> on_sample = {}) {
-    Reader<T> r(core_, make_shared_state(topic), std::make_unique<detail::ReaderCore<T>>(std::move(opts), std::move(on_sample)));
+    Reader<T> r(core_, make_shared_state(topic),
+                std::make_unique<detail::ReaderCore<T>>(std::move(opts), std::move(on_sample)));
     r.impl_ = core_->backend->create_reader(detail::MessageTypeOf<T>::value, topic, qos, *r.shared_, *r.core_);
     return r;
   }
@@ -163,7 +167,9 @@ class Participant {
   [[nodiscard]] std::uint64_t events_dropped() const noexcept { return core_->events.dropped(); }
   [[nodiscard]] Vendor vendor() const noexcept { return core_->vendor; }
   template <class T>
-  [[nodiscard]] std::string type_name() const { return core_->backend->type_name(detail::MessageTypeOf<T>::value); }
+  [[nodiscard]] std::string type_name() const {
+    return core_->backend->type_name(detail::MessageTypeOf<T>::value);
+  }
 
  private:
   [[nodiscard]] std::unique_ptr<detail::EndpointShared> make_shared_state(const std::string& topic);

@@ -25,10 +25,10 @@ struct TopicQos {
   Reliability reliability{Reliability::best_effort};
   Durability durability{Durability::volatile_};
   HistoryKind history{HistoryKind::keep_last};
-  std::int32_t depth{1};                       // KEEP_LAST depth (also the resource limit for KEEP_ALL)
-  std::int64_t deadline_ns{kInfinite};         // expected max gap between samples
+  std::int32_t depth{1};                // KEEP_LAST depth (also the resource limit for KEEP_ALL)
+  std::int64_t deadline_ns{kInfinite};  // expected max gap between samples
   LivelinessKind liveliness{LivelinessKind::automatic};
-  std::int64_t lease_ns{kInfinite};            // liveliness lease duration
+  std::int64_t lease_ns{kInfinite};  // liveliness lease duration
   bool operator==(const TopicQos&) const = default;
 };
 

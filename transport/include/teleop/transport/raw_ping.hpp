@@ -37,16 +37,16 @@ class RawPingEndpoint {
 };
 
 // on_reply(seq, stamp_ns, pong tag) runs on the vendor's listener thread for every reply.
-[[nodiscard]] std::unique_ptr<RawPingEndpoint> make_raw_pinger(const RawPingOptions& o,
-                                                              std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply);
+[[nodiscard]] std::unique_ptr<RawPingEndpoint> make_raw_pinger(
+    const RawPingOptions& o, std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply);
 // Echoes every request on the reply topic from inside the vendor's listener.
 [[nodiscard]] std::unique_ptr<RawPingEndpoint> make_raw_ponger(const RawPingOptions& o);
 
 namespace detail {
-std::unique_ptr<RawPingEndpoint> make_fastdds_raw(const RawPingOptions& o, bool echo,
-                                                  std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply);
-std::unique_ptr<RawPingEndpoint> make_cyclonedds_raw(const RawPingOptions& o, bool echo,
-                                                     std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply);
+std::unique_ptr<RawPingEndpoint> make_fastdds_raw(
+    const RawPingOptions& o, bool echo, std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply);
+std::unique_ptr<RawPingEndpoint> make_cyclonedds_raw(
+    const RawPingOptions& o, bool echo, std::function<void(std::uint64_t, std::int64_t, std::uint32_t)> on_reply);
 }  // namespace detail
 
 }  // namespace teleop::transport

@@ -12,9 +12,9 @@ inline constexpr const char* kLeaderState = "rt/teleop/leader/state";        // 
 inline constexpr const char* kFollowerState = "rt/teleop/follower/state";    // TaskSpaceState, qos state
 inline constexpr const char* kLeaderAnnounce = "rt/teleop/leader/announce";  // SessionAnnounce, qos announce
 inline constexpr const char* kFollowerAnnounce = "rt/teleop/follower/announce";
-inline constexpr const char* kLeaderMonitor = "rt/teleop/leader/monitor";    // MonitorReport, qos monitor
+inline constexpr const char* kLeaderMonitor = "rt/teleop/leader/monitor";  // MonitorReport, qos monitor
 inline constexpr const char* kFollowerMonitor = "rt/teleop/follower/monitor";
-inline constexpr const char* kClockRequest = "rt/teleop/clock/request";      // ClockSync, qos clock_sync
+inline constexpr const char* kClockRequest = "rt/teleop/clock/request";  // ClockSync, qos clock_sync
 inline constexpr const char* kClockReply = "rt/teleop/clock/reply";
 inline constexpr const char* kOperatorCommand = "rt/teleop/operator/command";  // OperatorCommand, qos command
 

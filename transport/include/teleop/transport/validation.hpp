@@ -14,24 +14,24 @@
 namespace teleop::transport {
 
 enum class RejectReason : std::uint8_t {
-  non_finite,         // NaN or Inf in a numeric field
-  bad_dimension,      // dim not 2 or 3, or not the expected one
-  wrong_role,         // role is not the one this reader expects
-  out_of_range,       // |value| above the configured bound
-  bad_count,          // storage_count above capacity, or an unterminated name
-  duplicate_seq,      // seq equal to the last accepted one from that writer
-  old_seq,            // seq below the last accepted one from that writer
-  queue_full,         // valid, but the loop did not take samples fast enough
+  non_finite,     // NaN or Inf in a numeric field
+  bad_dimension,  // dim not 2 or 3, or not the expected one
+  wrong_role,     // role is not the one this reader expects
+  out_of_range,   // |value| above the configured bound
+  bad_count,      // storage_count above capacity, or an unterminated name
+  duplicate_seq,  // seq equal to the last accepted one from that writer
+  old_seq,        // seq below the last accepted one from that writer
+  queue_full,     // valid, but the loop did not take samples fast enough
 };
 inline constexpr std::size_t kRejectReasonCount = 8;
 
 [[nodiscard]] const char* to_string(RejectReason r) noexcept;
 
 struct ValidationRules {
-  std::optional<Role> expected_role;          // reject other roles when set
-  std::optional<std::uint8_t> expected_dim;   // reject other dimensions when set (else 2|3)
+  std::optional<Role> expected_role;                         // reject other roles when set
+  std::optional<std::uint8_t> expected_dim;                  // reject other dimensions when set (else 2|3)
   double max_abs = std::numeric_limits<double>::infinity();  // bound on |x|, |xdot|, |force|
-  bool check_seq = true;                      // strictly increasing seq per writer
+  bool check_seq = true;                                     // strictly increasing seq per writer
 };
 
 // Content checks (no seq); std::nullopt when the sample is acceptable.

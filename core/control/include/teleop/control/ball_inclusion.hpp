@@ -19,17 +19,17 @@
 namespace teleop::control {
 
 struct BallInclusionResult {
-  double r = 0.0;        // max(eps, ||sigma||): the layer width used, or the implicit ||sigma||
-  bool inside = true;    // ||sigma|| <= eps (reaching: sigma = 0 when eps = 0)
-  int iterations = 0;    // Newton iterations on the secular equation
+  double r = 0.0;      // max(eps, ||sigma||): the layer width used, or the implicit ||sigma||
+  bool inside = true;  // ||sigma|| <= eps (reaching: sigma = 0 when eps = 0)
+  int iterations = 0;  // Newton iterations on the secular equation
 };
 
 // eig: eigendecomposition of G (computed once per tick; sigma_star may change between calls).
 // Writes lam and sigma (the implicit argument ||sigma|| the term sees at the end of the step).
 template <int Max>
-[[nodiscard]] BallInclusionResult solve_ball_inclusion(
-    const Eigen::SelfAdjointEigenSolver<model::Mat<Max, Max>>& eig, const model::Vec<Max>& sigma_star,
-    double gamma, double eps, model::Vec<Max>& lam, model::Vec<Max>& sigma) noexcept {
+[[nodiscard]] BallInclusionResult solve_ball_inclusion(const Eigen::SelfAdjointEigenSolver<model::Mat<Max, Max>>& eig,
+                                                       const model::Vec<Max>& sigma_star, double gamma, double eps,
+                                                       model::Vec<Max>& lam, model::Vec<Max>& sigma) noexcept {
   BallInclusionResult res;
   const auto& V = eig.eigenvectors();
   const auto& g = eig.eigenvalues();

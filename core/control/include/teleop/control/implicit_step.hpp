@@ -26,31 +26,31 @@
 namespace teleop::control {
 
 struct ImplicitStepInput {
-  double h = 1e-3;                 // the held period [s]
+  double h = 1e-3;                       // the held period [s]
   const model::Data* nominal = nullptr;  // prediction model's M0, C0 (via C), B0, Kq, G at (q, qdot)
   const model::VecQ* qdot = nullptr;
-  const model::VecQ* s = nullptr;  // sliding signal at the sample (4.3)
-  const model::VecQ* a = nullptr;  // a = dv/dt at the sample
-  const model::MatQP* Y = nullptr; // regressor Y(q, qdot, v, a)
+  const model::VecQ* s = nullptr;   // sliding signal at the sample (4.3)
+  const model::VecQ* a = nullptr;   // a = dv/dt at the sample
+  const model::MatQP* Y = nullptr;  // regressor Y(q, qdot, v, a)
   const model::MatXQ* J = nullptr;
-  const model::VecQ* K = nullptr;  // diagonal of K in (4.6)
-  double k_coupling = 0.0;         // k_r + k_J: the velocity gain of -J^T taubar on J qdot
+  const model::VecQ* K = nullptr;         // diagonal of K in (4.6)
+  double k_coupling = 0.0;                // k_r + k_J: the velocity gain of -J^T taubar on J qdot
   const model::VecQ* tau_base = nullptr;  // the law with u = delta = 0
-  bool robust = false;             // solve for u (4.10)
+  bool robust = false;                    // solve for u (4.10)
   double gamma = 0.0, epsilon = 0.0;
-  bool disturbance = false;        // solve for delta (4.20)
+  bool disturbance = false;  // solve for delta (4.20)
   double eta = 0.0, varepsilon = 0.0;
-  double observer_gain = 0.0;      // per period, in [0, 1): 0 = no residual-force observer
+  double observer_gain = 0.0;  // per period, in [0, 1): 0 = no residual-force observer
 };
 
 struct ImplicitStepOutput {
-  model::VecQ tau;     // the torque to hold over the period
-  model::VecQ s_next;  // predicted s at the end of the period
-  model::VecP u;       // (4.10) at s+
-  model::VecX delta;   // (4.20) at s+
+  model::VecQ tau;                              // the torque to hold over the period
+  model::VecQ s_next;                           // predicted s at the end of the period
+  model::VecP u;                                // (4.10) at s+
+  model::VecX delta;                            // (4.20) at s+
   LayerResult robust_layer, disturbance_layer;  // inside: ||sigma+|| <= layer width
-  int sweeps = 0;      // block Gauss-Seidel sweeps between the two terms (0: both inside their layers, one solve)
-  model::VecQ f_hat;   // residual force the prediction carries (observer), Nm
+  int sweeps = 0;     // block Gauss-Seidel sweeps between the two terms (0: both inside their layers, one solve)
+  model::VecQ f_hat;  // residual force the prediction carries (observer), Nm
 };
 
 // Workspace for one law (fixed capacity: solve() never allocates).

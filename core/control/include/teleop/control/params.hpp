@@ -45,8 +45,8 @@ struct AdaptiveParams {
 
 // Real actuators saturate; both limits are optional (infinity = off).
 struct TorqueLimits {
-  double tau_max = std::numeric_limits<double>::infinity();          // |tau_j| <= tau_max
-  double rate_max_per_s = std::numeric_limits<double>::infinity();   // |dtau_j/dt| <= rate
+  double tau_max = std::numeric_limits<double>::infinity();         // |tau_j| <= tau_max
+  double rate_max_per_s = std::numeric_limits<double>::infinity();  // |dtau_j/dt| <= rate
 };
 
 struct LawParams {
@@ -67,7 +67,7 @@ struct LawParams {
   // Theta^0. -K s is a velocity feedback, unstable under ZOH once K_jj dt / M_jj > ~2; the phi
   // inertia of a (theta, phi) PCC segment scales with theta^2, so near theta = 0 it is.
   double K_sampled_cap = 0.0;
-  model::VecP theta0;   // Theta_i^0 (robust) or Theta_hat_i(0) (adaptive)
+  model::VecP theta0;  // Theta_i^0 (robust) or Theta_hat_i(0) (adaptive)
   RobustParams robust;
   DisturbanceRejectionParams disturbance;
   AdaptiveParams adaptive;
@@ -81,9 +81,9 @@ struct LawParams {
 // Null-space sub-tasks (App. A.4); psi_s = -gain * grad f, summed over the enabled ones.
 struct PostureTask {
   bool enabled = false;
-  double gain = 0.0;     // psi = -gain W (q - q_rest)
-  model::VecQ q_rest;    // rest configuration
-  model::VecQ weights;   // diagonal W (empty = all ones)
+  double gain = 0.0;    // psi = -gain W (q - q_rest)
+  model::VecQ q_rest;   // rest configuration
+  model::VecQ weights;  // diagonal W (empty = all ones)
 };
 
 struct BodyPoint {
@@ -95,9 +95,9 @@ struct BodyPoint {
 // (A.3)-(A.4) against point obstacles.
 struct CollisionAvoidanceTask {
   bool enabled = false;
-  double gain = 1.0;       // scales -grad f (the text gives none)
-  double r = 0.2;          // smallest safe distance
-  double R = 0.6;          // avoidance distance (no effect beyond it)
+  double gain = 1.0;  // scales -grad f (the text gives none)
+  double r = 0.2;     // smallest safe distance
+  double R = 0.6;     // avoidance distance (no effect beyond it)
   // (A.4) is singular at d = r and zero inside r; inside (1 + margin) r we evaluate the
   // gradient at d = (1 + margin) r along the same direction, so a point that got in is pushed out.
   double inside_margin = 0.05;

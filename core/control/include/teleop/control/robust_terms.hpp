@@ -17,8 +17,8 @@ struct LayerResult {
 
 // (4.10) u = -gamma Y^T s / ||Y^T s||, or -gamma/epsilon Y^T s inside the layer.
 // yts = Y^T s. Writes u (same size as yts).
-[[nodiscard]] inline LayerResult robust_parameter_term(const model::VecP& yts, double gamma,
-                                                       double epsilon, model::VecP& u) noexcept {
+[[nodiscard]] inline LayerResult robust_parameter_term(const model::VecP& yts, double gamma, double epsilon,
+                                                       model::VecP& u) noexcept {
   LayerResult r;
   r.arg_norm = yts.norm();
   r.inside = r.arg_norm <= epsilon;
@@ -34,8 +34,8 @@ struct LayerResult {
 
 // (4.20) delta = -eta J s / ||J s||, or -eta J s / varepsilon inside the layer.
 // js = J s. With the torque term +J^T delta this gives s^T J^T (w~ + delta) <= varepsilon eta / 4.
-[[nodiscard]] inline LayerResult disturbance_term(const model::VecX& js, double eta,
-                                                  double varepsilon, model::VecX& delta) noexcept {
+[[nodiscard]] inline LayerResult disturbance_term(const model::VecX& js, double eta, double varepsilon,
+                                                  model::VecX& delta) noexcept {
   LayerResult r;
   r.arg_norm = js.norm();
   r.inside = r.arg_norm <= varepsilon;

@@ -28,8 +28,8 @@ class NullSpaceSubtasks {
   [[nodiscard]] const SubtaskParams& params() const noexcept { return params_; }
 
   // psi(q) and d psi/dt along qdot. No allocation.
-  SubtaskStatus evaluate(const model::Model& m, const model::VecQ& q, const model::VecQ& qdot,
-                         model::VecQ& psi, model::VecQ& psi_dot) const noexcept;
+  SubtaskStatus evaluate(const model::Model& m, const model::VecQ& q, const model::VecQ& qdot, model::VecQ& psi,
+                         model::VecQ& psi_dot) const noexcept;
 
   // Collision-avoidance part only, and the smallest point-obstacle distance (also used by
   // the simulator to report clearance).

@@ -31,23 +31,23 @@ struct RemoteState {
 
 // Everything one tick computed, for the torque and for logs/monitors.
 struct LawOutput {
-  model::VecQ tau;        // torque after limits
-  model::VecQ tau_raw;    // the continuous law (4.6)/(4.19) at the sampled state (what the proof reasons about)
-  model::VecQ tau_law;    // the discretized law before limits (= tau_raw when explicit)
-  model::VecQ s_next;     // implicit: predicted s at the end of the period (= s when explicit)
+  model::VecQ tau;          // torque after limits
+  model::VecQ tau_raw;      // the continuous law (4.6)/(4.19) at the sampled state (what the proof reasons about)
+  model::VecQ tau_law;      // the discretized law before limits (= tau_raw when explicit)
+  model::VecQ s_next;       // implicit: predicted s at the end of the period (= s when explicit)
   int implicit_sweeps = 0;  // implicit: Gauss-Seidel sweeps between u and delta
   model::VecQ f_hat;        // implicit: the observer's residual force in the prediction
   bool implicit_fallback = false;  // implicit: the prediction model was not positive definite; explicit law held
-  model::VecX X, Xdot;    // own tip position and velocity
-  model::VecX e, edot;    // e_i = X_remote(t - T) - X_i, edot_i = Xdot_remote(t - T) - Xdot_i
-  model::VecQ s, v, a;    // sliding signal (4.3 corrected), v = qdot - s, a = dv/dt
-  model::VecQ K_applied;  // K of (4.6) this tick (= K unless K_sampled_cap lowered entries)
-  model::VecX Js;         // r_i = J_i s_i (Def. 4.1)
-  model::VecX taubar;     // coordinating force (4.7)
-  model::VecP theta_hat;  // parameter estimate used this tick
-  model::VecP u;          // robust parameter term (4.10); zero for ATSBT
-  model::VecX delta;      // disturbance term (4.20); zero when off
-  model::VecQ psi;        // null-space sub-task velocity
+  model::VecX X, Xdot;             // own tip position and velocity
+  model::VecX e, edot;             // e_i = X_remote(t - T) - X_i, edot_i = Xdot_remote(t - T) - Xdot_i
+  model::VecQ s, v, a;             // sliding signal (4.3 corrected), v = qdot - s, a = dv/dt
+  model::VecQ K_applied;           // K of (4.6) this tick (= K unless K_sampled_cap lowered entries)
+  model::VecX Js;                  // r_i = J_i s_i (Def. 4.1)
+  model::VecX taubar;              // coordinating force (4.7)
+  model::VecP theta_hat;           // parameter estimate used this tick
+  model::VecP u;                   // robust parameter term (4.10); zero for ATSBT
+  model::VecX delta;               // disturbance term (4.20); zero when off
+  model::VecQ psi;                 // null-space sub-task velocity
   LayerResult robust_layer;
   LayerResult disturbance_layer;
   SubtaskStatus subtask;
@@ -66,8 +66,7 @@ class TaskSpaceLaw {
   TaskSpaceLaw(const model::Model& model, LawParams params, SubtaskParams subtasks = {});
 
   // One control tick. dt is the control period (integrates ATSBT and rate limits).
-  const LawOutput& step(const model::VecQ& q, const model::VecQ& qdot, const RemoteState& remote,
-                        double dt) noexcept;
+  const LawOutput& step(const model::VecQ& q, const model::VecQ& qdot, const RemoteState& remote, double dt) noexcept;
 
   // Restart the adaptive estimate, the rate limiter and the implicit step's observer (e.g. on
   // re-activation).

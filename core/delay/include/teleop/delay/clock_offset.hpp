@@ -19,25 +19,26 @@
 namespace teleop::delay {
 
 struct ClockOffsetConfig {
-  std::size_t window = 64;           // exchanges kept for the min filter
-  std::size_t min_samples = 4;       // estimate reported once this many were accepted
-  double max_round_trip_s = 1.0;     // exchanges slower than this are rejected outright
-  double max_age_s = 30.0;           // older exchanges leave the window
-  double drift_ppm = 100.0;          // clock-rate bound: uncertainty grows with the age of the chosen exchange
+  std::size_t window = 64;        // exchanges kept for the min filter
+  std::size_t min_samples = 4;    // estimate reported once this many were accepted
+  double max_round_trip_s = 1.0;  // exchanges slower than this are rejected outright
+  double max_age_s = 30.0;        // older exchanges leave the window
+  double drift_ppm = 100.0;       // clock-rate bound: uncertainty grows with the age of the chosen exchange
 };
 
 struct OffsetEstimate {
-  std::int64_t offset_ns = 0;        // add to a remote stamp to get local time
-  double uncertainty_s = 0.0;        // half the chosen round trip + drift since it
-  double round_trip_s = 0.0;         // of the chosen exchange
-  std::size_t samples = 0;           // exchanges in the window
+  std::int64_t offset_ns = 0;  // add to a remote stamp to get local time
+  double uncertainty_s = 0.0;  // half the chosen round trip + drift since it
+  double round_trip_s = 0.0;   // of the chosen exchange
+  std::size_t samples = 0;     // exchanges in the window
 };
 
 enum class OffsetSampleStatus : std::uint8_t { kAccepted, kRejectedNegativeRtt, kRejectedSlow };
 
 class ClockOffsetEstimator {
  public:
-  explicit ClockOffsetEstimator(const ClockOffsetConfig& cfg = {}) : cfg_(cfg), ring_(cfg.window > 0 ? cfg.window : 1) {}
+  explicit ClockOffsetEstimator(const ClockOffsetConfig& cfg = {})
+      : cfg_(cfg), ring_(cfg.window > 0 ? cfg.window : 1) {}
 
   [[nodiscard]] OffsetSampleStatus add(std::int64_t t1, std::int64_t t2, std::int64_t t3, std::int64_t t4) noexcept {
     const std::int64_t rtt = (t4 - t1) - (t3 - t2);

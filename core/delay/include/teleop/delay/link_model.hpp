@@ -14,10 +14,10 @@ enum class Fate : std::uint8_t { kDelivered, kLost, kQueueDrop };
 
 struct Verdict {
   Fate fate = Fate::kDelivered;
-  int copies = 0;                    // 1 or 2 when delivered (2: duplicated)
+  int copies = 0;  // 1 or 2 when delivered (2: duplicated)
   std::int64_t release_ns[2] = {0, 0};
-  std::int64_t sampled_delay_ns = 0; // delay drawn before order clamping (what the model asked for)
-  bool order_clamped = false;        // release was pushed later to keep send order
+  std::int64_t sampled_delay_ns = 0;  // delay drawn before order clamping (what the model asked for)
+  bool order_clamped = false;         // release was pushed later to keep send order
 };
 
 class LinkModel {
@@ -37,11 +37,11 @@ class LinkModel {
 
   LinkProfile p_;
   Rng rng_;
-  double latent_ = 0.0;   // AR(1) state of the jitter copula
+  double latent_ = 0.0;  // AR(1) state of the jitter copula
   bool latent_init_ = false;
-  bool bad_ = false;      // Gilbert-Elliott state
+  bool bad_ = false;  // Gilbert-Elliott state
   std::size_t trace_pos_ = 0;
-  double tokens_ = 0.0;   // token bucket, bytes
+  double tokens_ = 0.0;  // token bucket, bytes
   std::int64_t bucket_t_ns_ = 0;
   bool bucket_init_ = false;
   std::int64_t last_release_ns_ = INT64_MIN;

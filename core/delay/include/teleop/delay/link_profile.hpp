@@ -22,16 +22,16 @@ struct JitterConfig {
   // AR(1) coefficient of the latent standard normal (Gaussian copula): the marginal
   // distribution stays exactly the configured one for any correlation in [0, 1).
   double correlation = 0.0;
-  double clip_s = 0.0;   // > 0: jitter never exceeds this (keeps a bound for tests/premises)
+  double clip_s = 0.0;  // > 0: jitter never exceeds this (keeps a bound for tests/premises)
 };
 
 struct LossConfig {
   LossKind kind = LossKind::kNone;
-  double p = 0.0;            // iid loss probability
-  double p_good_bad = 0.0;   // Gilbert-Elliott: P(good -> bad) per sample
-  double p_bad_good = 1.0;   // P(bad -> good) per sample
-  double loss_good = 0.0;    // loss probability in the good state
-  double loss_bad = 1.0;     // loss probability in the bad state
+  double p = 0.0;           // iid loss probability
+  double p_good_bad = 0.0;  // Gilbert-Elliott: P(good -> bad) per sample
+  double p_bad_good = 1.0;  // P(bad -> good) per sample
+  double loss_good = 0.0;   // loss probability in the good state
+  double loss_bad = 1.0;    // loss probability in the bad state
 };
 
 struct TraceConfig {
@@ -48,13 +48,13 @@ struct BandwidthConfig {
 
 // One direction (e.g. leader -> follower) of one topic.
 struct LinkProfile {
-  double delay_s = 0.0;             // constant base delay
+  double delay_s = 0.0;  // constant base delay
   JitterConfig jitter;
-  TraceConfig trace;                // if set, replaces delay_s + jitter
+  TraceConfig trace;  // if set, replaces delay_s + jitter
   LossConfig loss;
-  double duplicate_p = 0.0;         // probability that a delivered sample arrives twice
-  double duplicate_gap_s = 0.0;     // the copy arrives this much after the original
-  bool allow_reorder = false;       // false: release times are clamped to keep send order
+  double duplicate_p = 0.0;      // probability that a delivered sample arrives twice
+  double duplicate_gap_s = 0.0;  // the copy arrives this much after the original
+  bool allow_reorder = false;    // false: release times are clamped to keep send order
   BandwidthConfig bandwidth;
   std::uint64_t seed = 1;
 };

@@ -17,14 +17,14 @@ namespace teleop::delay {
 enum class BridgeMode : std::uint8_t { kHold, kExtrapolate };
 
 struct PlayoutConfig {
-  double delay_s = 0.0;              // Tbar_i: the constant delay to produce
-  double period_s = 1e-3;            // the sender's sample period
+  double delay_s = 0.0;    // Tbar_i: the constant delay to produce
+  double period_s = 1e-3;  // the sender's sample period
   BridgeMode bridge = BridgeMode::kHold;
-  double max_extrapolation_s = 0.02; // beyond this gap, extrapolation falls back to hold
-  double gap_factor = 1.5;           // a sample older than gap_factor * period at its slot = a gap
-  bool interpolate = false;          // fresh output interpolated to exactly target time (needs the next sample)
-  bool discard_late = false;         // late samples (after their deadline) are dropped instead of used
-  double delay_slew = 0.05;          // max |d delay / dt| when the target delay changes (s per s)
+  double max_extrapolation_s = 0.02;  // beyond this gap, extrapolation falls back to hold
+  double gap_factor = 1.5;            // a sample older than gap_factor * period at its slot = a gap
+  bool interpolate = false;           // fresh output interpolated to exactly target time (needs the next sample)
+  bool discard_late = false;          // late samples (after their deadline) are dropped instead of used
+  double delay_slew = 0.05;           // max |d delay / dt| when the target delay changes (s per s)
   std::size_t capacity = 2048;
 };
 
@@ -42,9 +42,9 @@ struct PlayoutCounters {
 
 struct PlayoutOutput {
   PlayoutStatus status = PlayoutStatus::kEmpty;
-  std::int64_t stamp_ns = 0;         // sender stamp of the (newest) sample used
-  double effective_delay_s = 0.0;    // now - (stamp + offset) of that sample, or target delay if interpolated
-  double gap_s = 0.0;                // how far past the newest sample the target time is
+  std::int64_t stamp_ns = 0;       // sender stamp of the (newest) sample used
+  double effective_delay_s = 0.0;  // now - (stamp + offset) of that sample, or target delay if interpolated
+  double gap_s = 0.0;              // how far past the newest sample the target time is
 };
 
 // a + alpha (b - a); works for double and Eigen vectors. Replace for structured samples.
@@ -59,8 +59,12 @@ template <typename T, typename Lerp = LinearLerp>
 class PlayoutBuffer {
  public:
   explicit PlayoutBuffer(const PlayoutConfig& cfg, Lerp lerp = {})
-      : cfg_(cfg), lerp_(lerp), buf_(cfg.capacity > 0 ? cfg.capacity : 1), delay_s_(cfg.delay_s),
-        target_delay_s_(cfg.delay_s), late_hist_(10e-6, 20000) {}
+      : cfg_(cfg),
+        lerp_(lerp),
+        buf_(cfg.capacity > 0 ? cfg.capacity : 1),
+        delay_s_(cfg.delay_s),
+        target_delay_s_(cfg.delay_s),
+        late_hist_(10e-6, 20000) {}
 
   // Clock offset local - remote (ClockOffsetEstimator::offset_ns).
   void set_offset_ns(std::int64_t offset_ns) noexcept { offset_ns_ = offset_ns; }

@@ -21,8 +21,8 @@ struct LinkProfiles {
 
 // One direction from a YAML map. `file` and `field` (dotted path of `node`) are used in
 // error messages; a trace path is resolved relative to the directory of `file`.
-[[nodiscard]] LinkProfile parse_link_profile(const YAML::Node& node, const std::string& file,
-                                             const std::string& field, std::uint64_t default_seed = 1);
+[[nodiscard]] LinkProfile parse_link_profile(const YAML::Node& node, const std::string& file, const std::string& field,
+                                             std::uint64_t default_seed = 1);
 
 // A section with keys `leader_to_follower` and `follower_to_leader` (either may be
 // absent: an ideal link). Default seeds 1 and 2 so the directions are independent.

@@ -22,8 +22,8 @@ enum class ParamKind {
 struct BasisScratch : Data::Scratch {
   std::vector<MatQ> M, C;  // inertial entries only (others left empty)
   std::vector<VecQ> G;
-  std::vector<VecQ> Kq;    // stiffness entries: K_j q
-  std::vector<VecQ> Bd;    // damping entries: diagonal of B_j(q)
+  std::vector<VecQ> Kq;  // stiffness entries: K_j q
+  std::vector<VecQ> Bd;  // damping entries: diagonal of B_j(q)
 };
 
 // The last evaluation's unit-parameter terms and kinematics, shared by models of one geometry
@@ -49,8 +49,7 @@ class BasisModel : public Model {
   [[nodiscard]] Data make_data() const override;
   void compute_dynamics(Data& d, const VecQ& q, const VecQ& qdot) const final;
   // Also fills everything compute_dynamics fills (one pass for a full evaluation).
-  void compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, const VecQ& v,
-                         const VecQ& a) const final;
+  void compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, const VecQ& v, const VecQ& a) const final;
   [[nodiscard]] ParamKind param_kind(int j) const { return kinds_[static_cast<std::size_t>(j)]; }
 
   // Lets a and b (same class and geometry; Theta may differ) reuse each other's unit-parameter

@@ -18,13 +18,13 @@ struct Elbow3Params {
   std::array<double, 3> a{0.0, 1.0, 1.0};                       // [m]
   std::array<double, 3> alpha{std::numbers::pi / 2, 0.0, 0.0};  // [rad]
   std::array<double, 3> d{0.0, 0.0, 0.0};                       // [m], massless offsets
-  double m2 = 1.0, m3 = 1.0;                                     // [kg]; Theta_r = [m_2, m_3]
+  double m2 = 1.0, m3 = 1.0;                                    // [kg]; Theta_r = [m_2, m_3]
   // Solid-cylinder radius [m]. With 0 (Table 4.1's rods) M_11 = 0 whenever both links are
   // parallel to the joint-1 axis (SEED_NOTES 2): scenarios set a small radius.
   double link_radius = 0.0;
-  double phi_base = 0.0, alpha_base = 0.0;                      // [rad]
-  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();      // [m]
-  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);   // world [m/s^2]
+  double phi_base = 0.0, alpha_base = 0.0;                     // [rad]
+  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();     // [m]
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  // world [m/s^2]
 };
 
 class Elbow3 final : public BasisModel {
@@ -44,7 +44,7 @@ class Elbow3 final : public BasisModel {
 
  private:
   struct Chain {
-    std::array<Eigen::Matrix3d, 4> R;  // frames 0..3
+    std::array<Eigen::Matrix3d, 4> R;         // frames 0..3
     std::array<Eigen::Vector3d, 4> o, od, w;  // origins, their velocities, angular velocities
     std::array<Eigen::Vector3d, 3> start;     // start of the rod of link i (after d_i)
   };

@@ -15,16 +15,16 @@ namespace teleop::model {
 
 // Results of one evaluation. Sizes are set once by Model::make_data().
 struct Data {
-  VecX h;       // tip position h(q), world frame, metres
-  MatXQ J;      // dh/dq
-  MatXQ Jdot;   // d/dt J along qdot
-  MatQ M;       // inertia matrix M(q)
-  MatQ C;       // Coriolis matrix from Christoffel symbols: Mdot - 2C skew
-  VecQ G;       // gravity torque G(q)
-  VecQ Kq;      // elastic torque K q
-  MatQ B;       // damping matrix B(q)
-  VecQ Bqdot;   // B(q) qdot
-  MatQP Y;      // regressor Y(q, qdot, v, a) Theta = M a + (C + B) v + K q + G
+  VecX h;      // tip position h(q), world frame, metres
+  MatXQ J;     // dh/dq
+  MatXQ Jdot;  // d/dt J along qdot
+  MatQ M;      // inertia matrix M(q)
+  MatQ C;      // Coriolis matrix from Christoffel symbols: Mdot - 2C skew
+  VecQ G;      // gravity torque G(q)
+  VecQ Kq;     // elastic torque K q
+  MatQ B;      // damping matrix B(q)
+  VecQ Bqdot;  // B(q) qdot
+  MatQP Y;     // regressor Y(q, qdot, v, a) Theta = M a + (C + B) v + K q + G
   // Model-specific scratch (quadrature buffers, partial transforms), owned here so
   // that a const Model can be shared between threads with one Data each.
   struct Scratch {
@@ -58,8 +58,7 @@ class Model {
   // Kinematics plus M, C, G, Kq, B, Bqdot.
   virtual void compute_dynamics(Data& d, const VecQ& q, const VecQ& qdot) const = 0;
   // d.Y such that Y Theta = M a + (C(q, qdot) + B(q)) v + K q + G(q).
-  virtual void compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, const VecQ& v,
-                                 const VecQ& a) const = 0;
+  virtual void compute_regressor(Data& d, const VecQ& q, const VecQ& qdot, const VecQ& v, const VecQ& a) const = 0;
 
   // Position of a point on body i (0-based) at arc fraction s in [0, 1], and its
   // Jacobian d p / d q (task_dim x dof). Used by collision avoidance (App. A.4).
@@ -97,8 +96,7 @@ class Model {
     return "wrong argument size for q: expected " + std::to_string(m.dof()) + ", got " + std::to_string(q_size);
   }
   if (qdot_size != m.dof()) {
-    return "wrong argument size for qdot: expected " + std::to_string(m.dof()) + ", got " +
-           std::to_string(qdot_size);
+    return "wrong argument size for qdot: expected " + std::to_string(m.dof()) + ", got " + std::to_string(qdot_size);
   }
   return {};
 }

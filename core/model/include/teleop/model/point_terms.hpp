@@ -18,8 +18,8 @@ using PointColumns = std::array<Eigen::Matrix<double, Dim, 1>, kMaxDof>;
 
 // M(0:n, 0:n) += w J^T J,  C(0:n, 0:n) += w J^T Jdot, for the first n columns.
 template <int Dim>
-inline void add_point_terms(MatQ& M, MatQ& C, const PointColumns<Dim>& j, const PointColumns<Dim>& jd,
-                            int n, double w) noexcept {
+inline void add_point_terms(MatQ& M, MatQ& C, const PointColumns<Dim>& j, const PointColumns<Dim>& jd, int n,
+                            double w) noexcept {
   for (int b = 0; b < n; ++b) {
     const auto ub = static_cast<std::size_t>(b);
     for (int a = 0; a <= b; ++a) {

@@ -22,9 +22,9 @@ struct PinvOptions {
 };
 
 struct PinvResult {
-  double det = 0.0;      // det(J J^T)
-  double mu2 = 0.0;      // damping actually applied
-  bool damped = false;   // true when mu2 > 0 (J J^+ != I)
+  double det = 0.0;     // det(J J^T)
+  double mu2 = 0.0;     // damping actually applied
+  bool damped = false;  // true when mu2 > 0 (J J^+ != I)
 };
 
 namespace detail {
@@ -87,8 +87,8 @@ inline PinvResult damped_pinv_impl(const MatXQ& j, const MatXQ& jdot, const Pinv
 }  // namespace detail
 
 // Writes J^+ into jpinv and d/dt J^+ into jpinv_dot (both dof x task). No allocation.
-inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt,
-                              MatQX& jpinv, MatQX& jpinv_dot) {
+inline PinvResult damped_pinv(const MatXQ& j, const MatXQ& jdot, const PinvOptions& opt, MatQX& jpinv,
+                              MatQX& jpinv_dot) {
   if (j.rows() == 2) return detail::damped_pinv_impl<Eigen::Matrix2d>(j, jdot, opt, jpinv, jpinv_dot);
   return detail::damped_pinv_impl<MatX>(j, jdot, opt, jpinv, jpinv_dot);
 }

@@ -20,8 +20,8 @@ namespace teleop::model {
 
 struct SpatialPccParams {
   std::vector<PccSegment> segments;
-  double phi_base = 0.0;    // base frame rotation about world z [rad]
-  double alpha_base = 0.0;  // then about the new y axis [rad]; pi points the robot down
+  double phi_base = 0.0;                                    // base frame rotation about world z [rad]
+  double alpha_base = 0.0;                                  // then about the new y axis [rad]; pi points the robot down
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();  // [m], world frame
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();        // world acceleration [m/s^2]
   int quadrature_order = kDefaultQuadratureOrder;
@@ -66,8 +66,8 @@ class SpatialPcc final : public BasisModel {
  private:
   // Frame at arc fraction s of segment i (given its base frame) and the twists of its two
   // coordinates there: the chart's local kinematics composed with the base frame.
-  void segment_point(int i, double s, const Frame& base, const VecQ& q, const VecQ& qdot, Frame& out,
-                     CoordTwist& tw_0, CoordTwist& tw_1) const;
+  void segment_point(int i, double s, const Frame& base, const VecQ& q, const VecQ& qdot, Frame& out, CoordTwist& tw_0,
+                     CoordTwist& tw_1) const;
   SpatialPccParams p_;
   Quadrature quad_;
   Eigen::Matrix3d base_R_;

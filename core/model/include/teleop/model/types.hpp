@@ -16,13 +16,13 @@ using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, MaxRows, 1
 template <int MaxRows, int MaxCols>
 using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, MaxRows, MaxCols>;
 
-using VecQ = Vec<kMaxDof>;                 // configuration-space vector (q, qdot, tau)
-using VecX = Vec<kMaxTask>;                // task-space vector (X, Xdot, F)
-using VecP = Vec<kMaxParams>;              // parameter vector Theta
-using MatQ = Mat<kMaxDof, kMaxDof>;        // M, C, B, null-space projector
-using MatXQ = Mat<kMaxTask, kMaxDof>;      // J, Jdot
-using MatQX = Mat<kMaxDof, kMaxTask>;      // J^+, d/dt J^+
-using MatX = Mat<kMaxTask, kMaxTask>;      // task-space gains and Gram matrices
-using MatQP = Mat<kMaxDof, kMaxParams>;    // regressor Y
+using VecQ = Vec<kMaxDof>;               // configuration-space vector (q, qdot, tau)
+using VecX = Vec<kMaxTask>;              // task-space vector (X, Xdot, F)
+using VecP = Vec<kMaxParams>;            // parameter vector Theta
+using MatQ = Mat<kMaxDof, kMaxDof>;      // M, C, B, null-space projector
+using MatXQ = Mat<kMaxTask, kMaxDof>;    // J, Jdot
+using MatQX = Mat<kMaxDof, kMaxTask>;    // J^+, d/dt J^+
+using MatX = Mat<kMaxTask, kMaxTask>;    // task-space gains and Gram matrices
+using MatQP = Mat<kMaxDof, kMaxParams>;  // regressor Y
 
 }  // namespace teleop::model

@@ -32,21 +32,21 @@ struct DissipationConfig {
 };
 
 struct DissipationResult {
-  bool checked = false;     // a full window was available
+  bool checked = false;  // a full window was available
   bool violated = false;
-  double dv = 0.0;          // V(t) - V(t - W)
-  double allowed = 0.0;     // right-hand side incl. tolerance
-  double tolerance = 0.0;   // the tolerance part of allowed
+  double dv = 0.0;         // V(t) - V(t - W)
+  double allowed = 0.0;    // right-hand side incl. tolerance
+  double tolerance = 0.0;  // the tolerance part of allowed
   [[nodiscard]] double excess() const noexcept { return dv - allowed; }
 };
 
 struct DissipationCounters {
   std::uint64_t samples = 0, windows = 0, violations = 0, events = 0, restarts = 0;
   // Samples that checked no window, by reason (samples = windows + the four below):
-  std::uint64_t invalid = 0;     // the caller said the theorem does not cover it (lambda moving, uncoupled)
-  std::uint64_t non_finite = 0;  // V or the right-hand side not finite
-  std::uint64_t gap = 0;         // the first sample after a gap or a time step backwards (history restarts)
-  std::uint64_t warming_up = 0;  // history shorter than one window since the last restart
+  std::uint64_t invalid = 0;        // the caller said the theorem does not cover it (lambda moving, uncoupled)
+  std::uint64_t non_finite = 0;     // V or the right-hand side not finite
+  std::uint64_t gap = 0;            // the first sample after a gap or a time step backwards (history restarts)
+  std::uint64_t warming_up = 0;     // history shorter than one window since the last restart
   std::uint64_t short_history = 0;  // ring full before covering W: samples come faster than 2x period_s
   double worst_excess = -INFINITY;  // max of dv - allowed over checked windows
   double worst_ratio = -INFINITY;   // max of (dv - int rhs) / tolerance (> 1: violation)
@@ -126,14 +126,15 @@ class DissipationCheck {
     r.checked = true;
     r.dv = k.v - j.v;
     const double rhs = k.cum_g - j.cum_g;
-    r.tolerance = (k.cum_quad - j.cum_quad) + (k.cum_unmodelled - j.cum_unmodelled) + (k.d2v + j.d2v) / 8.0 + cfg_.abs_tol +
-                  cfg_.rel_tol * std::max(std::abs(k.v), std::abs(j.v)) + k.allowance + j.allowance;
+    r.tolerance = (k.cum_quad - j.cum_quad) + (k.cum_unmodelled - j.cum_unmodelled) + (k.d2v + j.d2v) / 8.0 +
+                  cfg_.abs_tol + cfg_.rel_tol * std::max(std::abs(k.v), std::abs(j.v)) + k.allowance + j.allowance;
     r.allowed = rhs + r.tolerance;
     r.violated = r.dv > r.allowed;
     ++c_.windows;
     c_.worst_excess = std::max(c_.worst_excess, r.excess());
     c_.worst_ratio = std::max(c_.worst_ratio, (r.dv - rhs) / r.tolerance);
-    if (std::abs(rhs) > 10.0 * r.tolerance) c_.worst_relative = std::max(c_.worst_relative, (r.dv - rhs) / std::abs(rhs));
+    if (std::abs(rhs) > 10.0 * r.tolerance)
+      c_.worst_relative = std::max(c_.worst_relative, (r.dv - rhs) / std::abs(rhs));
     if (r.violated) {
       ++c_.violations;
       if (!prev_violated_) ++c_.events;

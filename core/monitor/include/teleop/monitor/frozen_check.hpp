@@ -18,8 +18,8 @@ namespace teleop::monitor {
 
 struct FrozenConfig {
   bool enabled = true;
-  double frozen_s = 0.1;            // q bitwise unchanged this long ...
-  double reference_moved_m = 0.005; // ... while e moved this far (task space, m)
+  double frozen_s = 0.1;             // q bitwise unchanged this long ...
+  double reference_moved_m = 0.005;  // ... while e moved this far (task space, m)
 };
 
 struct FrozenCounters {

@@ -18,20 +18,20 @@ namespace teleop::monitor {
 struct LambdaSchedulerConfig {
   double lambda_nominal = 1.0;
   double lambda_min = 0.05;
-  double margin = 0.05;       // keep lambda Tbar <= 1 - margin
-  double hysteresis = 0.02;   // band in lambda Tbar (see the header); 0 = track the margin exactly
-  double rate_down = 2.0;     // max |lambda_dot| while decreasing, 1/s^2
-  double rate_up = 0.2;       // max lambda_dot while increasing
-  double accel = 10.0;        // max |lambda_ddot|, 1/s^3
+  double margin = 0.05;      // keep lambda Tbar <= 1 - margin
+  double hysteresis = 0.02;  // band in lambda Tbar (see the header); 0 = track the margin exactly
+  double rate_down = 2.0;    // max |lambda_dot| while decreasing, 1/s^2
+  double rate_up = 0.2;      // max lambda_dot while increasing
+  double accel = 10.0;       // max |lambda_ddot|, 1/s^3
 };
 
 struct LambdaState {
   double lambda = 0.0;
   double lambda_dot = 0.0;
   double target = 0.0;
-  double tbar_allowed = 0.0;   // (1 - margin) / lambda: the largest Tbar safe with the current lambda
-  bool premise_ok = true;      // lambda * tbar_required < 1 right now
-  bool settled = true;         // lambda at target and at rest (dissipation checks valid)
+  double tbar_allowed = 0.0;  // (1 - margin) / lambda: the largest Tbar safe with the current lambda
+  bool premise_ok = true;     // lambda * tbar_required < 1 right now
+  bool settled = true;        // lambda at target and at rest (dissipation checks valid)
 };
 
 class LambdaScheduler {
@@ -46,7 +46,7 @@ class LambdaScheduler {
   const LambdaState& step(double dt, double tbar_required, double factor = 1.0) noexcept {
     const double cap = cfg_.lambda_nominal * std::clamp(factor, 0.0, 1.0);
     const double low = 1.0 - cfg_.margin - cfg_.hysteresis;  // where a lowered lambda goes
-    double allowed = cap;                                      // the largest lambda to aim for now
+    double allowed = cap;                                    // the largest lambda to aim for now
     if (tbar_required > 0.0) allowed = std::min(allowed, low / tbar_required);
     allowed = std::max(allowed, cfg_.lambda_min);
     double target = st_.target;

@@ -28,14 +28,14 @@ struct NodeMonitorConfig {
   Side side = Side::kFollower;
   RtsbtParams params;
   double period_s = 1e-3;
-  double max_delay_s = 1.0;          // sizes histories: >= any Tbar_i in use
+  double max_delay_s = 1.0;  // sizes histories: >= any Tbar_i in use
   DissipationConfig dissipation;
   BoundConfig bound;
-  ChatterConfig chatter;             // the local sampled-data chatter check of the command
-  FrozenConfig frozen;               // the local check of a measurement that stopped following the robot
-  model::VecQ sampled_gain_k;        // K of an explicit law: dt M^-1 K < 2 checked per tick (empty: none)
-  std::size_t late_window = 1000;    // samples over which the late rate is measured
-  bool model_is_truth = true;        // M in s^T M s: truth (simulation) or nominal Theta^0 (hardware)
+  ChatterConfig chatter;           // the local sampled-data chatter check of the command
+  FrozenConfig frozen;             // the local check of a measurement that stopped following the robot
+  model::VecQ sampled_gain_k;      // K of an explicit law: dt M^-1 K < 2 checked per tick (empty: none)
+  std::size_t late_window = 1000;  // samples over which the late rate is measured
+  bool model_is_truth = true;      // M in s^T M s: truth (simulation) or nominal Theta^0 (hardware)
   // The dissipation inequality is Thm 4.1's, for RTSBT on both sides. ATSBT's storage adds
   // 1/2 Theta~^T Gamma^-1 Theta~, which needs the true Theta: with it, no window is checked
   // (skipped as law_not_covered), and the ultimate bound (Thm 4.1's ball) is not checked either;
@@ -48,9 +48,9 @@ struct NodeMonitorConfig {
 
 // Why an assembled sample checked no dissipation window (the caller knows the first two).
 enum class CheckGate : std::uint8_t {
-  kChecked,      // the theorem's closed loop: checked
-  kLambdaMoving, // the lambda scheduler is moving lambda (Thm 4.1 is for a constant lambda)
-  kUncoupled,    // a supervisor holds or ramps the coupling in: not the law's closed loop
+  kChecked,       // the theorem's closed loop: checked
+  kLambdaMoving,  // the lambda scheduler is moving lambda (Thm 4.1 is for a constant lambda)
+  kUncoupled,     // a supervisor holds or ramps the coupling in: not the law's closed loop
 };
 
 struct MonitorSummary {
@@ -68,13 +68,13 @@ struct MonitorSummary {
   std::uint64_t dissipation_violations = 0;  // episodes (contiguous violating windows)
   std::uint64_t dissipation_windows_violated = 0;
   std::uint64_t dissipation_windows = 0;
-  double dissipation_worst_ratio = 0.0;      // max (dV - int rhs) / tolerance; > 1 is a violation
-  double dissipation_worst_relative = 0.0;   // max (dV - int rhs) / |int rhs| (tightness)
-  std::uint64_t bound_violations = 0;        // episodes
+  double dissipation_worst_ratio = 0.0;     // max (dV - int rhs) / tolerance; > 1 is a violation
+  double dissipation_worst_relative = 0.0;  // max (dV - int rhs) / |int rhs| (tightness)
+  std::uint64_t bound_violations = 0;       // episodes
   double bound_radius = 0.0, bound_max_ratio = 0.0;
-  std::uint64_t precondition_violations = 0; // definite delay violations + ticks with lambda Tbar >= 1
+  std::uint64_t precondition_violations = 0;  // definite delay violations + ticks with lambda Tbar >= 1
   std::uint64_t late_samples = 0;
-  bool history_truncated = false;            // a window outgrew its buffer (max_delay_s too small)
+  bool history_truncated = false;  // a window outgrew its buffer (max_delay_s too small)
   double inertia_uncertainty_r = 0.0, inertia_uncertainty_s = 0.0;  // as configured
   std::uint64_t dissipation_short_history = 0;
   // The local chatter check (chatter_check.hpp): windows checked, flagged, episodes.
@@ -112,9 +112,15 @@ struct MonitorReportValues {
 class NodeMonitor {
  public:
   explicit NodeMonitor(const NodeMonitorConfig& cfg)
-      : cfg_(cfg), side_(cfg.side, cfg.params, cfg.period_s, cfg.max_delay_s),
+      : cfg_(cfg),
+        side_(cfg.side, cfg.params, cfg.period_s, cfg.max_delay_s),
         assembler_(cfg.side, static_cast<std::size_t>((cfg.max_delay_s + 0.5) / cfg.period_s) + 16),
-        diss_(cfg.dissipation), bound_(cfg.bound, cfg.params), pre_(cfg.params), chatter_(cfg.chatter), frozen_(cfg.frozen), sampled_(cfg.sampled_gain_k, cfg.period_s),
+        diss_(cfg.dissipation),
+        bound_(cfg.bound, cfg.params),
+        pre_(cfg.params),
+        chatter_(cfg.chatter),
+        frozen_(cfg.frozen),
+        sampled_(cfg.sampled_gain_k, cfg.period_s),
         late_(cfg.late_window) {
     assembler_.set_lambda_kp(cfg.params.lambda, cfg.params.k_p);
   }
@@ -148,11 +154,20 @@ class NodeMonitor {
     ++sum_.peer_samples;
     if (a.status == AssembleStatus::kNonFinite || !peer.finite()) peer_finite_ = false;
     switch (a.status) {
-      case AssembleStatus::kOk: break;
-      case AssembleStatus::kTooOld: ++sum_.not_assembled_too_old; return a;
-      case AssembleStatus::kTooNew: ++sum_.not_assembled_too_new; return a;
-      case AssembleStatus::kEmpty: ++sum_.not_assembled_empty; return a;
-      case AssembleStatus::kNonFinite: ++sum_.not_assembled_non_finite; return a;
+      case AssembleStatus::kOk:
+        break;
+      case AssembleStatus::kTooOld:
+        ++sum_.not_assembled_too_old;
+        return a;
+      case AssembleStatus::kTooNew:
+        ++sum_.not_assembled_too_new;
+        return a;
+      case AssembleStatus::kEmpty:
+        ++sum_.not_assembled_empty;
+        return a;
+      case AssembleStatus::kNonFinite:
+        ++sum_.not_assembled_non_finite;
+        return a;
     }
     const bool valid = gate == CheckGate::kChecked && cfg_.law_covered;
     if (gate == CheckGate::kLambdaMoving) ++sum_.skipped_lambda_moving;
@@ -243,7 +258,8 @@ class NodeMonitor {
     const double tol_ratio = last_diss_.checked && last_diss_.tolerance > 0.0
                                  ? (last_diss_.dv - (last_diss_.allowed - last_diss_.tolerance)) / last_diss_.tolerance
                                  : 0.0;
-    r.storage = {last_.v1, last_.v2, last_.zqz, last_.z_norm, bound_.radius(), late_.rate(), cfg_.params.lambda, tol_ratio};
+    r.storage = {last_.v1,        last_.v2,     last_.zqz,          last_.z_norm,
+                 bound_.radius(), late_.rate(), cfg_.params.lambda, tol_ratio};
     const SupervisorInputs in = supervisor_inputs(true, true);
     if (last_diss_.violated) r.violation_flags |= kBitDissipation;
     if (last_bound_.violated) r.violation_flags |= kBitBound;
@@ -256,8 +272,7 @@ class NodeMonitor {
     if (in.sampled_unstable) r.violation_flags |= kBitSampledGain;
     const MonitorSummary s = summary();
     r.violation_count = static_cast<std::uint32_t>(s.dissipation_violations + s.bound_violations +
-                                                   s.precondition_violations + s.chatter_episodes +
-                                                   s.frozen_episodes);
+                                                   s.precondition_violations + s.chatter_episodes + s.frozen_episodes);
     return r;
   }
 

@@ -23,10 +23,10 @@ struct PassivityConfig {
 };
 
 struct PassivityResult {
-  double alpha = 0.0;        // damping applied this step (f_modified = f - alpha v)
-  double w = 0.0;            // observed energy margin after control
-  double power = 0.0;        // port power after control
-  bool active = false;       // the controller acted
+  double alpha = 0.0;   // damping applied this step (f_modified = f - alpha v)
+  double w = 0.0;       // observed energy margin after control
+  double power = 0.0;   // port power after control
+  bool active = false;  // the controller acted
 };
 
 class PassivityPort {
@@ -61,7 +61,7 @@ class PassivityPort {
     return r;
   }
 
-  [[nodiscard]] double e_in() const noexcept { return e_in_; }    // send this to the peer
+  [[nodiscard]] double e_in() const noexcept { return e_in_; }  // send this to the peer
   [[nodiscard]] double e_out() const noexcept { return e_out_; }
   [[nodiscard]] double dissipated() const noexcept { return dissipated_; }  // "active energy" the PC removed
   [[nodiscard]] double min_observed() const noexcept { return min_w_; }     // most negative W before control

@@ -15,10 +15,10 @@ enum class PremiseState : std::uint8_t { kHolds, kPossiblyViolated, kViolated };
 
 struct PreconditionCounters {
   std::uint64_t delay_samples = 0;
-  std::uint64_t delay_violations = 0;   // definite
-  std::uint64_t delay_possible = 0;     // within the clock uncertainty of the bound
-  std::uint64_t gain_violations = 0;    // ticks with lambda Tbar >= 1
-  double max_delay_s[2] = {0.0, 0.0};   // [leader->follower (T_r), follower->leader (T_s)]
+  std::uint64_t delay_violations = 0;  // definite
+  std::uint64_t delay_possible = 0;    // within the clock uncertainty of the bound
+  std::uint64_t gain_violations = 0;   // ticks with lambda Tbar >= 1
+  double max_delay_s[2] = {0.0, 0.0};  // [leader->follower (T_r), follower->leader (T_s)]
   double max_lambda_tbar = 0.0;
 };
 

@@ -29,7 +29,8 @@ struct RtsbtParams {
 //  - the Xdot entry is k_p(1 - lambda Tbar) (lambda_min printed with k_p(lambda Tbar - 1)).
 // Negative when lambda Tbar >= 1: Q is then indefinite and no bound exists.
 [[nodiscard]] inline double q_lambda_min(const RtsbtParams& p) noexcept {
-  return std::min({p.k_s_min, p.k_r_min, p.lambda * p.lambda * p.k_p, 0.5 * p.k_J, p.k_p * (1.0 - p.lambda * p.tbar())});
+  return std::min(
+      {p.k_s_min, p.k_r_min, p.lambda * p.lambda * p.k_p, 0.5 * p.k_J, p.k_p * (1.0 - p.lambda * p.tbar())});
 }
 
 // k_mu of Cor. 4.1.2 as printed, (1 + lambda^2) sqrt(mu_e^2 + mu_h^2). The Cauchy-Schwarz step

@@ -17,20 +17,20 @@
 namespace teleop::monitor {
 
 struct SideRecord {
-  double t = 0.0;      // seconds on the assembling node's clock
-  model::VecX x;       // X_i(t)
+  double t = 0.0;  // seconds on the assembling node's clock
+  model::VecX x;   // X_i(t)
   LocalTerms terms;
 };
 
 struct AssembledStorage {
   double t = 0.0;
-  double v1 = 0.0;          // (4.11)
-  double v2 = 0.0;          // (4.17) without the constants f_e + f_h
-  double cross = 0.0;       // lambda ebar^T k_p ebar
-  double zqz = 0.0;         // z^T Q z
-  double z_norm = 0.0;      // ||z||
-  double unmodelled = 0.0;  // unmodelled power reported by both sides, W
-  double port = 0.0;        // port_r + port_s
+  double v1 = 0.0;                          // (4.11)
+  double v2 = 0.0;                          // (4.17) without the constants f_e + f_h
+  double cross = 0.0;                       // lambda ebar^T k_p ebar
+  double zqz = 0.0;                         // z^T Q z
+  double z_norm = 0.0;                      // ||z||
+  double unmodelled = 0.0;                  // unmodelled power reported by both sides, W
+  double port = 0.0;                        // port_r + port_s
   double kinetic_r = 0.0, kinetic_s = 0.0;  // each side's 1/2 s^T M s (its part of the storage)
 };
 
@@ -54,8 +54,10 @@ class StorageAssembler {
   // This node's record of the current tick (times increasing).
   void push_local(double t, const model::VecX& x, const LocalTerms& terms) noexcept {
     SideRecord& r = ring_[(head_ + size_) % ring_.size()];
-    if (size_ == ring_.size()) head_ = (head_ + 1) % ring_.size();
-    else ++size_;
+    if (size_ == ring_.size())
+      head_ = (head_ + 1) % ring_.size();
+    else
+      ++size_;
     r.t = t;
     r.x = x;
     r.terms = terms;

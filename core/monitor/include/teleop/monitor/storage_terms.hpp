@@ -59,24 +59,25 @@ struct LocalTerms {
 
 // What a side's controller already has at one tick (references: nothing is copied).
 struct SideSignals {
-  const model::VecQ& s;        // sliding signal s_i (4.3)
-  const model::MatQ& mass;     // M_i (truth in simulation, nominal Theta^0 on hardware)
-  const model::MatQ& damping;  // K_i (+ B for the follower): the s-block of Q
-  const model::VecX& e;        // e_i
-  const model::VecX& edot;     // edot_i
-  const model::VecX& xdot;     // Xdot_i
-  const model::VecX& r;        // r_i = J_i s_i
-  const model::VecX& f_in;     // external force entering with + sign (see above); zero if none
-  double unmodelled_power = 0.0;      // optional, W (see the header comment)
-  const model::VecQ* tau = nullptr;   // the command applied this tick (chatter check); null: not checked
-  const model::VecQ* q = nullptr;     // the measured q this tick (frozen-measurement check); null: not checked
+  const model::VecQ& s;              // sliding signal s_i (4.3)
+  const model::MatQ& mass;           // M_i (truth in simulation, nominal Theta^0 on hardware)
+  const model::MatQ& damping;        // K_i (+ B for the follower): the s-block of Q
+  const model::VecX& e;              // e_i
+  const model::VecX& edot;           // edot_i
+  const model::VecX& xdot;           // Xdot_i
+  const model::VecX& r;              // r_i = J_i s_i
+  const model::VecX& f_in;           // external force entering with + sign (see above); zero if none
+  double unmodelled_power = 0.0;     // optional, W (see the header comment)
+  const model::VecQ* tau = nullptr;  // the command applied this tick (chatter check); null: not checked
+  const model::VecQ* q = nullptr;    // the measured q this tick (frozen-measurement check); null: not checked
 };
 
 class SideStorage {
  public:
   // period_s: the tick of this side; histories sized for max_delay_s (>= any Tbar_i used).
   SideStorage(Side side, const RtsbtParams& p, double period_s, double max_delay_s)
-      : side_(side), p_(p),
+      : side_(side),
+        p_(p),
         weighted_(own_tbar(), static_cast<std::size_t>(std::ceil(max_delay_s / period_s)) + 8),
         plain_(own_tbar(), static_cast<std::size_t>(std::ceil(max_delay_s / period_s)) + 8) {}
 

@@ -25,7 +25,9 @@ class WindowedRate {
     std::fill(flags_.begin(), flags_.end(), 0);
     head_ = size_ = count_ = 0;
   }
-  [[nodiscard]] double rate() const noexcept { return size_ ? static_cast<double>(count_) / static_cast<double>(size_) : 0.0; }
+  [[nodiscard]] double rate() const noexcept {
+    return size_ ? static_cast<double>(count_) / static_cast<double>(size_) : 0.0;
+  }
   [[nodiscard]] std::size_t count() const noexcept { return count_; }
   [[nodiscard]] bool full() const noexcept { return size_ == flags_.size(); }
 

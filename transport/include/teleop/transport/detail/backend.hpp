@@ -50,14 +50,36 @@ struct ParticipantOptions {
 
 namespace detail {
 
-enum class MessageType : std::uint8_t { task_space_state, session_announce, monitor_report, clock_sync, operator_command };
+enum class MessageType : std::uint8_t {
+  task_space_state,
+  session_announce,
+  monitor_report,
+  clock_sync,
+  operator_command
+};
 
-template <class T> struct MessageTypeOf;
-template <> struct MessageTypeOf<TaskSpaceState> { static constexpr MessageType value = MessageType::task_space_state; };
-template <> struct MessageTypeOf<SessionAnnounce> { static constexpr MessageType value = MessageType::session_announce; };
-template <> struct MessageTypeOf<MonitorReport> { static constexpr MessageType value = MessageType::monitor_report; };
-template <> struct MessageTypeOf<ClockSync> { static constexpr MessageType value = MessageType::clock_sync; };
-template <> struct MessageTypeOf<OperatorCommand> { static constexpr MessageType value = MessageType::operator_command; };
+template <class T>
+struct MessageTypeOf;
+template <>
+struct MessageTypeOf<TaskSpaceState> {
+  static constexpr MessageType value = MessageType::task_space_state;
+};
+template <>
+struct MessageTypeOf<SessionAnnounce> {
+  static constexpr MessageType value = MessageType::session_announce;
+};
+template <>
+struct MessageTypeOf<MonitorReport> {
+  static constexpr MessageType value = MessageType::monitor_report;
+};
+template <>
+struct MessageTypeOf<ClockSync> {
+  static constexpr MessageType value = MessageType::clock_sync;
+};
+template <>
+struct MessageTypeOf<OperatorCommand> {
+  static constexpr MessageType value = MessageType::operator_command;
+};
 
 struct EndpointShared;
 

@@ -17,9 +17,9 @@ inline constexpr std::int32_t kCommandDone = 0;
 inline constexpr std::int32_t kCommandFailed = 1;
 
 struct CommandAnswer {
-  std::vector<std::uint8_t> packet;   // NAT_RESPONSE or NAT_UNRECOGNIZED_REQUEST
-  bridge::natnet::Version stream;     // the stream version after the command
-  std::string log;                    // one line for the emulator's stderr when refused
+  std::vector<std::uint8_t> packet;  // NAT_RESPONSE or NAT_UNRECOGNIZED_REQUEST
+  bridge::natnet::Version stream;    // the stream version after the command
+  std::string log;                   // one line for the emulator's stderr when refused
 };
 
 // `native`: the server's own version (a 3.x server is Motive 2.x, which cannot switch);

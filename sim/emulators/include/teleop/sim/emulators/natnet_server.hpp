@@ -1,8 +1,8 @@
 // Emulated OptiTrack Motive server: answers NAT_CONNECT with SERVERINFO, NAT_REQUEST_MODELDEF
 // with the model definitions, NAT_REQUEST commands (natnet_commands.hpp: "Bitstream,M.m"
-// switches the stream version), tracks unicast clients (keep-alive), and streams FRAMEOFDATA unicast and/or multicast with configurable
-// noise, latency and dropouts. Its high-resolution clock runs at clock_hz with an offset
-// from the host clock, so clients must estimate the offset to stamp frames correctly.
+// switches the stream version), tracks unicast clients (keep-alive), and streams FRAMEOFDATA unicast and/or multicast
+// with configurable noise, latency and dropouts. Its high-resolution clock runs at clock_hz with an offset from the
+// host clock, so clients must estimate the offset to stamp frames correctly.
 #pragma once
 
 #include <netinet/in.h>
@@ -25,12 +25,12 @@ struct NatNetServerConfig {
   bool multicast{false};
   std::string multicast_group{bridge::natnet::kDefaultMulticastGroup};
   std::uint16_t data_port{bridge::natnet::kDataPort};
-  bridge::natnet::Version version{4, 1, 0, 0};  // must be supported (the constructor checks)
+  bridge::natnet::Version version{4, 1, 0, 0};         // must be supported (the constructor checks)
   bridge::natnet::ModelDefinitions model_definitions;  // served on NAT_REQUEST_MODELDEF
-  double noise_m{0.0002};       // per-axis Gaussian position noise
-  double latency_s{0.004};      // exposure -> transmit
-  double dropout{0.0};          // probability a frame is not sent
-  double occlusion{0.0};        // probability a marker is flagged occluded in a frame
+  double noise_m{0.0002};                              // per-axis Gaussian position noise
+  double latency_s{0.004};                             // exposure -> transmit
+  double dropout{0.0};                                 // probability a frame is not sent
+  double occlusion{0.0};                               // probability a marker is flagged occluded in a frame
   std::uint64_t clock_hz{10'000'000};
   double clock_offset_s{1000.0};  // server clock = host steady clock - this
   std::uint32_t seed{1};

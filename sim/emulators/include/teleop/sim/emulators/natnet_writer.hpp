@@ -14,8 +14,7 @@ namespace teleop::sim::emulators {
 
 [[nodiscard]] std::vector<std::uint8_t> write_frame_packet(const bridge::natnet::FrameOfData& f,
                                                            bridge::natnet::Version v);
-[[nodiscard]] std::vector<std::uint8_t> write_server_info_packet(const std::string& app_name,
-                                                                 bridge::natnet::Version v,
+[[nodiscard]] std::vector<std::uint8_t> write_server_info_packet(const std::string& app_name, bridge::natnet::Version v,
                                                                  std::uint64_t clock_hz, std::uint16_t data_port,
                                                                  bool multicast, const std::uint8_t group[4]);
 // NAT_MODELDEF with the marker sets, then the rigid bodies (the order Motive lists them in).

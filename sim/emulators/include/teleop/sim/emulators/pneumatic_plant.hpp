@@ -16,15 +16,15 @@ namespace teleop::sim::emulators {
 
 struct PneumaticPlantConfig {
   int segments{3};
-  double supply_kpa{137.9};        // 20 psi
-  double dead_time_s{0.02};        // valve + tubing transport delay
-  double pressure_tau_s{0.08};     // compartment fill/exhaust time constant
-  double valve_shape{2.5};         // p/p_s = (1 - e^{-s u}) / (1 - e^{-s}): saturating valve
+  double supply_kpa{137.9};                                 // 20 psi
+  double dead_time_s{0.02};                                 // valve + tubing transport delay
+  double pressure_tau_s{0.08};                              // compartment fill/exhaust time constant
+  double valve_shape{2.5};                                  // p/p_s = (1 - e^{-s u}) / (1 - e^{-s}): saturating valve
   double torque_a_nm{PneumaticValvesConfig{}.torque_a_nm};  // steady torque at full supply, A
   double torque_b_nm{PneumaticValvesConfig{}.torque_b_nm};  // compartment B (differs, as on the rig)
-  double stiffness{1.0};           // k [Nm/rad]
-  double curvature_tau_s{0.25};    // first-order curvature response
-  double hysteresis_rad{0.03};     // half-width of the play operator
+  double stiffness{1.0};                                    // k [Nm/rad]
+  double curvature_tau_s{0.25};                             // first-order curvature response
+  double hysteresis_rad{0.03};                              // half-width of the play operator
 };
 
 class PneumaticPlant {
@@ -36,7 +36,9 @@ class PneumaticPlant {
 
   [[nodiscard]] const std::vector<double>& curvature() const noexcept { return theta_; }
   [[nodiscard]] const std::vector<double>& curvature_rate() const noexcept { return theta_dot_; }
-  [[nodiscard]] const std::vector<double>& pressure_kpa() const noexcept { return valves_.pressure_kpa(); }  // 2 per segment
+  [[nodiscard]] const std::vector<double>& pressure_kpa() const noexcept {
+    return valves_.pressure_kpa();
+  }  // 2 per segment
   [[nodiscard]] const PneumaticPlantConfig& config() const noexcept { return cfg_; }
 
   // Steady torque and curvature for a constant signed duty in [-1, 1] (no hysteresis):

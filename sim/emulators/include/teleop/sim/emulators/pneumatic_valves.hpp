@@ -13,15 +13,15 @@ namespace teleop::sim::emulators {
 
 struct PneumaticValvesConfig {
   int segments{3};
-  double supply_kpa{137.9};      // 20 psi (2.6.1)
-  double dead_time_s{0.02};      // valve + tubing transport delay
-  double pressure_tau_s{0.08};   // compartment fill/exhaust time constant
-  double valve_shape{2.5};       // p/p_s = (1 - e^{-s u}) / (1 - e^{-s}): saturating valve
+  double supply_kpa{137.9};     // 20 psi (2.6.1)
+  double dead_time_s{0.02};     // valve + tubing transport delay
+  double pressure_tau_s{0.08};  // compartment fill/exhaust time constant
+  double valve_shape{2.5};      // p/p_s = (1 - e^{-s u}) / (1 - e^{-s}): saturating valve
   // Steady torque at full supply. Chosen to cover what planar_rtsbt_rig.yaml asks in steady
   // tracking (|tau| <= its limits.tau_max = 2 Nm); the two compartments differ, as on the rig.
   double torque_a_nm{2.4};
   double torque_b_nm{2.2};
-  double torque_play_nm{0.0};    // half-width of a play operator on the torque (0 = none)
+  double torque_play_nm{0.0};  // half-width of a play operator on the torque (0 = none)
 };
 
 class PneumaticValves {
@@ -32,7 +32,7 @@ class PneumaticValves {
   // The caller steps at a fixed h; the dead time is counted in substeps of that h.
   void substep(double h, std::span<const std::uint16_t> channel_duty) noexcept;
 
-  [[nodiscard]] const std::vector<double>& torque_nm() const noexcept { return torque_; }     // per segment
+  [[nodiscard]] const std::vector<double>& torque_nm() const noexcept { return torque_; }       // per segment
   [[nodiscard]] const std::vector<double>& pressure_kpa() const noexcept { return pressure_; }  // 2 per segment
   [[nodiscard]] const PneumaticValvesConfig& config() const noexcept { return cfg_; }
   // Steady torque for a constant signed duty in [-1, 1] (no play): what a calibration recovers.

@@ -13,7 +13,7 @@
 namespace teleop::sim::emulators {
 
 struct PtyBoardConfig {
-  std::string link_path;          // if set, a symlink to the slave (stable name across replugs)
+  std::string link_path;             // if set, a symlink to the slave (stable name across replugs)
   std::uint32_t boot_delay_ms{300};  // bootloader time between the host's open and HELLO
 };
 
