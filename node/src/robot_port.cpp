@@ -146,6 +146,7 @@ VecX simulated_leader_start(const sim::Scenario& sc) {
 
 SideSetup make_simulated_follower(const sim::Scenario& sc) {
   Built b = build(sc.follower, "follower", sc);
+  sim::check_environment(sc, b.plant->model().task_dim(), b.plant->model().num_bodies());
   SideSetup s;
   s.side = wrap(sc, "follower", [&] {
     return std::make_unique<control::FollowerSide>(*b.controller_model, sc.follower.law, sc.follower.subtasks);

@@ -160,13 +160,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       throw ScenarioError(sc.file + ": leader and follower task dimensions differ");
   }
   const int nx = fol.plant->model().task_dim();
-  for (const auto& o : sc.obstacles)
-    if (o.size() != nx)
-      throw ScenarioError(sc.file + ": environment.obstacles: need " + std::to_string(nx) + " coordinates");
-  for (const auto& bp : sc.clearance_points)
-    if (bp.body < 0 || bp.body >= fol.plant->model().num_bodies())
-      throw ScenarioError(sc.file + ": environment.clearance_points: body " + std::to_string(bp.body) +
-                          " out of range");
+  check_environment(sc, nx, fol.plant->model().num_bodies());
 
   Operator op(sc.op);
   FollowerTipForce ftf(sc.walls, sc.follower.disturbance);

@@ -178,6 +178,8 @@ void apply_override(YAML::Node& root, const std::string& ov, const std::string& 
     chain.push_back(next);
   }
   YAML::Node last = chain.back();
+  if (last.IsScalar())
+    throw ScenarioError(file + ": --set " + key + ": '" + parts.back() + "' is inside a value, not a mapping");
   if (last.IsSequence()) {
     std::size_t idx = 0;
     try {
@@ -426,6 +428,21 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
 
 Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
   return parse_scenario(detail::read_text_file(file), file, overrides);
+}
+
+void check_environment(const Scenario& sc, int task_dim, int num_bodies) {
+  const auto need = [&](const std::string& field, Eigen::Index n) {
+    if (n != task_dim)
+      throw ScenarioError(sc.file + ": environment." + field + ": need " + std::to_string(task_dim) +
+                          " coordinates (the follower's task dimension), got " + std::to_string(n));
+  };
+  for (std::size_t i = 0; i < sc.walls.size(); ++i)
+    need("walls." + std::to_string(i) + ".normal", sc.walls[i].normal.size());
+  for (std::size_t i = 0; i < sc.obstacles.size(); ++i) need("obstacles." + std::to_string(i), sc.obstacles[i].size());
+  for (const auto& bp : sc.clearance_points)
+    if (bp.body < 0 || bp.body >= num_bodies)
+      throw ScenarioError(sc.file + ": environment.clearance_points: body " + std::to_string(bp.body) +
+                          " out of range (the follower has " + std::to_string(num_bodies) + ")");
 }
 
 }  // namespace teleop::sim

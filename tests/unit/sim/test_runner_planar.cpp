@@ -54,7 +54,7 @@ operator:
     - {start_s: 2, end_s: 6, target: [0.8, 1.0]}
 environment:
   walls:
-    - {normal: [1, 0, 0], offset: 1.6}
+    - {normal: [1, 0], offset: 1.6}
   obstacles: [[0.0, 1.6]]
   clearance_points: [{body: 2, s: 1.0, label: tip}]
 )";
@@ -129,5 +129,22 @@ TEST(Runner, UnknownPresetNamesTheKey) {
     FAIL();
   } catch (const sim::ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("pair.yaml: leader.model.preset"), std::string::npos) << e.what();
+  }
+}
+
+// The loader cannot know the task dimension: the runner refuses a wall normal or an obstacle of
+// another dimension (a 3-D normal dotted with a 2-D tip read past the tip's end), naming the entry.
+TEST(Runner, EnvironmentOfAnotherDimensionNamesTheEntry) {
+  for (const auto& [ov, field] :
+       std::vector<std::pair<std::string, std::string>>{{"environment.walls=[{normal: [1, 0, 0], offset: 1.6}]",
+                                                         "pair.yaml: environment.walls.0.normal: need 2 coordinates"},
+                                                        {"environment.obstacles=[[0.0, 1.6], [1, 2, 3]]",
+                                                         "pair.yaml: environment.obstacles.1: need 2 coordinates"}}) {
+    try {
+      (void)sim::run_scenario(sim::parse_scenario(kPair, "pair.yaml", {ov}), sim::RunOptions{});
+      ADD_FAILURE() << ov;
+    } catch (const sim::ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
   }
 }

@@ -102,4 +102,9 @@ Scenario load_scenario(const std::string& file, const std::vector<std::string>& 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& file,
                         const std::vector<std::string>& overrides = {});
 
+// The environment against the follower's model, which the loader cannot see: every wall normal
+// and obstacle has task_dim coordinates, every clearance point names one of num_bodies bodies.
+// (A 3-D wall normal dotted with a 2-D tip read past the tip's end.) Throws ScenarioError.
+void check_environment(const Scenario& sc, int task_dim, int num_bodies);
+
 }  // namespace teleop::sim
