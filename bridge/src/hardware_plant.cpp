@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <ios>
 #include <stdexcept>
+#include <type_traits>
 
 namespace teleop::bridge {
 
@@ -21,6 +23,9 @@ struct Ctx {
   T get(const YAML::Node& parent, const std::string& key, const std::string& field, T fallback) const {
     const YAML::Node n = parent[key];
     if (!n) return fallback;
+    // yaml-cpp reads a null (~) as the string "null": a path or name must be written out.
+    if constexpr (std::is_same_v<T, std::string>)
+      if (!n.IsScalar()) fail(field, "expected a string");
     try {
       return n.as<T>();
     } catch (const YAML::Exception&) {
@@ -49,6 +54,8 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
     throw std::runtime_error(path + ": cannot open file");
   } catch (const YAML::ParserException& e) {
     throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const std::ios_base::failure& e) {  // e.g. a directory (calibration: "" names the config's folder)
+    throw std::runtime_error(path + ": cannot read: " + e.what());
   }
   HardwarePlantConfig h;
   if (!root.IsMap()) c.fail("(top level)", "expected a map");
@@ -166,7 +173,9 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
         try {
           Eigen::Quaterniond q(al[i][3].as<double>(), al[i][0].as<double>(), al[i][1].as<double>(),
                                al[i][2].as<double>());
-          if (!(q.norm() > 0.5)) c.fail(f, "not a rotation (norm ~0)");
+          // squaredNorm, not norm: a huge component overflows it to inf and normalized() to zeros.
+          if (!(std::isfinite(q.squaredNorm()) && q.squaredNorm() > 0.25))
+            c.fail(f, "not a rotation (norm ~0 or huge)");
           p.body_to_backbone.push_back(q.normalized());
         } catch (const YAML::Exception&) {
           c.fail(f, "components must be numbers");

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <ios>
 #include <stdexcept>
 
 namespace teleop::bridge {
@@ -59,6 +60,8 @@ Calibration load_calibration(const std::string& path) {
     throw std::runtime_error(path + ": cannot open file");
   } catch (const YAML::ParserException& e) {
     throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const std::ios_base::failure& e) {  // e.g. a directory (calibration: "" names the config's folder)
+    throw std::runtime_error(path + ": cannot read: " + e.what());
   }
   if (!root.IsMap()) field_error(path, "(root)", "expected a map");
   // A misspelt key would silently leave its default in force: refuse it, naming what is allowed.
@@ -126,7 +129,11 @@ TorqueToPwm::Table TorqueToPwm::build(const CompartmentCalibration& c, const cha
   const double step = (c.duty_max - c.duty_min) / (kTable - 1);
   double envelope = -INFINITY;
   for (int k = 0; k < kTable; ++k) {
-    envelope = std::max(envelope, evaluate_polynomial(c.coefficients, c.duty_min + k * step));
+    const double tau = evaluate_polynomial(c.coefficients, c.duty_min + k * step);
+    if (!std::isfinite(tau))  // coefficients near 1e308: an infinite torque would make every duty NaN or 1
+      throw std::runtime_error("segments[" + std::to_string(segment) + "]." + what +
+                               ": polynomial is not finite on [duty_min, duty_max]");
+    envelope = std::max(envelope, tau);
     t.tau[k] = envelope;  // monotone envelope: the inverse never runs backwards
   }
   const auto first_max = std::lower_bound(t.tau.begin(), t.tau.end(), t.tau.back());

@@ -15,13 +15,19 @@ EmulatorProfile load_profile(const std::string& file, std::optional<std::uint64_
     throw ProfileError(file + ": " + e.what());
   }
   if (!root.IsMap()) throw fail("(top)", "expected a map with keys name, seed, topics");
+  // Keys must be plain names (YAML allows lists and maps as keys; as<std::string> would throw).
+  auto key_of = [&](const YAML::Node& key, const std::string& where) -> std::string {
+    if (!key.IsScalar()) throw fail(where, "expected plain names as keys");
+    return key.Scalar();
+  };
   for (const auto& kv : root) {
-    const auto k = kv.first.as<std::string>();
+    const auto k = key_of(kv.first, "(top)");
     if (k != "name" && k != "seed" && k != "topics" && k != "description")
       throw fail(k, "unknown field (allowed: name, description, seed, topics)");
   }
   EmulatorProfile p;
   p.file = file;
+  if (root["name"] && !root["name"].IsScalar()) throw fail("name", "expected a string");
   p.name = root["name"] ? root["name"].as<std::string>() : file;
   try {
     if (root["seed"]) p.seed = root["seed"].as<std::uint64_t>();
@@ -34,7 +40,7 @@ EmulatorProfile load_profile(const std::string& file, std::optional<std::uint64_
     throw fail("topics", "missing or empty (a map: state, announce, monitor, clock)");
   std::uint64_t index = 0;
   for (const auto& kv : topics) {
-    const auto cls = kv.first.as<std::string>();
+    const auto cls = key_of(kv.first, "topics");
     const std::string where = "topics." + cls;
     bool known = false;
     for (const char* c : kRelayedClasses) known = known || cls == c;
@@ -42,7 +48,7 @@ EmulatorProfile load_profile(const std::string& file, std::optional<std::uint64_
     const YAML::Node t = kv.second;
     if (!t.IsMap()) throw fail(where, "expected a map with qos, leader_to_follower, follower_to_leader");
     for (const auto& f : t) {
-      const auto k = f.first.as<std::string>();
+      const auto k = key_of(f.first, where);
       if (k != "qos" && k != "leader_to_follower" && k != "follower_to_leader")
         throw fail(where + "." + k, "unknown field (allowed: qos, leader_to_follower, follower_to_leader)");
     }

@@ -1,5 +1,6 @@
 #include "teleop/sim/model_factory.hpp"
 
+#include <cmath>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -21,6 +22,14 @@ std::mutex& registry_mutex() {
   return m;
 }
 #ifdef TELEOP_SIM_HAVE_PRESETS
+// An integer option: a whole number in lo..hi (casting a larger double to int is undefined, and a
+// huge quadrature order would take hours to build).
+int int_option(const std::string& where, const std::string& key, double v, int lo, int hi) {
+  if (!(v >= lo && v <= hi) || v != std::floor(v))
+    throw ScenarioError(where + ".options." + key + ": must be a whole number in " + std::to_string(lo) + ".." +
+                        std::to_string(hi) + ", got " + std::to_string(v));
+  return static_cast<int>(v);
+}
 // Options a scenario may set on a core/model preset (fields of its parameter struct).
 std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std::string& where) {
   auto unknown = [&](const std::string& key, const std::string& known) {
@@ -45,7 +54,7 @@ std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std
     auto p = spec.preset == "spatial2_sim" ? model::spatial2_sim_params() : model::spatial2_sim_cv_params();
     for (const auto& [k, v] : spec.options) {
       if (k == "quadrature_order")
-        p.quadrature_order = static_cast<int>(v);
+        p.quadrature_order = int_option(where, k, v, 1, 100);
       else if (k == "alpha_base")
         p.alpha_base = v;
       else if (k == "phi_base")
@@ -65,7 +74,7 @@ std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std
     auto p = spec.preset == "planar3_sim" ? model::planar3_sim_params() : model::planar3_exp_params();
     for (const auto& [k, v] : spec.options) {
       if (k == "quadrature_order")
-        p.quadrature_order = static_cast<int>(v);
+        p.quadrature_order = int_option(where, k, v, 1, 100);
       else if (k == "base_angle")
         p.base_angle = v;
       else
@@ -77,7 +86,7 @@ std::unique_ptr<model::Model> from_core_presets(const ModelSpec& spec, const std
     auto p = model::fem3_sim_params();
     for (const auto& [k, v] : spec.options) {
       if (k == "links_per_segment")
-        p.links_per_segment = static_cast<int>(v);
+        p.links_per_segment = int_option(where, k, v, 1, model::kMaxDof);
       else if (k == "base_angle")
         p.base_angle = v;
       else
@@ -132,7 +141,11 @@ std::unique_ptr<model::Model> make_model(const ModelSpec& spec, const std::strin
                           std::to_string(spec.params.size()));
     model::VecP th(m->num_params());
     for (int i = 0; i < m->num_params(); ++i) th[i] = spec.params[static_cast<std::size_t>(i)];
-    m = m->with_params(th);
+    try {
+      m = m->with_params(th);  // the model checks its parameters (e.g. a segment length <= 0)
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(where + ".params: " + e.what());
+    }
   }
   return m;
 }

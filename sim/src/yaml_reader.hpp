@@ -108,6 +108,7 @@ class Reader {
     if (!has(key) || n_[key].IsNull()) return out;
     if (!n_[key].IsMap()) fail(key, "expected a mapping of name: number");
     for (const auto& kv : n_[key]) {
+      if (!kv.first.IsScalar()) fail(key, "expected plain names as keys");
       const auto k = kv.first.as<std::string>();
       out[k] = as<double>(kv.second, key + "." + k, "a number");
     }
@@ -116,6 +117,7 @@ class Reader {
 
   void finish() const {
     for (const auto& kv : n_) {
+      if (!kv.first.IsScalar()) fail("", "expected plain names as keys (a key is a list or a map)");
       const auto k = kv.first.as<std::string>();
       if (!used_.count(k)) fail(k, "unknown key");
     }

@@ -45,6 +45,8 @@ std::int64_t duration_ms(const YAML::Node& node, const std::string& where, const
   }
   if (!std::isfinite(ms) || ms <= 0.0)
     fail(where, field, "expected a positive number of milliseconds or 'infinite', got '" + v + "'");
+  // In ns the value must fit an int64 and must not round to 0, which means infinite.
+  if (ms > 9e12 || ms < 1e-6) fail(where, field, "expected 1e-6 .. 9e12 milliseconds or 'infinite', got '" + v + "'");
   return static_cast<std::int64_t>(std::llround(ms * 1e6));
 }
 
@@ -66,6 +68,7 @@ TopicQos parse_topic_qos(const YAML::Node& node, const std::string& where) {
   static const std::set<std::string> kKnown = {"reliability", "durability", "history", "depth",
                                                "deadline_ms", "liveliness", "lease_ms"};
   for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) throw QosConfigError(where + ": expected plain policy names as keys");
     const auto key = kv.first.as<std::string>();
     if (!kKnown.count(key))
       fail(where, key,
@@ -99,6 +102,7 @@ QosProfile parse_qos_profile(const YAML::Node& node, const std::string& where) {
   if (!node || !node.IsMap()) throw QosConfigError(where + ": expected a map of topic class -> QoS policies");
   QosProfile p;
   for (const auto& kv : node) {
+    if (!kv.first.IsScalar()) throw QosConfigError(where + ": expected plain topic class names as keys");
     const auto name = kv.first.as<std::string>();
     p.topics[name] = parse_topic_qos(kv.second, where + "." + name);
   }

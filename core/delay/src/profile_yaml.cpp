@@ -22,7 +22,7 @@ JitterConfig parse_jitter(const YAML::Node& n, const Ctx& c) {
               "correlation", "clip_s", "clip_ms"});
   JitterConfig j;
   if (!n["kind"]) c.sub("kind").error("missing (none, uniform, normal, pareto)");
-  const auto kind = n["kind"].as<std::string>();
+  const auto kind = as_string(n["kind"], c.sub("kind"));
   if (kind == "none")
     j.kind = JitterKind::kNone;
   else if (kind == "uniform")
@@ -50,7 +50,7 @@ LossConfig parse_loss(const YAML::Node& n, const Ctx& c) {
   check_keys(n, c, {"kind", "p", "p_good_bad", "p_bad_good", "loss_good", "loss_bad"});
   LossConfig l;
   if (!n["kind"]) c.sub("kind").error("missing (none, iid, gilbert_elliott)");
-  const auto kind = n["kind"].as<std::string>();
+  const auto kind = as_string(n["kind"], c.sub("kind"));
   if (kind == "none")
     l.kind = LossKind::kNone;
   else if (kind == "iid")
@@ -105,7 +105,7 @@ LinkProfile parse_link_profile(const YAML::Node& node, const std::string& file, 
     } else {
       check_keys(t, ct, {"file", "loop"});
       if (!t["file"]) ct.sub("file").error("missing trace file");
-      rel = t["file"].as<std::string>();
+      rel = as_string(t["file"], ct.sub("file"));
       if (const auto l = t["loop"]) loop = as_bool(l, ct.sub("loop"));
     }
     std::filesystem::path path(rel);
@@ -168,7 +168,8 @@ PlayoutConfig parse_playout_config(const YAML::Node& node, const std::string& fi
   pc.delay_slew = positive(opt_double(node, c, "delay_slew").value_or(pc.delay_slew), c.sub("delay_slew"));
   if (const auto n = node["capacity"]) {
     pc.capacity = as_count(n, c.sub("capacity"));
-    if (pc.capacity < 2) c.sub("capacity").error("must be >= 2");
+    // The buffer is allocated at start-up: 2 .. 1e6 samples (1000 s at 1 kHz) keeps it in memory.
+    if (pc.capacity < 2 || pc.capacity > 1'000'000) c.sub("capacity").error("must be 2 .. 1000000 samples");
   }
   return pc;
 }

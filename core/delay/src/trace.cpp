@@ -51,6 +51,7 @@ std::vector<double> parse_trace(std::istream& in, const std::string& name) {
     else
       fail("unknown unit '" + unit + "' (use us, ms or s)");
     if (!std::isfinite(v) || v < 0.0) fail("delay must be finite and >= 0, got '" + t + "'");
+    if (v * scale > 1e6) fail("delay must be at most 1e6 s, got '" + t + "'");  // as link profile times
     out.push_back(v * scale);
   }
   if (out.empty()) throw std::runtime_error(name + ": trace has no entries");

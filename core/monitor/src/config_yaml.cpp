@@ -58,6 +58,9 @@ MonitorSettings parse_monitor_settings(const YAML::Node& node, const std::string
     time_field(d, cd, "period", m.dissipation.period_s, true);
     num_field(d, cd, "abs_tol", m.dissipation.abs_tol);
     num_field(d, cd, "rel_tol", m.dissipation.rel_tol);
+    // The check keeps a ring of 2 window / period samples, allocated at start-up.
+    if (m.dissipation.window_s / m.dissipation.period_s > 1e6)
+      cd.sub("period_s").error("window / period must be at most 1e6 samples");
   }
   if (const auto b = node["bound"]) {
     const Ctx cb = c.sub("bound");

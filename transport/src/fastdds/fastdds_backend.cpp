@@ -179,7 +179,7 @@ class FastParticipant final : public detail::BackendParticipant {
  private:
   template <class PubSub>
   void register_type(MessageType t) {
-    dds::TypeSupport ts(new PubSub());
+    dds::TypeSupport ts(new CheckedType<PubSub>());  // never throws on, or delivers, a malformed payload
     if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK)
       throw TransportError("fastdds: cannot register type " + ts.get_type_name());
     types_.emplace(t, ts);

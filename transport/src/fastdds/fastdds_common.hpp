@@ -7,6 +7,8 @@
 #include <teleop_idl_fastdds/teleop.h>
 #include <teleop_idl_fastdds/teleopPubSubTypes.h>
 
+#include <fastcdr/exceptions/Exception.h>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -40,5 +42,26 @@ void from_wire(const gen::SessionAnnounce_& in, SessionAnnounce& out);
 void from_wire(const gen::MonitorReport_& in, MonitorReport& out);
 void from_wire(const gen::ClockSync_& in, ClockSync& out);
 void from_wire(const gen::OperatorCommand_& in, OperatorCommand& out);
+
+// The generated type support with a deserialize that never throws and never hands on a partial
+// sample. fastddsgen's deserialize lets fastcdr's BadParamException (a bad encapsulation header:
+// one malformed datagram) escape through take_next_sample, which ends the process, and returns
+// false on a truncated payload, which Fast DDS ignores (the sample is delivered as valid data,
+// its fields partly those of the previous sample). Here a payload that does not decode becomes a
+// default sample (role unknown, dim 0), which check_content rejects and counts.
+template <class PubSub>
+class CheckedType final : public PubSub {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    bool ok = false;
+    try {
+      ok = PubSub::deserialize(payload, data);
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      ok = false;
+    }
+    if (!ok) *static_cast<typename PubSub::type*>(data) = typename PubSub::type{};
+    return ok;
+  }
+};
 
 }  // namespace teleop::transport::fastdds

@@ -24,6 +24,7 @@ struct Ctx {
 inline void check_keys(const YAML::Node& n, const Ctx& c, std::initializer_list<const char*> allowed) {
   if (!n.IsMap()) c.error("expected a map");
   for (const auto& kv : n) {
+    if (!kv.first.IsScalar()) c.error("expected a map with plain keys (a key is a list or a map)");
     const auto key = kv.first.as<std::string>();
     bool ok = false;
     for (const char* a : allowed) ok = ok || key == a;
@@ -50,14 +51,21 @@ inline std::optional<double> opt_double(const YAML::Node& m, const Ctx& c, const
   return std::nullopt;
 }
 
+// Bound on any time these loaders read (11.6 days): the consumers turn times into int64 ns and
+// add them to clock stamps (~1.8e18 ns), which must not overflow.
+inline constexpr double kMaxTimeS = 1e6;
+
 // A time given as `<key>_s` or `<key>_ms`; returns seconds.
 inline std::optional<double> opt_time(const YAML::Node& m, const Ctx& c, const std::string& key) {
   const auto ns = m[key + "_s"];
   const auto nms = m[key + "_ms"];
   if (ns && nms) c.sub(key + "_s").error("give either " + key + "_s or " + key + "_ms, not both");
-  if (ns) return as_double(ns, c.sub(key + "_s"));
-  if (nms) return as_double(nms, c.sub(key + "_ms")) * 1e-3;
-  return std::nullopt;
+  const bool in_s = static_cast<bool>(ns);
+  if (!ns && !nms) return std::nullopt;
+  const Ctx cf = c.sub(key + (in_s ? "_s" : "_ms"));
+  const double s = in_s ? as_double(ns, cf) : as_double(nms, cf) * 1e-3;
+  if (std::abs(s) > kMaxTimeS) cf.error("must be within +-1e6 s");
+  return s;
 }
 
 inline double nonneg(double v, const Ctx& c) {

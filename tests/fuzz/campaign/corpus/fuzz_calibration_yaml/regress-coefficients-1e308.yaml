@@ -1,0 +1,1 @@
+{stiffness: 1.0, segments: [{a: {coefficients: [1, 0, 1e308, 1]}, b: {coefficients: [1, 0, 1e308, 1]}}, {a: {coefficients: [1e308, 0, 1e308, 1]}, b: {coefficients: [1, 0, 1e308, 1]}}]}

@@ -1,0 +1,1 @@
+{link: 0.001, playout: {delay_ms: 4.0000000000000002e+301, period_ms: 1, max_extrapolation_ms: 20, gap_factor: 20, interpolate: true, discard_late: false, delay_slew: 0.05, capacity: 256}}

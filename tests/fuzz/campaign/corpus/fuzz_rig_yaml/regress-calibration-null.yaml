@@ -1,0 +1,1 @@
+{serial: {device: /tmp/teleop1.0}, natnet: {server: 127.0.0.1, local: 40, multicast: false, command_port: 1510, data_port: 1511}, calibration: ~, estimator: 5.10000000000000001, command_rate_hz: 100}
