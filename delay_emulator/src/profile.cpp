@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
+
 namespace teleop::delay_emulator {
 
 EmulatorProfile load_profile(const std::string& file, std::optional<std::uint64_t> seed_override) {
@@ -9,6 +11,8 @@ EmulatorProfile load_profile(const std::string& file, std::optional<std::uint64_
     return ProfileError(file + ": " + field + ": " + why);
   };
   YAML::Node root;
+  std::error_code ec;  // a directory: see delay::yaml::refuse_directory (yaml-cpp leaks, libstdc++ throws)
+  if (std::filesystem::is_directory(file, ec)) throw ProfileError(file + ": is a directory, not a file");
   try {
     root = YAML::LoadFile(file);
   } catch (const YAML::Exception& e) {

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <set>
 
 namespace teleop::transport {
@@ -111,6 +112,8 @@ QosProfile parse_qos_profile(const YAML::Node& node, const std::string& where) {
 
 QosProfile load_qos_profile(const std::string& path) {
   YAML::Node root;
+  std::error_code ec;  // a directory: see delay::yaml::refuse_directory (yaml-cpp leaks, libstdc++ throws)
+  if (std::filesystem::is_directory(path, ec)) throw QosConfigError(path + ": is a directory, not a file");
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {

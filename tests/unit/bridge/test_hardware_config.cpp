@@ -66,6 +66,11 @@ TEST(HardwareConfig, ErrorsNameFileAndField) {
   e = error_of(p);
   EXPECT_NE(e.find("missing_calibration.yaml: cannot open file"), std::string::npos) << e;
 
+  // "" names the config's own folder: refused as a directory (yaml-cpp would leak reading it).
+  p = config_with("calibration: calibration_emulated.yaml", "calibration: \"\"");
+  e = error_of(p);
+  EXPECT_NE(e.find(": is a directory, not a file"), std::string::npos) << e;
+
   p = config_with("  device: /tmp/teleop_pneumatic", "");
   e = error_of(p);
   EXPECT_NE(e.find("serial.device: missing"), std::string::npos) << e;

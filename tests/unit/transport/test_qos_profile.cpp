@@ -117,6 +117,12 @@ TEST(TransportQosProfile, FileErrorsNameTheFile) {
   }
   std::remove(path.c_str());
   EXPECT_THROW((void)tp::load_qos_profile(path), tp::QosConfigError);  // missing file
+  try {
+    (void)tp::load_qos_profile(testing::TempDir());
+    FAIL() << "a directory was read as a QoS file";
+  } catch (const tp::QosConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(": is a directory, not a file"), std::string::npos) << e.what();
+  }
 }
 
 TEST(TransportQosProfile, MissingTopicClassIsNamed) {

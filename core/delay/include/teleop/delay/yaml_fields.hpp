@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <initializer_list>
 #include <optional>
 #include <stdexcept>
@@ -111,8 +112,17 @@ inline std::uint64_t as_count(const YAML::Node& n, const Ctx& c) {
   }
 }
 
+// A directory is refused before yaml-cpp opens it: reading one makes libstdc++ throw
+// ios_base::failure from inside yaml-cpp's stream constructor, which names no file and leaks the
+// stream's buffer (LeakSanitizer, the fuzz campaign's rig target).
+inline void refuse_directory(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw std::runtime_error(file + ": is a directory, not a file");
+}
+
 // Loads a file, wrapping parse errors as "<file>: line N: <msg>".
 inline YAML::Node load_file(const std::string& file) {
+  refuse_directory(file);
   try {
     return YAML::LoadFile(file);
   } catch (const YAML::BadFile&) {
