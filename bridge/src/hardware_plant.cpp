@@ -83,7 +83,11 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
   h.serial.board.pressure_limit = static_cast<std::uint16_t>(std::lround(pressure_kpa * 10));
   h.serial.board.duty_limit = static_cast<std::uint16_t>(std::lround(duty_limit * TPU_DUTY_FULL));
   h.serial.board.duty_slew = static_cast<std::uint16_t>(std::max(1L, std::lround(slew * TPU_DUTY_FULL)));
-  h.serial.heartbeat_interval = std::chrono::milliseconds(c.get<int>(s, "heartbeat_ms", "serial.heartbeat_ms", wd / 4));
+  // At least two heartbeats inside the board's watchdog; 0 or less would send one every loop pass.
+  const int hb = c.get<int>(s, "heartbeat_ms", "serial.heartbeat_ms", wd / 4);
+  if (hb < 1 || hb > wd / 2)
+    c.fail("serial.heartbeat_ms", "must be 1 .. watchdog_ms / 2 (" + std::to_string(wd / 2) + ")");
+  h.serial.heartbeat_interval = std::chrono::milliseconds(hb);
 
   const YAML::Node n = root["natnet"];
   if (!n || !n.IsMap()) c.fail("natnet", "missing or not a map");

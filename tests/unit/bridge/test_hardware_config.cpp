@@ -75,6 +75,13 @@ TEST(HardwareConfig, ErrorsNameFileAndField) {
   e = error_of(p);
   EXPECT_NE(e.find("serial.device: missing"), std::string::npos) << e;
 
+  // A heartbeat of 0 would flood the line; one beyond half the watchdog would let the board vent.
+  for (const char* hb : {"0", "-5", "101"}) {
+    p = config_with("watchdog_ms: 200", std::string("watchdog_ms: 200\n  heartbeat_ms: ") + hb);
+    e = error_of(p);
+    EXPECT_NE(e.find("serial.heartbeat_ms: must be 1 .. watchdog_ms / 2 (100)"), std::string::npos) << hb << ": " << e;
+  }
+
   p = config_with("watchdog_ms: 200", "watchdog_ms: soon");
   e = error_of(p);
   EXPECT_NE(e.find("serial.watchdog_ms: wrong type ('soon')"), std::string::npos) << e;
