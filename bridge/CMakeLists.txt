@@ -31,6 +31,7 @@ add_library(teleop_bridge
   src/natnet_modeldef.cpp
   src/natnet_client.cpp
   src/configuration_estimator.cpp
+  src/valve_check.cpp
   src/hardware_plant.cpp
 )
 add_library(teleop::bridge ALIAS teleop_bridge)

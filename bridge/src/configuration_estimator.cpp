@@ -1,5 +1,6 @@
 #include "teleop/bridge/configuration_estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -151,6 +152,11 @@ bool ConfigurationEstimator::measure_spatial(const natnet::FrameOfData& f, doubl
 }
 
 void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s) noexcept {
+  if (est_.implausible) {  // latched: a relabelled rig is not trusted again in this session
+    last_frame_ok_ = false;
+    ++est_.rejected;
+    return;
+  }
   const bool ok = planar_ ? measure_planar(frame, meas_) : measure_spatial(frame, t_s, meas_);
   last_frame_ok_ = ok;
   if (!ok) {
@@ -158,6 +164,34 @@ void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s
     return;
   }
   const double dt = t_s - est_.stamp_s;
+  // The gate compares with the prediction between consecutive frames (dt <= max_dt_s), and
+  // through a streak of rejected frames (which would otherwise age into a restart that accepts
+  // the relabelled markers); after a real gap (dropped frames) the arm may have moved anyway.
+  if (timing_.max_jump_rad > 0 && have_ && dt > 0 && (dt <= timing_.max_dt_s || jump_streak_)) {
+    const double h = std::min(dt, timing_.max_dt_s);
+    double worst = 0;
+    int worst_i = -1;
+    for (int i = 0; i < dof_; ++i) {
+      if (!planar_ && spatial_cfg_.chart == model::PccChart::kBendAngle && i % 2 == 1) continue;
+      const double r = std::abs(meas_[i] - (est_.q[i] + h * est_.qdot[i]));
+      if (r > worst) {
+        worst = r;
+        worst_i = i;
+      }
+    }
+    if (worst > timing_.max_jump_rad) {
+      if (!jump_streak_) jump_since_ = t_s;
+      jump_streak_ = true;
+      ++est_.jumps;
+      ++est_.rejected;
+      est_.jump_index = worst_i;
+      est_.jump_rad = worst;
+      last_frame_ok_ = false;
+      if (t_s - jump_since_ >= timing_.hold_s) est_.implausible = true;
+      return;
+    }
+  }
+  jump_streak_ = false;
   if (!have_ || !(dt > 0) || dt > timing_.max_dt_s) {
     est_.q = meas_;
     est_.qdot.setZero(dof_);
@@ -186,7 +220,7 @@ void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s
 const ConfigurationEstimate& ConfigurationEstimator::estimate(double now_s) noexcept {
   if (!have_) return est_;
   est_.age_s = now_s - est_.stamp_s;
-  if (est_.age_s > timing_.hold_s) {
+  if (est_.age_s > timing_.hold_s || est_.implausible) {
     est_.status = EstimateStatus::kStale;
   } else {
     est_.status = last_frame_ok_ ? EstimateStatus::kFresh : EstimateStatus::kHeld;

@@ -103,6 +103,7 @@ void NatNetClient::on_server_info(const natnet::ServerInfo& info) noexcept {
   const bool first = !server_info_;
   server_info_ = info;
   if (!first) return;  // a repeated SERVERINFO (our connect retries) must not undo a switch
+  if (stats_.rehandshakes > 0 && !info.natnet.same_layout(before_rehandshake_)) ++stats_.version_changes;
   stream_ = info.natnet;
   const natnet::Version want = cfg_.requested_version;
   if (want.major == 0 || want.same_layout(stream_)) return;
@@ -162,8 +163,18 @@ bool NatNetClient::handle(const std::uint8_t* data, std::size_t n, Clock::time_p
   if (e != natnet::ParseError::kOk) {
     ++stats_.parse_errors;
     stats_.last_error = e;
+    // UDP delivers datagrams whole, so frames that keep failing are in another layout: ask
+    // the server again what it streams (NAT_CONNECT -> SERVERINFO), as a client does at start.
+    if (++frame_errors_in_row_ >= kRehandshakeAfter && server_info_) {
+      before_rehandshake_ = stream_;
+      server_info_.reset();
+      sent_connect_ = false;
+      frame_errors_in_row_ = 0;
+      ++stats_.rehandshakes;
+    }
     return false;
   }
+  frame_errors_in_row_ = 0;
   out.frame = scratch_;
   ++stats_.frames;
   if (have_frame_ && out.frame.frame_number != last_frame_number_ + 1) ++stats_.frame_gaps;

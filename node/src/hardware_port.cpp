@@ -1,5 +1,6 @@
 #include "teleop/node/hardware_port.hpp"
 
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <thread>
@@ -14,8 +15,14 @@ const char* to_string(HardwareFailure f) noexcept {
       return "pneumatic board latched a fault";
     case HardwareFailure::kBoardLost:
       return "pneumatic board not ready (unplugged?)";
+    case HardwareFailure::kBoardSilent:
+      return "pneumatic board silent (no telemetry)";
     case HardwareFailure::kMocapLost:
       return "motion capture stale";
+    case HardwareFailure::kMocapImplausible:
+      return "motion capture implausible (markers relabelled or swapped?)";
+    case HardwareFailure::kValveStuck:
+      return "pneumatic valve stuck";
   }
   return "?";
 }
@@ -24,6 +31,7 @@ namespace {
 
 bridge::HardwarePlantConfig load(const HardwarePortOptions& opt) {
   bridge::HardwarePlantConfig cfg = bridge::load_hardware_config(opt.config_file);
+  cfg.timing.max_jump_rad = opt.mocap_max_jump_rad;
   if (!opt.serial.empty()) cfg.serial.device = opt.serial;
   if (!opt.natnet.empty()) {  // ADDR or ADDR:PORT (the command port; Motive's is 1510)
     const auto colon = opt.natnet.rfind(':');
@@ -43,7 +51,10 @@ bridge::HardwarePlantConfig load(const HardwarePortOptions& opt) {
 }  // namespace
 
 HardwarePort::HardwarePort(const HardwarePortOptions& opt, const model::Model& controller_model)
-    : model_(controller_model), n_(controller_model.dof()), stale_fail_s_(opt.stale_fail_s) {
+    : model_(controller_model),
+      n_(controller_model.dof()),
+      stale_fail_s_(opt.stale_fail_s),
+      board_silent_s_(opt.board_silent_s) {
   plant_ = std::make_unique<bridge::HardwarePlant>(load(opt));
   if (plant_->segments() != n_)
     throw std::invalid_argument(opt.config_file + ": the rig has " + std::to_string(plant_->segments()) +
@@ -96,19 +107,45 @@ void HardwarePort::measure(double) noexcept {
   model_.compute_kinematics(data_, q_, qdot_);
   Xdot_.noalias() = data_.J * qdot_;  // (2.19) Xdot = J(q) qdot
 
-  const bool board_ok = s.link == bridge::LinkState::kReady;
+  const bool link_ready = s.link == bridge::LinkState::kReady;
+  // A ready link whose board has stopped talking (rebooting, hung) is no better than an
+  // unplugged one: it neither applies our duties nor would tell us of a fault.
+  const bool board_talking = s.telemetry_age_s >= 0 && s.telemetry_age_s <= board_silent_s_;
+  const bool board_ok = link_ready && board_talking;
   // kHeld (a rejected frame, for at most hold_s) still carries a usable estimate: the estimator
   // bounds it; only stale (or none) and a board that is not ready make the node hold.
   const bool usable = e.status == bridge::EstimateStatus::kFresh || e.status == bridge::EstimateStatus::kHeld;
   hold_ = !(board_ok && usable);
-  if (s.fault_bits != 0) {
+  const bridge::LinkTelemetry& tm = plant_->link().telemetry();
+  if (tm.valid && tm.received != last_telemetry_) {
+    last_telemetry_ = tm.received;
+    valves_.update(tm, bridge::to_seconds(tm.received));
+  }
+  if (failure_ != HardwareFailure::kNone) {
+    // latched: the first cause is the one reported
+  } else if (s.fault_bits != 0) {
     failure_ = HardwareFailure::kBoardFault;
+    std::snprintf(detail_, sizeof detail_, "fault bits 0x%04x", unsigned{s.fault_bits});
+  } else if (valves_.fault() != bridge::ValveFault::kNone) {
+    failure_ = HardwareFailure::kValveStuck;
+    std::snprintf(detail_, sizeof detail_,
+                  "segment %d compartment %c %s: %.1f kPa at applied duty %+.3f (mean duty moved %+.3f) over %.2f s",
+                  valves_.segment(), valves_.compartment() == 0 ? 'A' : 'B', to_string(valves_.fault()),
+                  valves_.pressure_kpa(), valves_.duty(), valves_.duty_moved(), valves_.since_s());
+  } else if (e.implausible) {
+    failure_ = HardwareFailure::kMocapImplausible;
+    std::snprintf(detail_, sizeof detail_, "q[%d] %.3f rad from the prediction in one frame, %u such frames",
+                  e.jump_index, e.jump_rad, e.jumps);
   } else if (hold_) {
     if (!have_bad_since_) {
       have_bad_since_ = true;
       bad_since_ = now;
     } else if (std::chrono::duration<double>(now - bad_since_).count() > stale_fail_s_) {
-      failure_ = board_ok ? HardwareFailure::kMocapLost : HardwareFailure::kBoardLost;
+      failure_ = !link_ready      ? HardwareFailure::kBoardLost
+                 : !board_talking ? HardwareFailure::kBoardSilent
+                                  : HardwareFailure::kMocapLost;
+      std::snprintf(detail_, sizeof detail_, "for %.2f s (telemetry age %.3f s, estimate age %.3f s)",
+                    std::chrono::duration<double>(now - bad_since_).count(), s.telemetry_age_s, e.age_s);
     }
   } else {
     have_bad_since_ = false;

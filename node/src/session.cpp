@@ -747,7 +747,8 @@ int run_node(const NodeOptions& o) {
           diverged = true;
           divergence_reason = std::string(me) + " state or torque left the bounds at t=" + std::to_string(tk) + " s";
           if (hw && hw->failure() != HardwareFailure::kNone)
-            divergence_reason = std::string("rig: ") + to_string(hw->failure()) + " at t=" + std::to_string(tk) + " s";
+            divergence_reason = std::string("rig: ") + to_string(hw->failure()) + " at t=" + std::to_string(tk) + " s" +
+                                (*hw->failure_detail() ? std::string(": ") + hw->failure_detail() : "");
         }
       }
       if (k == steps - 1) {
@@ -932,7 +933,33 @@ int run_node(const NodeOptions& o) {
                              {"duty_frames_sent", hs.duty_frames_sent},
                              {"mocap_latency_s", hs.mocap_latency_s},
                              {"estimate_rejected_frames", hw->estimate().rejected},
-                             {"failure", to_string(hw->failure())}};
+                             {"estimate_jump_frames", hw->estimate().jumps},
+                             {"estimate_implausible", hw->estimate().implausible},
+                             {"failure", to_string(hw->failure())},
+                             {"failure_detail", hw->failure_detail()}};
+    // Every count of the serial line and the motion-capture stream, with what it counts out of.
+    const bridge::LinkStats& ls2 = hw->link_stats();
+    const bridge::LinkTelemetry& tm = hw->telemetry();
+    j["node"]["hardware"]["serial"] = {{"frames_received", ls2.frames_rx},
+                                       {"crc_errors", ls2.crc_errors},
+                                       {"framing_errors", ls2.framing_errors},
+                                       {"parse_errors", ls2.parse_errors},
+                                       {"nacks", ls2.nacks},
+                                       {"hellos", ls2.hellos},
+                                       {"unexpected_resets", ls2.unexpected_resets},
+                                       {"unplugs", ls2.unplugs},
+                                       {"write_timeouts", ls2.write_timeouts},
+                                       {"board_crc_errors", tm.board_crc_errors},
+                                       {"board_frame_errors", tm.board_frame_errors},
+                                       {"board_reset_cause", hw->hello() ? hw->hello()->reset_cause : 0}};
+    const bridge::NatNetStats& ns = hw->mocap_stats();
+    j["node"]["hardware"]["mocap"] = {{"packets", ns.packets},
+                                      {"frames", ns.frames},
+                                      {"parse_errors", ns.parse_errors},
+                                      {"frame_gaps", ns.frame_gaps},
+                                      {"rehandshakes", ns.rehandshakes},
+                                      {"version_changes", ns.version_changes},
+                                      {"stream_version", hw->mocap_version()}};
   }
   std::string output_error;  // a log folder that could not be written (disk full) is an error, never silent
   if (!o.log_dir.empty()) {

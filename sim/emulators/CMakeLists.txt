@@ -10,6 +10,7 @@ add_library(teleop_sim_emulators
   src/natnet_writer.cpp
   src/natnet_commands.cpp
   src/natnet_server.cpp
+  src/fault_schedule.cpp
 )
 add_library(teleop::sim_emulators ALIAS teleop_sim_emulators)
 target_include_directories(teleop_sim_emulators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

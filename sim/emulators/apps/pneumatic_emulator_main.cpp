@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +15,7 @@
 
 #include "common.hpp"
 #include "teleop/runtime/realtime.hpp"
+#include "teleop/sim/emulators/fault_schedule.hpp"
 #include "teleop/sim/emulators/natnet_server.hpp"
 #include "teleop/sim/emulators/pcc_rig.hpp"
 #include "teleop/sim/emulators/pneumatic_plant.hpp"
@@ -80,6 +82,20 @@ int write_step_csv(const std::string& path, AnyPlant& plant, int segments, const
   return 0;
 }
 
+// What the injected faults have done so far; the loop reads it each tick (no allocation).
+struct FaultState {
+  int stuck_channel = -1;  // valve_stuck: board channel 2 seg + compartment
+  std::uint16_t stuck_duty = 0;
+  double drop_until_s = -1;      // mocap_drop: no frames while t < this (emulator time)
+  int swap_a = -1, swap_b = -1;  // marker_swap: labelled-marker indices
+};
+
+std::int64_t realtime_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
 // The scenario follower's true stiffness k (the parameter named "k"), for the calibration hint.
 double true_stiffness(const em::PccRig& rig) {
   const auto names = rig.plant().model().param_names();
@@ -110,6 +126,9 @@ int main(int argc, char** argv) {
   double torque_play = 0.01;
   int fifo = 0;
   double csv_noise = 0.002, hold_s = 3.0;
+  std::vector<std::string> fault_texts;
+  std::string fault_clock = "host";
+  std::uint64_t fault_seed = 1;
   app.add_option("--scenario", scenario_file,
                  "drive the follower's PCC truth plant of this scenario YAML (model, params, q0, integrator,\n"
                  "plant rate); dead time and pressure lag default to its follower.actuator block")
@@ -149,9 +168,29 @@ int main(int argc, char** argv) {
   app.add_option("--step-response-csv", step_csv, "write offline step responses for teleop_calibrate and exit");
   app.add_option("--csv-noise", csv_noise, "curvature noise added to the step-response CSV [rad]");
   app.add_option("--hold-s", hold_s, "how long each step is held before sampling [s]");
+  app.add_option("--fault", fault_texts, std::string("KIND@T_S[:ARG]: ") + em::fault_help())
+      ->type_name("KIND@T_S[:ARG]");
+  app.add_option("--fault-clock", fault_clock,
+                 "what --fault times count from: host (the host's first valid frame, default) or start")
+      ->check(CLI::IsMember({"host", "start"}));
+  app.add_option("--fault-seed", fault_seed, "seed of serial_corrupt's bit flips (same seed, same flips)");
   CLI11_PARSE(app, argc, argv);
   const auto natnet_version = em::app::natnet_version_arg("teleop_pneumatic_emulator", version);
   if (!natnet_version) return em::app::kUsageExit;
+  std::vector<em::Fault> fault_list;
+  for (const auto& text : fault_texts) {
+    std::string why;
+    const auto f = em::parse_fault(text, why);
+    if (!f) {
+      std::fprintf(stderr, "teleop_pneumatic_emulator: %s\n", why.c_str());
+      return em::app::kUsageExit;
+    }
+    if (f->kind == em::FaultKind::kNatNetVersion && !natnet) {
+      std::fprintf(stderr, "teleop_pneumatic_emulator: --fault '%s': needs --natnet\n", text.c_str());
+      return em::app::kUsageExit;
+    }
+    fault_list.push_back(*f);
+  }
 
   try {
     std::optional<teleop::sim::Scenario> sc;
@@ -197,6 +236,19 @@ int main(int argc, char** argv) {
     }
     if (!step_csv.empty()) return write_step_csv(step_csv, plant, pc.segments, what, csv_noise, hold_s);
 
+    for (const auto& f : fault_list) {
+      // Checked against the rig that now exists: an index past it would inject nothing.
+      if (f.kind == em::FaultKind::kValveStuck && f.segment >= pc.segments)
+        throw std::invalid_argument("--fault valve_stuck: segment " + std::to_string(f.segment) + ", the rig has " +
+                                    std::to_string(pc.segments) + " (0.." + std::to_string(pc.segments - 1) + ")");
+      if (f.kind == em::FaultKind::kMarkerSwap && std::max(f.marker_a, f.marker_b) >= 2 * (pc.segments + 1))
+        throw std::invalid_argument("--fault marker_swap: the rig streams " + std::to_string(2 * (pc.segments + 1)) +
+                                    " labelled markers (indices 0.." + std::to_string(2 * pc.segments + 1) + ")");
+    }
+    em::FaultSchedule faults(fault_list);
+    const bool fault_from_start = fault_clock == "start";
+    FaultState fs;
+    std::array<std::uint16_t, TPU_CHANNELS> duty{};  // what the valves get: the board's outputs, unless stuck
     em::PtyBoard board(em::PtyBoardConfig{link, boot_delay_ms});
     std::optional<em::NatNetServer> server;
     if (natnet) {
@@ -237,8 +289,49 @@ int main(int argc, char** argv) {
       // lagging loop shows up here rather than as a silently slower plant.
       if (late_ms > 1.0) ++late_ticks;
       late_max_ms = std::max(late_max_ms, late_ms);
+      if (!faults.empty() && (fault_from_start || board.host_seen())) {
+        const double anchor = fault_from_start ? 0.0 : board.host_seen_ms() * 1e-3;
+        for (const em::Fault& f : faults.due(t - anchor)) {
+          switch (f.kind) {
+            case em::FaultKind::kBoardReset:
+              board.reset(static_cast<std::uint32_t>(t * 1000.0), f.reset_cause);
+              break;
+            case em::FaultKind::kValveStuck: {
+              const auto* cd = board.board().channel_duty;
+              const int a = 2 * f.segment;
+              fs.stuck_channel = f.compartment >= 0 ? a + f.compartment : (cd[a + 1] > cd[a] ? a + 1 : a);
+              fs.stuck_duty = cd[fs.stuck_channel];
+              break;
+            }
+            case em::FaultKind::kSerialCorrupt:
+              board.corrupt(f.probability, fault_seed);
+              break;
+            case em::FaultKind::kMocapDrop:
+              fs.drop_until_s = t + f.duration_s;
+              break;
+            case em::FaultKind::kMarkerSwap:
+              fs.swap_a = f.marker_a;
+              fs.swap_b = f.marker_b;
+              break;
+            case em::FaultKind::kNatNetVersion:
+              if (server) server->set_stream_version(f.version);
+              break;
+          }
+          // A rare event, not the tick's work: stdout's buffer exists already, so no allocation.
+          std::printf("fault %s fired at t=%.3f s after the %s (emulator t=%.3f s, realtime_ns %lld)",
+                      em::to_string(f.kind), t - anchor, fault_from_start ? "start" : "host's first frame", t,
+                      static_cast<long long>(realtime_ns()));
+          if (f.kind == em::FaultKind::kValveStuck)
+            std::printf(": segment %d compartment %c stuck at duty %.4f", fs.stuck_channel / 2,
+                        fs.stuck_channel % 2 ? 'b' : 'a', fs.stuck_duty * 1e-4);
+          std::printf("\n");
+          std::fflush(stdout);
+        }
+      }
+      std::copy(std::begin(board.board().channel_duty), std::end(board.board().channel_duty), duty.begin());
+      if (fs.stuck_channel >= 0) duty[static_cast<std::size_t>(fs.stuck_channel)] = fs.stuck_duty;
       const auto s0 = std::chrono::steady_clock::now();
-      plant.step(board.board().channel_duty);
+      plant.step(duty);
       const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - s0).count();
       step_sum_us += us;
       step_max_us = std::max(step_max_us, us);
@@ -252,8 +345,15 @@ int main(int argc, char** argv) {
         // estimator that no camera makes). Late frames then arrive late, as over a slow network.
         const double t_plant = static_cast<double>(ticks) * 1e-3;
         if (t_plant >= next_frame) {
-          em::planar_frame(geo, plant.curvature(), frame);
-          server->publish(frame, t0 + std::chrono::milliseconds(ticks));
+          if (t < fs.drop_until_s) {
+            server->skip_frame();
+          } else {
+            em::planar_frame(geo, plant.curvature(), frame);
+            if (fs.swap_a >= 0 && std::max(fs.swap_a, fs.swap_b) < frame.labeled_marker_count)
+              std::swap(frame.labeled_markers[static_cast<std::size_t>(fs.swap_a)].id,
+                        frame.labeled_markers[static_cast<std::size_t>(fs.swap_b)].id);
+            server->publish(frame, t0 + std::chrono::milliseconds(ticks));
+          }
           next_frame += frame_period;
         }
         server->service(now);
@@ -265,6 +365,13 @@ int main(int argc, char** argv) {
         "behind schedule (worst %.1f ms)\n",
         static_cast<unsigned long long>(ticks), ticks ? step_sum_us / static_cast<double>(ticks) : 0.0, step_max_us,
         static_cast<unsigned long long>(late_ticks), late_max_ms);
+    if (board.corruptor().armed())
+      std::printf("pneumatic emulator: serial_corrupt flipped %llu of %llu bytes (both directions)\n",
+                  static_cast<unsigned long long>(board.corruptor().bytes_flipped()),
+                  static_cast<unsigned long long>(board.corruptor().bytes_seen()));
+  } catch (const std::invalid_argument& e) {  // an option that does not fit the rig (e.g. --fault)
+    std::fprintf(stderr, "teleop_pneumatic_emulator: %s\n", e.what());
+    return em::app::kUsageExit;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "teleop_pneumatic_emulator: %s\n", e.what());
     return 1;

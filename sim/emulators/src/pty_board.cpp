@@ -6,6 +6,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -62,8 +63,29 @@ void PtyBoard::replug() {
 void PtyBoard::write_to_host(void* ctx, const std::uint8_t* bytes, std::size_t n) {
   auto* self = static_cast<PtyBoard*>(ctx);
   if (self->master_ < 0 || !self->attached_) return;  // nobody listening: bytes are lost
+  if (self->corruptor_.armed()) {
+    // Corrupt a copy (the board's frames are at most TPU_MAX_WIRE bytes): the line, not the
+    // firmware's buffer, garbles them.
+    std::uint8_t wire[TPU_MAX_WIRE];
+    const std::size_t m = std::min(n, sizeof(wire));
+    std::memcpy(wire, bytes, m);
+    self->corruptor_.apply({wire, m});
+    (void)!::write(self->master_, wire, m);
+    return;
+  }
   // A full pty buffer drops the frame, as the firmware's TX queue does.
   (void)!::write(self->master_, bytes, n);
+}
+
+void PtyBoard::reset(std::uint32_t now_ms, std::uint8_t cause) noexcept {
+  // In reset and in the bootloader every pin is an input: the valve drivers are off (vented)
+  // and the supply valve closes.
+  std::memset(board_.channel_duty, 0, sizeof(board_.channel_duty));
+  board_.supply_open = 0;
+  booted_ = false;
+  attach_ms_ = now_ms;
+  boot_cause_ = cause;
+  ++resets_;
 }
 
 void PtyBoard::inject_to_host(std::span<const std::uint8_t> bytes) {
@@ -88,13 +110,19 @@ void PtyBoard::step(std::uint32_t now_ms) {
     }
     if (now_ms - attach_ms_ < cfg_.boot_delay_ms) return;
     booted_ = true;
-    tpu_board_init(&board_, TPU_RESET_EXTERNAL, now_ms, &PtyBoard::write_to_host, this);
+    tpu_board_init(&board_, boot_cause_, now_ms, &PtyBoard::write_to_host, this);
+    boot_cause_ = TPU_RESET_EXTERNAL;
   }
   std::uint8_t buf[256];
   for (;;) {
     const ssize_t n = ::read(master_, buf, sizeof(buf));
     if (n <= 0) break;
+    corruptor_.apply({buf, static_cast<std::size_t>(n)});
     for (ssize_t i = 0; i < n; ++i) tpu_board_rx_byte(&board_, buf[i], now_ms);
+  }
+  if (!host_seen_ && board_.armed) {
+    host_seen_ = true;
+    host_seen_ms_ = now_ms;
   }
   tpu_board_poll(&board_, now_ms);
 }

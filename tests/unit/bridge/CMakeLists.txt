@@ -41,3 +41,5 @@ target_compile_definitions(test_bridge_hardware_config PRIVATE TELEOP_BRIDGE_CON
 teleop_add_gtest(test_bridge_realtime_alloc SOURCES test_realtime_alloc.cpp
   LIBS teleop::bridge teleop::sim_emulators teleop::test_alloc)
 target_include_directories(test_bridge_realtime_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The host's side of the hardware-path faults (docs/faults.md): stuck valve, marker swap, NatNet version change.
+teleop_add_gtest(test_bridge_rig_faults SOURCES test_rig_faults.cpp LIBS teleop::bridge teleop::sim_emulators)

@@ -4,3 +4,9 @@ teleop_add_gtest(test_sim_emulators_rig
   LIBS teleop::sim_emulators teleop::test_alloc
   TIMEOUT 60)
 target_compile_definitions(test_sim_emulators_rig PRIVATE TELEOP_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim/scenarios")
+
+# The pneumatic emulator's fault injection (--fault): parser, schedule, serial bit flipper.
+teleop_add_gtest(test_sim_emulators_faults
+  SOURCES test_fault_schedule.cpp
+  LIBS teleop::sim_emulators teleop::test_alloc
+  TIMEOUT 30)

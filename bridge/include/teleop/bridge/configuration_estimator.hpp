@@ -50,6 +50,11 @@ struct EstimatorTiming {
   double alpha{0.5};     // alpha-beta position gain
   double beta{0.1};      // alpha-beta velocity gain (x dt)
   double max_dt_s{0.1};  // a longer gap restarts the velocity estimate
+  // Plausibility gate (0 = off): a measurement further than this from the tracker's prediction
+  // (per coordinate; spatial bend angles: theta only, phi is undefined near straight) is no
+  // motion the arm can make between two frames (a relabelled or swapped marker). Such frames are
+  // rejected; if they go on for hold_s the estimate is latched implausible (stale for good).
+  double max_jump_rad{0};
 };
 
 enum class EstimateStatus : std::uint8_t { kNone, kFresh, kHeld, kStale };
@@ -60,7 +65,11 @@ struct ConfigurationEstimate {
   EstimateStatus status{EstimateStatus::kNone};
   double stamp_s{0};          // exposure time of the last fresh measurement
   double age_s{0};            // now - stamp_s
-  std::uint32_t rejected{0};  // frames whose markers failed the geometry check
+  std::uint32_t rejected{0};  // frames whose markers failed the geometry check (or the jump gate)
+  std::uint32_t jumps{0};     // of those, frames the plausibility gate rejected
+  bool implausible{false};    // latched: jumps went on for hold_s (markers relabelled?); status stays stale
+  int jump_index{-1};         // coordinate of q of the latest jump
+  double jump_rad{0};         // its distance from the prediction
 };
 
 // Geometry, exposed for tests: q_i from a (lateral at start), b (backbone at start), c
@@ -104,6 +113,8 @@ class ConfigurationEstimator {
   bool have_{false};
   bool have_two_{false};
   bool last_frame_ok_{false};
+  bool jump_streak_{false};  // every frame since jump_since_ failed the gate
+  double jump_since_{0};
 };
 
 }  // namespace teleop::bridge

@@ -46,6 +46,11 @@ struct NatNetStats {
   std::uint32_t frame_gaps{0};                 // frame-number jumps (dropped frames upstream)
   std::uint32_t model_definitions_ignored{0};  // MODELDEF arriving in poll(): parsed only in connect()
   std::int32_t bitstream_response{0};          // the code for our "Bitstream" request: 0 switched, -1 unrecognized
+  // Re-handshakes: kRehandshakeAfter frames in a row that do not parse in the stream version
+  // (Motive's streaming settings changed under us: it tells no client) make the client ask for
+  // SERVERINFO again and take the version it names. version_changes: those that named another.
+  std::uint32_t rehandshakes{0};
+  std::uint32_t version_changes{0};
   natnet::ParseError last_error{natnet::ParseError::kOk};
 };
 
@@ -60,6 +65,8 @@ struct StampedFrame {
 
 class NatNetClient {
  public:
+  static constexpr std::uint32_t kRehandshakeAfter = 3;  // 25 ms of a 120 Hz stream
+
   explicit NatNetClient(NatNetConfig cfg);
   ~NatNetClient();
   NatNetClient(const NatNetClient&) = delete;
@@ -113,6 +120,8 @@ class NatNetClient {
   bool sent_connect_{false};
   std::int32_t last_frame_number_{0};
   bool have_frame_{false};
+  std::uint32_t frame_errors_in_row_{0};
+  natnet::Version before_rehandshake_{};
   natnet::FrameOfData scratch_{};  // parsed here, copied out only when whole
   alignas(8) std::uint8_t buf_[65536];
 };

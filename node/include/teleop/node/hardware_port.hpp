@@ -5,9 +5,11 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "teleop/bridge/hardware_plant.hpp"
+#include "teleop/bridge/valve_check.hpp"
 #include "teleop/node/robot_port.hpp"
 
 namespace teleop::node {
@@ -17,10 +19,27 @@ struct HardwarePortOptions {
   std::string serial;         // empty: the config's serial.device
   std::string natnet;         // ADDR or ADDR:PORT; empty: the config's natnet.server
   double stale_fail_s = 1.0;  // motion capture stale (or the board not ready) this long ends the session
+  // No TELEMETRY (the board sends it every 10 ms) for longer than this: the board is not
+  // listening (rebooting, hung, a dead line), so the node holds as for a board that is not ready.
+  // 0.2 s, as the estimator's hold_s: this host stalls ~100 ms at a time (docs/hil.md).
+  double board_silent_s = 0.2;
+  // The estimator's plausibility gate (EstimatorTiming::max_jump_rad; 0 = off): a curvature that
+  // moves more than this from the prediction between two frames is rejected; a run of them for
+  // hold_s ends the session (markers relabelled). A 120 Hz frame at the rig's fastest motion
+  // moves < 0.1 rad; swapping a cluster's two markers moves the segment's estimate ~0.47 rad.
+  double mocap_max_jump_rad = 0.3;
 };
 
 // Why the rig cannot drive the session any more (kNone while it can).
-enum class HardwareFailure { kNone, kBoardFault, kBoardLost, kMocapLost };
+enum class HardwareFailure {
+  kNone,
+  kBoardFault,        // the board latched a fault (fault bits in telemetry)
+  kBoardLost,         // the link is not ready (unplugged, reconnecting, configuring) for stale_fail_s
+  kBoardSilent,       // the link is up but no telemetry for board_silent_s, for stale_fail_s
+  kMocapLost,         // the estimate stale for stale_fail_s
+  kMocapImplausible,  // the estimator latched implausible jumps (markers relabelled)
+  kValveStuck,        // bridge::ValveCheck: a compartment's pressure contradicts its valve's duty
+};
 [[nodiscard]] const char* to_string(HardwareFailure f) noexcept;
 
 class HardwarePort final : public RobotPort {
@@ -51,6 +70,14 @@ class HardwarePort final : public RobotPort {
   // Torques are zeroed (the valves vent: a soft arm's safe state) meanwhile.
   [[nodiscard]] bool hold_requested() const noexcept { return hold_; }
   [[nodiscard]] HardwareFailure failure() const noexcept { return failure_; }
+  // What failure() saw, with numbers ("" while none): which valve and its pressure, which
+  // coordinate jumped by how much, the fault bits.
+  [[nodiscard]] const char* failure_detail() const noexcept { return detail_; }
+  [[nodiscard]] const bridge::LinkStats& link_stats() const noexcept { return plant_->link().stats(); }
+  [[nodiscard]] const bridge::LinkTelemetry& telemetry() const noexcept { return plant_->link().telemetry(); }
+  [[nodiscard]] const bridge::NatNetStats& mocap_stats() const noexcept { return plant_->mocap().stats(); }
+  [[nodiscard]] const std::optional<tpu_hello>& hello() const noexcept { return plant_->link().hello(); }
+  [[nodiscard]] std::string mocap_version() const { return bridge::natnet::to_text(plant_->mocap().stream_version()); }
   [[nodiscard]] const bridge::HardwareStatus& status() const noexcept { return plant_->status(); }
   [[nodiscard]] const bridge::ConfigurationEstimate& estimate() const noexcept { return plant_->state(); }
 
@@ -58,6 +85,7 @@ class HardwarePort final : public RobotPort {
   const model::Model& model_;
   int n_;
   double stale_fail_s_;
+  double board_silent_s_;
   std::unique_ptr<bridge::HardwarePlant> plant_;
   model::Data data_;
   model::VecQ q_, qdot_, tau_;
@@ -67,6 +95,9 @@ class HardwarePort final : public RobotPort {
   HardwareFailure failure_ = HardwareFailure::kNone;
   bool have_bad_since_ = false;
   bridge::Clock::time_point bad_since_{};
+  bridge::ValveCheck valves_;
+  bridge::Clock::time_point last_telemetry_{};
+  char detail_[192] = "";
 };
 
 }  // namespace teleop::node

@@ -48,6 +48,15 @@ class NatNetServer {
   void service(std::chrono::steady_clock::time_point now);
   // Queues truth captured at `exposure` (host clock) for sending after the latency.
   void publish(const bridge::natnet::FrameOfData& truth, std::chrono::steady_clock::time_point exposure);
+  // A camera frame that is not streamed (fault injection: frames dropped for a while). Its
+  // number is used up, as Motive's are, so a client sees the gap.
+  void skip_frame() noexcept {
+    ++frame_number_;
+    ++frames_dropped_;
+  }
+  // Fault injection: the stream (and SERVERINFO) switches to `v` now, as Motive after a change
+  // of its streaming settings; no client is told. `v` must be supported.
+  void set_stream_version(bridge::natnet::Version v) noexcept { stream_ = v; }
 
   [[nodiscard]] std::size_t clients() const noexcept { return clients_.size(); }
   [[nodiscard]] std::uint32_t frames_sent() const noexcept { return frames_sent_; }

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "board.h"
+#include "teleop/sim/emulators/fault_schedule.hpp"
 
 namespace teleop::sim::emulators {
 
@@ -38,6 +39,18 @@ class PtyBoard {
   // Bytes straight to the host, bypassing the board (line noise for tests).
   void inject_to_host(std::span<const std::uint8_t> bytes);
 
+  // Fault injection (fault_schedule.hpp). A reboot of the firmware at now_ms without the host
+  // reopening the port (watchdog, brown-out, reset button): the outputs drop at once (valves
+  // de-energised), the board is silent and drops what it receives for the boot delay, then
+  // starts from scratch and says HELLO with `cause` (TPU_RESET_*).
+  void reset(std::uint32_t now_ms, std::uint8_t cause) noexcept;
+  // From now on each byte in either direction has one bit flipped with probability p (seeded).
+  void corrupt(double probability, std::uint64_t seed) noexcept { corruptor_.arm(probability, seed); }
+  [[nodiscard]] const ByteCorruptor& corruptor() const noexcept { return corruptor_; }
+  // The board's clock (ms) at the first valid frame from the host since start, if any.
+  [[nodiscard]] bool host_seen() const noexcept { return host_seen_; }
+  [[nodiscard]] std::uint32_t host_seen_ms() const noexcept { return host_seen_ms_; }
+
   [[nodiscard]] tpu_board& board() noexcept { return board_; }
   [[nodiscard]] bool host_attached() const noexcept { return attached_; }
   [[nodiscard]] bool booted() const noexcept { return booted_; }
@@ -55,6 +68,10 @@ class PtyBoard {
   bool booted_{false};
   std::uint32_t attach_ms_{0};
   std::uint32_t resets_{0};
+  std::uint8_t boot_cause_{TPU_RESET_EXTERNAL};  // what the next boot reports: DTR unless reset() said otherwise
+  ByteCorruptor corruptor_;
+  bool host_seen_{false};
+  std::uint32_t host_seen_ms_{0};
 };
 
 }  // namespace teleop::sim::emulators
