@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "hil_support.hpp"
 #include "proc.hpp"
 
 namespace {
@@ -22,9 +23,6 @@ using teleop::test::slurp;
 
 const std::string kLeader = TELEOP_LEADER_EXE;
 const std::string kFollower = TELEOP_FOLLOWER_EXE;
-const std::string kEmulator = TELEOP_PNEUMATIC_EMULATOR;
-const std::string kRoot = TELEOP_SOURCE_DIR;
-const std::string kScenario = kRoot + "/sim/scenarios/planar_rtsbt_rig.yaml";  // the rig's scenario (docs/hil.md)
 const std::string kDuration = "10";  // the operator's first move (target [0, 0.3] from 5 s) and 5 s of it
 constexpr int kRows = 1000;          // 10 s of log rows at the scenario's 100 Hz
 // Stated tolerance (docs/hil.md), hardware run against the sim run of the same session, with
@@ -35,36 +33,10 @@ constexpr int kRows = 1000;          // 10 s of log rows at the scenario's 100 H
 constexpr double kSyncRmsTol = 0.003;  // |rms sync error (hw) - rms sync error (sim)| [m]; seen <= 1.1 mm
 constexpr double kTipRmsTol = 0.012;   // rms over t of |X_s,hw(t) - X_s,sim(t)| [m]; seen 4.1-9.5 mm
 constexpr double kTipMaxTol = 0.030;   // max over t of the same [m]; seen 9-19 mm
-// SCHED_FIFO for both nodes and the emulator (best effort: without the capability they run
-// normally and say so). A starved emulator stalls the board's clock, and its 200 ms host-silence
-// watchdog then latches a fault: a loaded 2-core host, not the code, would fail the test.
-const std::string kNodeFifo = "80";
-const std::string kEmulatorFifo = "70";
 
 std::vector<std::string> node(const std::string& exe, int domain, const std::string& log,
                               std::vector<std::string> extra = {}) {
-  std::vector<std::string> a{exe,
-                             "--config",
-                             kScenario,
-                             "--dds",
-                             "cyclonedds",
-                             "--domain",
-                             std::to_string(domain),
-                             "--log",
-                             log,
-                             "--duration",
-                             kDuration,
-                             "--no-plots",
-                             "--peer-timeout",
-                             "30",
-                             "--hold-timeout",
-                             "1",
-                             "--late-margin",
-                             "1",
-                             "--fifo",
-                             kNodeFifo};
-  a.insert(a.end(), extra.begin(), extra.end());
-  return a;
+  return teleop::test::hil::node_args(exe, domain, log, kDuration, extra);
 }
 
 struct Row {
@@ -119,27 +91,8 @@ Session run_session(const std::string& dir, int domain, const std::vector<std::s
   return r;
 }
 
-// The emulated rig as docs/hil.md runs it: the scenario's PCC plant behind the valves (dead time
-// and pressure lag from its follower.actuator), 120 Hz motion capture with 0.1 mm marker noise.
 std::vector<std::string> emulator(const std::string& link, std::uint16_t port) {
-  return {kEmulator,
-          "--scenario",
-          kScenario,
-          "--link",
-          link,
-          "--boot-delay-ms",
-          "200",
-          "--natnet",
-          "--natnet-port",
-          std::to_string(port),
-          "--rate",
-          "120",
-          "--noise",
-          "0.0001",
-          "--duration-s",
-          "60",
-          "--fifo",
-          kEmulatorFifo};
+  return teleop::test::hil::emulator_args(link, port, 60);
 }
 
 TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance) {

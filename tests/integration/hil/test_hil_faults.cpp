@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <regex>
 
+#include "hil_support.hpp"
 #include "proc.hpp"
 
 namespace {
@@ -23,40 +24,14 @@ using teleop::test::slurp;
 
 const std::string kLeader = TELEOP_LEADER_EXE;
 const std::string kFollower = TELEOP_FOLLOWER_EXE;
-const std::string kEmulator = TELEOP_PNEUMATIC_EMULATOR;
-const std::string kRoot = TELEOP_SOURCE_DIR;
-const std::string kScenario = kRoot + "/sim/scenarios/planar_rtsbt_rig.yaml";
 // Faults are timed from the host's first valid frame (the follower's CONFIGURE, ~0.2 s after it
 // starts); the DDS handshake and the 1.1 s pre-roll take another 2-4 s, so a fault at 5 s lands
 // 1-3 s into the session, in its free phase, and 8 s of session leave room for what follows.
 constexpr double kDuration = 8;
-const std::string kNodeFifo = "80";  // as test_hil.cpp: a starved emulator trips the board's watchdog
-const std::string kEmulatorFifo = "70";
 
 std::vector<std::string> node(const std::string& exe, int domain, const std::string& log, double duration,
                               std::vector<std::string> extra = {}) {
-  std::vector<std::string> a{exe,
-                             "--config",
-                             kScenario,
-                             "--dds",
-                             "cyclonedds",
-                             "--domain",
-                             std::to_string(domain),
-                             "--log",
-                             log,
-                             "--duration",
-                             std::to_string(duration),
-                             "--no-plots",
-                             "--peer-timeout",
-                             "30",
-                             "--hold-timeout",
-                             "1",
-                             "--late-margin",
-                             "1",
-                             "--fifo",
-                             kNodeFifo};
-  a.insert(a.end(), extra.begin(), extra.end());
-  return a;
+  return teleop::test::hil::node_args(exe, domain, log, std::to_string(duration), extra);
 }
 
 struct FaultRun {
@@ -93,24 +68,7 @@ FaultRun run(const std::string& name, int domain, const std::vector<std::string>
   const std::string dir = teleop::test::fresh_dir("hil-fault-" + name);
   const std::string link = dir + "/pneumatic";
   const auto port = static_cast<std::uint16_t>(21000 + (::getpid() * 7 + domain * 13) % 9000);
-  std::vector<std::string> emu{kEmulator,
-                               "--scenario",
-                               kScenario,
-                               "--link",
-                               link,
-                               "--boot-delay-ms",
-                               std::to_string(boot_ms),
-                               "--natnet",
-                               "--natnet-port",
-                               std::to_string(port),
-                               "--rate",
-                               "120",
-                               "--noise",
-                               "0.0001",
-                               "--duration-s",
-                               "40",
-                               "--fifo",
-                               kEmulatorFifo};
+  std::vector<std::string> emu = teleop::test::hil::emulator_args(link, port, 40, boot_ms);
   for (const auto& f : faults) emu.insert(emu.end(), {"--fault", f});
   Proc e(emu, dir + "/emu.log");
   for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i)
