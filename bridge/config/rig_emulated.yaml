@@ -27,4 +27,8 @@ estimator:
   hold_s: 0.2
   alpha: 0.5
   beta: 0.1
+  # A curvature further than this from the tracker's prediction in one frame is no motion the arm
+  # can make (a relabelled or swapped marker): rejected, and after hold_s of them the session ends
+  # (docs/faults.md, "The hardware path"). 0 turns the gate off; 0.3 rad is the default.
+  max_jump_rad: 0.3
 command_rate_hz: 100

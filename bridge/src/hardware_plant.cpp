@@ -118,7 +118,7 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
   if (!e || !e.IsMap()) c.fail("estimator", "missing or not a map");
   c.keys(e, "estimator",
          {"kind", "clusters", "lateral_side", "rigid_bodies", "rigid_body_names", "alignment", "chart", "hold_s",
-          "alpha", "beta"});
+          "alpha", "beta", "max_jump_rad"});
   const std::string kind = c.need<std::string>(e, "kind", "estimator.kind");
   if (kind == "planar") {
     PlanarEstimatorConfig p;
@@ -204,6 +204,11 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
   if (!(h.timing.hold_s >= 0)) c.fail("estimator.hold_s", "must be >= 0");
   if (!(h.timing.alpha > 0 && h.timing.alpha <= 1)) c.fail("estimator.alpha", "must be in (0, 1]");
   if (!(h.timing.beta > 0 && h.timing.beta < 2)) c.fail("estimator.beta", "must be in (0, 2)");
+  // The plausibility gate (EstimatorTiming::max_jump_rad): on by default for a rig. A frame of the
+  // rig's fastest motion at 120 Hz moves < 0.1 rad; a swapped marker pair moves a segment ~0.47 rad.
+  h.timing.max_jump_rad = c.get<double>(e, "max_jump_rad", "estimator.max_jump_rad", 0.3);
+  if (!(h.timing.max_jump_rad >= 0 && h.timing.max_jump_rad <= 10))
+    c.fail("estimator.max_jump_rad", "must be in [0, 10] rad (0 turns the gate off)");
   h.command_rate_hz = c.get<double>(root, "command_rate_hz", "command_rate_hz", 100.0);
   if (!(h.command_rate_hz > 0 && h.command_rate_hz <= 1000)) c.fail("command_rate_hz", "must be in (0, 1000]");
   h.serial.board.segments = static_cast<std::uint8_t>(h.calibration.segments.size());

@@ -31,7 +31,6 @@ namespace {
 
 bridge::HardwarePlantConfig load(const HardwarePortOptions& opt) {
   bridge::HardwarePlantConfig cfg = bridge::load_hardware_config(opt.config_file);
-  cfg.timing.max_jump_rad = opt.mocap_max_jump_rad;
   if (!opt.serial.empty()) cfg.serial.device = opt.serial;
   if (!opt.natnet.empty()) {  // ADDR or ADDR:PORT (the command port; Motive's is 1510)
     const auto colon = opt.natnet.rfind(':');

@@ -47,6 +47,28 @@ TEST(HardwareConfig, ShippedEmulatorConfigLoads) {
   EXPECT_EQ(h.calibration.segments.size(), 3u);
   ASSERT_TRUE(std::holds_alternative<tb::PlanarEstimatorConfig>(h.estimator));
   EXPECT_EQ(std::get<tb::PlanarEstimatorConfig>(h.estimator).clusters[3].lateral_marker, 65544);
+  EXPECT_EQ(h.timing.max_jump_rad, 0.3);  // the rig's plausibility gate is on
+}
+
+// The gate's threshold is the rig config's: absent means the default (on), 0 turns it off, and a
+// negative or absurd one is refused naming the field.
+TEST(HardwareConfig, PlausibilityGateComesFromTheConfigAndIsChecked) {
+  auto p = config_with("  max_jump_rad: 0.3\n", "");
+  {
+    std::ifstream in(p);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_EQ(text.find("max_jump_rad:"), std::string::npos) << "the field was removed";
+  }
+  EXPECT_EQ(tb::load_hardware_config(p).timing.max_jump_rad, 0.3);
+  std::filesystem::remove(p);
+  p = config_with("max_jump_rad: 0.3", "max_jump_rad: 0");
+  EXPECT_EQ(tb::load_hardware_config(p).timing.max_jump_rad, 0.0);
+  std::filesystem::remove(p);
+  for (const char* v : {"-0.1", "11", ".nan"}) {
+    p = config_with("max_jump_rad: 0.3", std::string("max_jump_rad: ") + v);
+    const std::string e = error_of(p);
+    EXPECT_NE(e.find("estimator.max_jump_rad: must be in [0, 10] rad"), std::string::npos) << v << ": " << e;
+  }
 }
 
 TEST(HardwareConfig, ErrorsNameFileAndField) {

@@ -23,11 +23,6 @@ struct HardwarePortOptions {
   // listening (rebooting, hung, a dead line), so the node holds as for a board that is not ready.
   // 0.2 s, as the estimator's hold_s: this host stalls ~100 ms at a time (docs/hil.md).
   double board_silent_s = 0.2;
-  // The estimator's plausibility gate (EstimatorTiming::max_jump_rad; 0 = off): a curvature that
-  // moves more than this from the prediction between two frames is rejected; a run of them for
-  // hold_s ends the session (markers relabelled). A 120 Hz frame at the rig's fastest motion
-  // moves < 0.1 rad; swapping a cluster's two markers moves the segment's estimate ~0.47 rad.
-  double mocap_max_jump_rad = 0.3;
 };
 
 // Why the rig cannot drive the session any more (kNone while it can).
