@@ -53,6 +53,10 @@ TEST(BrowserReader, TakesValidCommandsIntoTheSlotAndCountsEachRejectByReason) {
   tp::Participant part(po);
   auto writer = part.make_writer<tp::OperatorCommand>(tp::topics::kOperatorCommand, link.qos);
   ASSERT_TRUE(writer.wait_for_match(std::chrono::seconds(20)));
+  // And the reader's side: discovery completes on each side separately (once, in a suite run on a
+  // loaded machine, the first command sent after the writer matched was not seen in 10 s).
+  for (int i = 0; i < 4000 && reader.matched() < 1; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_GE(reader.matched(), 1);
   std::uint64_t seq = 0;
   auto send = [&](auto&& edit) {
     tp::OperatorCommand c;
