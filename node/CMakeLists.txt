@@ -3,14 +3,20 @@
 add_library(teleop_node STATIC
   src/clock_sync.cpp
   src/compat.cpp
+  src/configure.cpp
   src/gate.cpp
+  src/handshake.cpp
   src/hardware_port.cpp
+  src/node_summary.cpp
   src/options.cpp
+  src/peer_link.cpp
   src/playout.cpp
+  src/recorder.cpp
   src/robot_port.cpp
   src/session.cpp
   src/stream.cpp
-  src/supervision.cpp)
+  src/supervision.cpp
+  src/tick_loop.cpp)
 add_library(teleop::node ALIAS teleop_node)
 target_include_directories(teleop_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(teleop_node

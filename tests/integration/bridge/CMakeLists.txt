@@ -4,10 +4,10 @@ if(NOT TARGET teleop_sim_emulators)
 endif()
 
 teleop_add_gtest(test_bridge_natnet_client SOURCES test_natnet_client.cpp
-  LIBS teleop::bridge teleop::sim_emulators LABELS integration TIMEOUT 60)
+  LIBS teleop::bridge teleop::sim_emulators teleop::test_support LABELS integration TIMEOUT 60)
 
 teleop_add_gtest(test_bridge_rig_emulator SOURCES test_rig_emulator.cpp
-  LIBS teleop::bridge teleop::sim_emulators LABELS integration TIMEOUT 90)
+  LIBS teleop::bridge teleop::sim_emulators teleop::test_support LABELS integration TIMEOUT 90)
 target_compile_definitions(test_bridge_rig_emulator PRIVATE
   TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>"
   TELEOP_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
@@ -31,7 +31,7 @@ set_tests_properties(BridgeCalibrationWorkflow.CalibrateRejectsMalformedCsv PROP
 file(MAKE_DIRECTORY ${_dir})
 
 teleop_add_gtest(test_bridge_natnet_emulator_process SOURCES test_natnet_emulator_process.cpp
-  LIBS teleop::bridge LABELS integration TIMEOUT 60)
+  LIBS teleop::bridge teleop::test_support LABELS integration TIMEOUT 60)
 target_compile_definitions(test_bridge_natnet_emulator_process PRIVATE
   TELEOP_NATNET_EMULATOR="$<TARGET_FILE:teleop_natnet_emulator>")
 add_dependencies(test_bridge_natnet_emulator_process teleop_natnet_emulator)

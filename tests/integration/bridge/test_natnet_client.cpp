@@ -11,6 +11,7 @@
 #include "teleop/bridge/natnet_client.hpp"
 #include "teleop/sim/emulators/natnet_server.hpp"
 #include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/testing/free_port.hpp"
 
 namespace tb = teleop::bridge;
 namespace em = teleop::sim::emulators;
@@ -137,7 +138,7 @@ TEST(NatNetClient, DropoutsShowAsFrameGaps) {
 TEST(NatNetClient, MulticastJoinReceivesFrames) {
   auto sc = server_config({4, 1, 0, 0});
   sc.multicast = true;
-  sc.data_port = static_cast<std::uint16_t>(30000 + ::getpid() % 20000);
+  sc.data_port = teleop::testing::free_udp_port();
   sc.multicast_group = "239.255.42.99";
   em::NatNetServer server(sc);
   tb::NatNetConfig cc;

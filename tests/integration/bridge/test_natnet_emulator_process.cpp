@@ -13,6 +13,7 @@
 
 #include "teleop/bridge/configuration_estimator.hpp"
 #include "teleop/bridge/natnet_client.hpp"
+#include "teleop/testing/free_port.hpp"
 
 extern char** environ;
 
@@ -20,7 +21,7 @@ namespace tb = teleop::bridge;
 using namespace std::chrono_literals;
 
 TEST(NatNetEmulatorProcess, SpatialScriptIsRecoveredFromRigidBodies) {
-  const auto port = std::to_string(21000 + ::getpid() % 9000);
+  const auto port = std::to_string(teleop::testing::free_udp_port());
   std::vector<std::string> args = {TELEOP_NATNET_EMULATOR,
                                    "--mode",
                                    "spatial",

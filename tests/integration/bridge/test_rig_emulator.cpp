@@ -20,6 +20,7 @@
 #include "teleop/bridge/pneumatic_link.hpp"
 #include "teleop/bridge/torque_map.hpp"
 #include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/testing/free_port.hpp"
 
 extern char** environ;
 
@@ -53,7 +54,7 @@ class EmulatorProcess {
 
 struct Rig {
   std::string link = (std::filesystem::temp_directory_path() / ("teleop_rig_" + std::to_string(::getpid()))).string();
-  std::uint16_t port = static_cast<std::uint16_t>(20000 + ::getpid() % 10000);
+  std::uint16_t port = teleop::testing::free_udp_port();
   EmulatorProcess emulator{{"--link", link, "--segments", "2", "--boot-delay-ms", "200", "--natnet", "--natnet-port",
                             std::to_string(port), "--rate", "120", "--noise", "0.0001", "--duration-s", "30"}};
   tb::PneumaticLink link_{[this] {
@@ -173,7 +174,7 @@ TEST(RigEmulator, HardwarePlantFromConfigFileHoldsTorqueOverStiffness) {
   // calibration, tau = k q* should settle near q* (open loop: within the hysteresis and fit).
   const std::string link =
       (std::filesystem::temp_directory_path() / ("teleop_hw_" + std::to_string(::getpid()))).string();
-  const auto port = static_cast<std::uint16_t>(20000 + ::getpid() % 10000);
+  const auto port = teleop::testing::free_udp_port();
   EmulatorProcess emulator({"--link", link, "--boot-delay-ms", "200", "--natnet", "--natnet-port", std::to_string(port),
                             "--duration-s", "30"});
   ASSERT_TRUE(emulator.running());

@@ -2,7 +2,7 @@
 # NatNet), driven by teleop_leader over DDS, compared with the same session on --plant sim.
 teleop_add_gtest(test_hil_follower
   SOURCES test_hil.cpp
-  LIBS nlohmann_json::nlohmann_json
+  LIBS nlohmann_json::nlohmann_json teleop::test_support
   LABELS integration
   TIMEOUT 90)
 target_include_directories(test_hil_follower PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration/node)  # proc.hpp
@@ -31,7 +31,7 @@ target_compile_definitions(test_hil_hardware_port PRIVATE
 # teleop_pneumatic_emulator --fault, the follower's outcome and time to safe state asserted.
 teleop_add_gtest(test_hil_faults
   SOURCES test_hil_faults.cpp
-  LIBS nlohmann_json::nlohmann_json
+  LIBS nlohmann_json::nlohmann_json teleop::test_support
   LABELS integration
   TIMEOUT 90)
 target_include_directories(test_hil_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/integration/node)  # proc.hpp

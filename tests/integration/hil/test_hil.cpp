@@ -13,6 +13,7 @@
 
 #include "hil_support.hpp"
 #include "proc.hpp"
+#include "teleop/testing/free_port.hpp"
 
 namespace {
 
@@ -101,7 +102,7 @@ TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance
   ASSERT_EQ(sim.follower_rc, 0) << slurp(dir + "/sim/f.log");
 
   const std::string link = dir + "/pneumatic";
-  const auto port = static_cast<std::uint16_t>(20000 + ::getpid() % 10000);
+  const auto port = teleop::testing::free_udp_port();
   Proc emu(emulator(link, port), dir + "/emu.log");
   for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -166,7 +167,7 @@ TEST(HardwareInTheLoop, RigTracksAsTheSimulatedPlantDoesWithinTheStatedTolerance
 TEST(HardwareInTheLoop, RigLostMidSessionHoldsThenEndsWithExitCode7NamingTheCause) {
   const std::string dir = teleop::test::fresh_dir("hil-lost");
   const std::string link = dir + "/pneumatic";
-  const auto port = static_cast<std::uint16_t>(20000 + (::getpid() + 5000) % 10000);
+  const auto port = teleop::testing::free_udp_port();
   Proc emu(emulator(link, port), dir + "/emu.log");
   for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -14,6 +14,7 @@
 
 #include "hil_support.hpp"
 #include "proc.hpp"
+#include "teleop/testing/free_port.hpp"
 
 namespace {
 
@@ -67,7 +68,7 @@ FaultRun run(const std::string& name, int domain, const std::vector<std::string>
   r.duration = duration;
   const std::string dir = teleop::test::fresh_dir("hil-fault-" + name);
   const std::string link = dir + "/pneumatic";
-  const auto port = static_cast<std::uint16_t>(21000 + (::getpid() * 7 + domain * 13) % 9000);
+  const auto port = teleop::testing::free_udp_port();
   std::vector<std::string> emu = teleop::test::hil::emulator_args(link, port, 40, boot_ms);
   for (const auto& f : faults) emu.insert(emu.end(), {"--fault", f});
   Proc e(emu, dir + "/emu.log");
@@ -148,9 +149,10 @@ TEST(HardwareInTheLoopFaults, ValveStuckIsSeenInTheBoardsPressuresAndEndsTheSess
   EXPECT_EQ(r.follower_rc, 7) << r.dump();
   EXPECT_NE(r.follower_log.find("rig: pneumatic valve stuck"), std::string::npos) << r.dump();
   EXPECT_NE(r.follower_log.find("segment 0 compartment B stuck"), std::string::npos) << r.dump();
-  // Not before the command moved (the pull at 5 s), and within the check's 2 s of windows after
-  // the law's demand has grown by 0.01 duty (1.5-3 s into the pull in the runs of docs/faults.md).
-  EXPECT_GT(r.fault_t + r.failure_after(), 5.0) << r.dump();
+  // Not before the valve stuck, and within the check's 2 s of windows after the law's demand has
+  // grown by 0.01 duty: 1.5-3 s into the pull at 5 s in 12 of 13 runs (docs/faults.md); in one the
+  // law's own drift before the pull moved it that far, and the stuck valve was named at +0.58 s.
+  EXPECT_GT(r.failure_after(), 0.0) << r.dump();
   EXPECT_LT(r.fault_t + r.failure_after(), 9.5) << r.dump();
 }
 

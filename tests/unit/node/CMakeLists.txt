@@ -8,3 +8,8 @@ teleop_add_gtest(test_node_supervision
 target_compile_definitions(test_node_supervision PRIVATE TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_definitions(test_node_unit PRIVATE
   TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TELEOP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+# The run stage (TickLoop) against a fake peer link: no DDS, no processes.
+teleop_add_gtest(test_node_tick_loop
+  SOURCES test_tick_loop.cpp
+  LIBS teleop::node teleop::test_alloc)
+target_compile_definitions(test_node_tick_loop PRIVATE TELEOP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
