@@ -15,6 +15,7 @@ add_library(teleop_sim STATIC
   src/plant.cpp
   src/plots.cpp
   src/runner.cpp
+  src/simulated_arm.cpp
   src/scenario.cpp
   src/summary.cpp
 )

@@ -83,8 +83,8 @@ void Recorder::note_own(std::int64_t g, const RobotPort& robot, const control::L
   h.rec.q = robot.q();
   h.rec.qdot = robot.qdot();
   h.rec.tau = tau;
-  h.rec.X = robot.X();
-  h.rec.Xdot = robot.Xdot();
+  h.rec.X = robot.true_X();  // as teleop_sim records it: the truth, not what a faulty sensor reports
+  h.rec.Xdot = robot.true_Xdot();
   h.rec.e = lo.e;
   h.rec.force = robot.force();
   h.rec.robust_inside = lo.robust_layer.inside;

@@ -2,11 +2,9 @@
 
 #include <stdexcept>
 
-#include "teleop/sim/actuator.hpp"
 #include "teleop/sim/environment.hpp"
-#include "teleop/sim/model_factory.hpp"
 #include "teleop/sim/operator.hpp"
-#include "teleop/sim/plant.hpp"
+#include "teleop/sim/simulated_arm.hpp"
 
 namespace teleop::node {
 
@@ -15,91 +13,59 @@ using model::VecX;
 
 namespace {
 
-VecQ to_vecq(const std::vector<double>& v, Eigen::Index n) {
-  VecQ q = VecQ::Zero(n);
-  for (std::size_t i = 0; i < v.size() && static_cast<Eigen::Index>(i) < n; ++i) q[static_cast<Eigen::Index>(i)] = v[i];
-  return q;
-}
-
-// A truth plant at the scenario's plant rate with the actuator between command and plant,
-// exactly as sim's runner steps it (same sub-steps, same tip forces).
+// A side's simulated arm (sim::SimulatedArm: teleop_sim's own plant, actuator, FEM mapping and
+// sensor fault) at the scenario's plant rate, with the tip force of its side: the operator's
+// (leader) or the walls' and the disturbance (follower), evaluated on the true tip as teleop_sim does.
 class SimulatedRobot final : public RobotPort {
  public:
   enum class Kind { leader, follower };
-  SimulatedRobot(Kind kind, std::unique_ptr<sim::Plant> plant, std::unique_ptr<sim::Actuator> act,
-                 std::unique_ptr<sim::TipForce> tip, const sim::Scenario& sc, input::DeviceOperator* device = nullptr)
-      : kind_(kind),
-        plant_(std::move(plant)),
-        act_(std::move(act)),
-        tip_(std::move(tip)),
-        walls_(sc.walls),
-        device_(device) {
+  SimulatedRobot(Kind kind, sim::SimulatedArm arm, std::unique_ptr<sim::TipForce> tip, const sim::Scenario& sc,
+                 input::DeviceOperator* device = nullptr)
+      : kind_(kind), arm_(std::move(arm)), tip_(std::move(tip)), walls_(sc.walls), device_(device) {
     sub_ = std::max(1, static_cast<int>(std::lround(sc.plant_rate_hz / sc.control_rate_hz)));
-    force_ = VecX::Zero(plant_->model().task_dim());
-    plant_->update_kinematics();
+    force_ = VecX::Zero(arm_.plant->model().task_dim());
+    X_ = Xdot_ = force_;
+    measure(0.0);
   }
-  int dof() const noexcept override { return plant_->model().dof(); }
-  int task_dim() const noexcept override { return plant_->model().task_dim(); }
+  int dof() const noexcept override { return arm_.controller_model->dof(); }
+  int task_dim() const noexcept override { return arm_.controller_model->task_dim(); }
   void measure(double t_s) noexcept override {
-    plant_->update_kinematics();
+    arm_.measure(t_s);
+    arm_.tip(X_, Xdot_);
+    const sim::Plant& p = *arm_.plant;
     if (kind_ == Kind::leader) {
-      force_ = tip_->force(t_s, plant_->X(), plant_->Xdot());
+      force_ = tip_->force(t_s, p.X(), p.Xdot());
     } else {
-      const sim::ContactState cs = sim::wall_contact(walls_, plant_->X(), plant_->Xdot());
+      const sim::ContactState cs = sim::wall_contact(walls_, p.X(), p.Xdot());
       force_ = cs.F_e;
       penetration_ = cs.penetration_m;
     }
   }
-  const VecQ& q() const noexcept override { return plant_->q(); }
-  const VecQ& qdot() const noexcept override { return plant_->qdot(); }
-  const VecX& X() const noexcept override { return plant_->X(); }
-  const VecX& Xdot() const noexcept override { return plant_->Xdot(); }
+  const VecQ& q() const noexcept override { return arm_.q; }
+  const VecQ& qdot() const noexcept override { return arm_.qdot; }
+  const VecX& X() const noexcept override { return X_; }
+  const VecX& Xdot() const noexcept override { return Xdot_; }
+  const VecX& true_X() const noexcept override { return arm_.plant->X(); }
+  const VecX& true_Xdot() const noexcept override { return arm_.plant->Xdot(); }
   const VecX& force() const noexcept override { return force_; }
   double penetration_m() const noexcept override { return penetration_; }
-  void command(const VecQ& tau) noexcept override { act_->command(tau); }
+  void command(const VecQ& tau) noexcept override { arm_.actuator->command(tau); }
   void advance(double t_s, double dt) noexcept override {
     if (device_ != nullptr) device_->tick(dt);  // the person's command for this tick
-    const double h = dt / sub_;
-    for (int i = 0; i < sub_; ++i) plant_->step(t_s + i * h, h, act_->advance(h), tip_.get());
+    arm_.advance(t_s, dt, sub_, tip_.get());
   }
-  bool healthy(double limit) const noexcept override {
-    return plant_->finite() && plant_->q().cwiseAbs().maxCoeff() <= limit &&
-           plant_->qdot().cwiseAbs().maxCoeff() <= limit && plant_->X().allFinite() && plant_->X().norm() <= limit;
-  }
+  bool healthy(double limit) const noexcept override { return !arm_.out_of_bounds(limit); }
 
  private:
   Kind kind_;
-  std::unique_ptr<sim::Plant> plant_;
-  std::unique_ptr<sim::Actuator> act_;
+  sim::SimulatedArm arm_;
   std::unique_ptr<sim::TipForce> tip_;
   std::vector<sim::Wall> walls_;
   input::DeviceOperator* device_;  // = tip_ when a device drives the leader
-  VecX force_;
+  VecX X_, Xdot_, force_;          // the reported tip (a sensor fault moves it) and the side's force
   double penetration_ = 0.0;
   int sub_ = 1;
 };
-
-struct Built {
-  std::unique_ptr<model::Model> controller_model;
-  std::unique_ptr<sim::Plant> plant;
-  std::unique_ptr<sim::Actuator> actuator;
-};
-
-// Same construction as sim's runner (truth plant + geometry-only controller model).
-Built build(const sim::SideSpec& s, const std::string& where, const sim::Scenario& sc) {
-  Built b;
-  auto truth = sim::make_model(s.model, sc.file + ": " + where + ".model");
-  sim::ModelSpec geo = s.model;
-  geo.params.clear();
-  b.controller_model = sim::make_model(geo, sc.file + ": " + where + ".model");
-  const int n = truth->dof();
-  if (static_cast<int>(s.q0.size()) != n)
-    throw sim::ScenarioError(sc.file + ": " + where + ".q0: expected " + std::to_string(n) + " entries, got " +
-                             std::to_string(s.q0.size()));
-  b.plant = std::make_unique<sim::Plant>(std::move(truth), to_vecq(s.q0, n), to_vecq(s.qdot0, n), sc.integrator);
-  b.actuator = std::make_unique<sim::Actuator>(s.actuator, n, 1.0 / sc.control_rate_hz);
-  return b;
-}
 
 template <class Fn>
 auto wrap(const sim::Scenario& sc, const std::string& where, Fn&& fn) {
@@ -110,50 +76,49 @@ auto wrap(const sim::Scenario& sc, const std::string& where, Fn&& fn) {
   }
 }
 
+const sim::SideSpec& leader_spec(const sim::Scenario& sc) {
+  if (!sc.leader) throw sim::ScenarioError(sc.file + ": leader: missing (a node session needs teleoperation mode)");
+  return *sc.leader;
+}
+
+SideSetup leader_setup(const sim::Scenario& sc, std::unique_ptr<sim::TipForce> tip, input::DeviceOperator* device) {
+  sim::SimulatedArm arm = sim::build_arm(leader_spec(sc), "leader", sc, 1.0 / sc.control_rate_hz);
+  SideSetup s;
+  s.controller_model = arm.controller_model;
+  s.side =
+      wrap(sc, "leader", [&] { return std::make_unique<control::LeaderSide>(*arm.controller_model, sc.leader->law); });
+  s.robot = std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::leader, std::move(arm), std::move(tip), sc, device);
+  return s;
+}
+
 }  // namespace
 
 SideSetup make_simulated_leader(const sim::Scenario& sc) {
-  if (!sc.leader) throw sim::ScenarioError(sc.file + ": leader: missing (a node session needs teleoperation mode)");
-  Built b = build(*sc.leader, "leader", sc);
-  SideSetup s;
-  s.side =
-      wrap(sc, "leader", [&] { return std::make_unique<control::LeaderSide>(*b.controller_model, sc.leader->law); });
-  s.controller_model = std::move(b.controller_model);
-  s.robot = std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::leader, std::move(b.plant), std::move(b.actuator),
-                                             std::make_unique<sim::Operator>(sc.op), sc);
-  return s;
+  return leader_setup(sc, std::make_unique<sim::Operator>(sc.op), nullptr);
 }
 
 SideSetup make_device_leader(const sim::Scenario& sc, std::unique_ptr<input::DeviceOperator> op) {
-  if (!sc.leader) throw sim::ScenarioError(sc.file + ": leader: missing (a node session needs teleoperation mode)");
-  Built b = build(*sc.leader, "leader", sc);
-  SideSetup s;
-  s.side =
-      wrap(sc, "leader", [&] { return std::make_unique<control::LeaderSide>(*b.controller_model, sc.leader->law); });
-  s.controller_model = std::move(b.controller_model);
   input::DeviceOperator* device = op.get();
-  s.robot = std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::leader, std::move(b.plant), std::move(b.actuator),
-                                             std::move(op), sc, device);
-  return s;
+  return leader_setup(sc, std::move(op), device);
 }
 
 VecX simulated_leader_start(const sim::Scenario& sc) {
-  if (!sc.leader) throw sim::ScenarioError(sc.file + ": leader: missing (a node session needs teleoperation mode)");
-  Built b = build(*sc.leader, "leader", sc);
-  b.plant->update_kinematics();
-  return b.plant->X();
+  const sim::SimulatedArm arm = sim::build_arm(leader_spec(sc), "leader", sc, 1.0 / sc.control_rate_hz);
+  VecX X = arm.plant->X(), Xdot = arm.plant->Xdot();
+  arm.tip(X, Xdot);
+  return X;
 }
 
 SideSetup make_simulated_follower(const sim::Scenario& sc) {
-  Built b = build(sc.follower, "follower", sc);
-  sim::check_environment(sc, b.plant->model().task_dim(), b.plant->model().num_bodies());
+  sim::SimulatedArm arm = sim::build_arm(sc.follower, "follower", sc, 1.0 / sc.control_rate_hz);
+  sim::check_environment(sc, arm.plant->model().task_dim(), arm.plant->model().num_bodies());
   SideSetup s;
+  s.controller_model = arm.controller_model;
   s.side = wrap(sc, "follower", [&] {
-    return std::make_unique<control::FollowerSide>(*b.controller_model, sc.follower.law, sc.follower.subtasks);
+    return std::make_unique<control::FollowerSide>(*arm.controller_model, sc.follower.law, sc.follower.subtasks);
   });
-  s.controller_model = std::move(b.controller_model);
   s.robot =
-      std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::follower, std::move(b.plant), std::move(b.actuator),
+      std::make_unique<SimulatedRobot>(SimulatedRobot::Kind::follower, std::move(arm),
                                        std::make_unique<sim::FollowerTipForce>(sc.walls, sc.follower.disturbance), sc);
   return s;
 }

@@ -16,6 +16,7 @@
 #include "teleop/sim/plots.hpp"
 #include "teleop/sim/reference.hpp"
 #include "teleop/sim/sensor_fault.hpp"
+#include "teleop/sim/simulated_arm.hpp"
 
 namespace teleop::sim {
 
@@ -23,92 +24,6 @@ using model::VecQ;
 using model::VecX;
 
 namespace {
-
-VecQ to_vecq(const std::vector<double>& v, Eigen::Index n) {
-  VecQ q = VecQ::Zero(n);
-  for (std::size_t i = 0; i < v.size() && static_cast<Eigen::Index>(i) < n; ++i) q[static_cast<Eigen::Index>(i)] = v[i];
-  return q;
-}
-
-struct Robot {
-  std::unique_ptr<model::Model> controller_model;  // geometry for the law (Theta enters via Theta_hat)
-  std::unique_ptr<Plant> plant;
-  std::unique_ptr<Actuator> actuator;
-  const model::FemPlant* fem = nullptr;  // truth is the FEM plant: map q and tau (2.5.1)
-  VecQ q, qdot, tau_plant;               // measured in controller coordinates; torque in plant ones
-  std::optional<SensorFault> sensor;     // sensor_fault: the side sees (and sends) a faulty q
-  model::Data sensed;                    // the controller model's kinematics at the faulty q
-
-  void measure(double t = 0.0) noexcept {
-    if (fem) {
-      fem->to_curvatures(plant->q(), q);
-      fem->to_curvatures(plant->qdot(), qdot);
-    } else {
-      q = plant->q();
-      qdot = plant->qdot();
-    }
-    if (sensor) {
-      sensor->apply(t, q, qdot);
-      controller_model->compute_kinematics(sensed, q, qdot);
-    }
-  }
-  // The tip the side reports: the plant's, or where the faulty sensor puts it.
-  void tip(VecX& X, VecX& Xdot) const noexcept {
-    if (sensor) {
-      X = sensed.h;
-      Xdot.noalias() = sensed.J * qdot;
-    } else {
-      X = plant->X();
-      Xdot = plant->Xdot();
-    }
-  }
-  const VecQ& plant_torque(const VecQ& tau) noexcept {
-    if (!fem) return tau;
-    fem->to_joint_torques(tau, tau_plant);
-    return tau_plant;
-  }
-};
-
-Robot build_robot(const SideSpec& s, const std::string& where, const Scenario& sc, double dt) {
-  Robot r;
-  auto truth = s.plant_model ? make_model(*s.plant_model, sc.file + ": " + where + ".plant_model")
-                             : make_model(s.model, sc.file + ": " + where + ".model");
-  ModelSpec geo = s.model;
-  geo.params.clear();
-  r.controller_model = make_model(geo, sc.file + ": " + where + ".model");
-  const int n = r.controller_model->dof();
-  if (static_cast<int>(s.q0.size()) != n)
-    throw ScenarioError(sc.file + ": " + where + ".q0: expected " + std::to_string(n) + " entries for " +
-                        std::string(r.controller_model->name()) + ", got " + std::to_string(s.q0.size()));
-  VecQ q0 = to_vecq(s.q0, n), qd0 = to_vecq(s.qdot0, n);
-  // The truth plant, the law and the monitors evaluate these two models at the same state every
-  // tick: let them share one evaluation of the unit-parameter terms (bitwise the same results).
-  auto* truth_basis = dynamic_cast<model::BasisModel*>(truth.get());
-  auto* ctrl_basis = dynamic_cast<model::BasisModel*>(r.controller_model.get());
-  if (truth_basis && ctrl_basis) (void)model::share_bases(*truth_basis, *ctrl_basis);
-  r.fem = dynamic_cast<const model::FemPlant*>(truth.get());
-  if (r.fem) {
-    if (r.fem->num_segments() != n)
-      throw ScenarioError(sc.file + ": " + where + ".plant_model: FEM segments must match the controller's dof");
-    VecQ qs = VecQ::Zero(truth->dof()), qds = VecQ::Zero(truth->dof());
-    r.fem->from_curvatures(q0, qs);
-    r.fem->from_curvatures(qd0, qds);
-    q0 = qs;
-    qd0 = qds;
-    r.tau_plant = VecQ::Zero(truth->dof());
-  } else if (truth->dof() != n) {
-    throw ScenarioError(sc.file + ": " + where + ".plant_model: dof differs from the controller's model");
-  }
-  r.plant = std::make_unique<Plant>(std::move(truth), q0, qd0, sc.integrator);
-  r.actuator = std::make_unique<Actuator>(s.actuator, n, dt);
-  if (s.sensor_fault.enabled()) {
-    if (r.fem) throw ScenarioError(sc.file + ": " + where + ".sensor_fault: not supported with an FEM plant");
-    r.sensor.emplace(s.sensor_fault, n);
-    r.sensed = r.controller_model->make_data();
-  }
-  r.measure();
-  return r;
-}
 
 double clearance(const model::Model& m, const VecQ& q, const std::vector<control::BodyPoint>& pts,
                  const std::vector<VecX>& obstacles) {
@@ -122,230 +37,266 @@ double clearance(const model::Model& m, const VecQ& q, const std::vector<control
   return d;
 }
 
-bool out_of_bounds(const Plant& p, double limit) {
-  return !p.finite() || p.q().cwiseAbs().maxCoeff() > limit || p.qdot().cwiseAbs().maxCoeff() > limit ||
-         !p.X().allFinite() || p.X().norm() > limit;
+// One teleop_sim run: both sides (or the follower alone, tracking), their delay lines and
+// monitors, stepped tick by tick; the same per-side arm as the nodes' (simulated_arm.hpp).
+class ScenarioRun {
+ public:
+  ScenarioRun(const Scenario& sc, const RunOptions& opt);
+  RunResult run();
+
+ private:
+  template <class Fn>
+  auto wrap(const std::string& where, Fn&& fn) const {
+    try {
+      return fn();
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(sc_.file + ": " + where + ": " + e.what());
+    }
+  }
+  void build_leader();
+  void build_monitoring();
+  // One control tick at step k; false ends the run there (stop_when or a divergence).
+  bool tick(std::size_t k);
+  void run_laws(double t, std::size_t k);
+  void record(double t, const ContactState& cs);
+  void write_outputs();
+
+  const Scenario& sc_;
+  const RunOptions& opt_;
+  const double dt_;
+  const int sub_;
+  const std::size_t steps_;
+  const bool teleop_;
+  SimulatedArm fol_;
+  std::unique_ptr<control::FollowerSide> fside_;
+  std::optional<SimulatedArm> lead_;
+  std::unique_ptr<control::LeaderSide> lside_;
+  int nx_ = 0;
+  Operator op_;
+  FollowerTipForce ftf_;
+  // Initial messages: each side's initial state, held until the first real one arrives.
+  control::StateMsg init_l_, init_f_;
+  std::optional<DelayLine> l2f_, f2l_;
+  std::unique_ptr<model::Model> nominal_l_, nominal_f_;
+  std::unique_ptr<SimMonitoring> mon_;
+  bool mon_links_ = false;
+  std::unique_ptr<CsvLog> log_;
+  std::size_t log_every_ = 1;
+  SummaryBuilder summary_;
+  RunResult res_;
+  TickRecord rec_;
+  control::StateMsg msg_l_, msg_f_;
+  const control::LawOutput* ol_ = nullptr;
+  const control::LawOutput* of_ = nullptr;
+  VecQ tau_l_, tau_f_;
+  double law_time_s_ = 0.0;
+};
+
+ScenarioRun::ScenarioRun(const Scenario& sc, const RunOptions& opt)
+    : sc_(sc),
+      opt_(opt),
+      dt_(1.0 / sc.control_rate_hz),
+      sub_(static_cast<int>(std::lround(sc.plant_rate_hz / sc.control_rate_hz))),
+      steps_(static_cast<std::size_t>(std::llround(sc.duration_s / dt_))),
+      teleop_(sc.mode == Mode::kTeleoperation),
+      fol_(build_arm(sc.follower, "follower", sc, dt_)),
+      op_(sc.op),
+      ftf_(sc.walls, sc.follower.disturbance),
+      summary_(sc.name, full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(), !sc.walls.empty()) {
+  control::LawParams fp = sc.follower.law;
+  if (!teleop_) fp.velocity_feedforward = true;
+  fside_ = wrap("follower", [&] {
+    return std::make_unique<control::FollowerSide>(*fol_.controller_model, fp, sc.follower.subtasks);
+  });
+  if (teleop_) build_leader();
+  nx_ = fol_.plant->model().task_dim();
+  check_environment(sc, nx_, fol_.plant->model().num_bodies());
+  init_f_.X = fol_.plant->X();
+  init_f_.Xdot = VecX::Zero(nx_);
+  if (teleop_) {
+    init_l_.X = lead_->plant->X();
+    init_l_.Xdot = VecX::Zero(nx_);
+  }
+  l2f_.emplace(std::make_unique<ConstantDelay>(sc.delay_leader_to_follower_s), dt_, init_l_);
+  f2l_.emplace(std::make_unique<ConstantDelay>(sc.delay_follower_to_leader_s), dt_, init_f_);
+  if (teleop_) build_monitoring();
+  if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
+  if (!opt.out_dir.empty() && opt.write_log)
+    log_ = std::make_unique<CsvLog>(opt.out_dir + "/log.csv", teleop_ ? lead_->controller_model->dof() : 0,
+                                    fol_.controller_model->dof(), nx_, static_cast<bool>(mon_));
+  log_every_ = static_cast<std::size_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
+}
+
+void ScenarioRun::build_leader() {
+  lead_ = build_arm(*sc_.leader, "leader", sc_, dt_);
+  lside_ =
+      wrap("leader", [&] { return std::make_unique<control::LeaderSide>(*lead_->controller_model, sc_.leader->law); });
+  if (lead_->plant->model().task_dim() != fol_.plant->model().task_dim())
+    throw ScenarioError(sc_.file + ": leader and follower task dimensions differ");
+}
+
+// Monitors (teleoperation): M from the truth plants (monitor.model: truth), or from Theta^0 as a
+// node must (model: nominal, and always when the truth is the FEM plant).
+void ScenarioRun::build_monitoring() {
+  const bool truth = !lead_->fem && !fol_.fem && sc_.monitoring.settings.model_is_truth;
+  if (!truth) {
+    nominal_l_ = lead_->controller_model->with_params(sc_.leader->law.theta0);
+    nominal_f_ = fol_.controller_model->with_params(sc_.follower.law.theta0);
+  }
+  mon_ = std::make_unique<SimMonitoring>(sc_.monitoring, sc_, *lead_->controller_model, *fol_.controller_model,
+                                         nominal_l_ ? *nominal_l_ : lead_->plant->model(),
+                                         nominal_f_ ? *nominal_f_ : fol_.plant->model(), truth, dt_, init_l_, init_f_);
+  mon_links_ = mon_->owns_state_links();
+}
+
+void ScenarioRun::run_laws(double t, std::size_t k) {
+  if (!teleop_) {
+    const control::RemoteState ref = reference_at(sc_.reference, t);
+    of_ = &fside_->law().step(fol_.q, fol_.qdot, ref, dt_);
+    rec_.reference = ref.X;
+    return;
+  }
+  SimMonitoring& mon = *mon_;
+  lead_->measure(t);
+  msg_l_.stamp_s = t;
+  msg_l_.seq = k;
+  lead_->tip(msg_l_.X, msg_l_.Xdot);
+  l2f_->send(msg_l_);
+  mon.send_state(true, msg_l_);
+  lside_->law().set_lambda(mon.lambda(), mon.lambda_dot());
+  fside_->law().set_lambda(mon.lambda(), mon.lambda_dot());
+  ol_ = &lside_->step(
+      t, lead_->q, lead_->qdot,
+      mon.leader_reference(mon_links_ ? mon.receive_state(true, t) : f2l_->receive(t), msg_l_.X, msg_l_.Xdot), dt_);
+  of_ =
+      &fside_->step(t, fol_.q, fol_.qdot,
+                    mon.follower_reference(mon_links_ ? mon.receive_state(false, t) : l2f_->receive(t), msg_f_.X), dt_);
+  rec_.reference = lead_->plant->X();
+}
+
+bool ScenarioRun::tick(std::size_t k) {
+  const double t = static_cast<double>(k) * dt_;
+  fol_.measure(t);
+  msg_f_.stamp_s = t;
+  msg_f_.seq = k;
+  fol_.tip(msg_f_.X, msg_f_.Xdot);
+  f2l_->send(msg_f_);
+  if (mon_) mon_->send_state(false, msg_f_);
+  const auto c0 = std::chrono::steady_clock::now();
+  run_laws(t, k);
+  law_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+
+  const ContactState cs = wall_contact(sc_.walls, fol_.plant->X(), fol_.plant->Xdot());
+  tau_f_ = of_->tau;
+  if (teleop_) {
+    tau_l_ = ol_->tau;
+    rec_.leader.force = op_.force(t, lead_->plant->X(), lead_->plant->Xdot());
+    const VecX fin_f = -cs.F_e;  // F_in,s = -F_e (4.18)
+    rec_.monitor = mon_->after_laws(t, SideTick{ol_, lead_->q, lead_->qdot, rec_.leader.force},
+                                    SideTick{of_, fol_.q, fol_.qdot, fin_f}, tau_l_, tau_f_);
+    // What the plants get after the supervisor, for the implicit steps' observers.
+    lside_->law().note_applied_torque(tau_l_);
+    fside_->law().note_applied_torque(tau_f_);
+  }
+  fol_.actuator->command(tau_f_);
+  if (teleop_) lead_->actuator->command(tau_l_);
+  record(t, cs);
+  summary_.add(rec_);
+  if (opt_.on_tick) opt_.on_tick(rec_);
+  if (log_ && k % log_every_ == 0) log_->write(rec_);
+  if (opt_.stop_when && opt_.stop_when(rec_)) return false;
+
+  if (fol_.out_of_bounds(sc_.divergence_limit) || !tau_f_.allFinite()) {
+    res_.diverged = true;
+    res_.divergence_reason = "follower state or torque left the bounds at t=" + std::to_string(t) + " s";
+  } else if (teleop_ && (lead_->out_of_bounds(sc_.divergence_limit) || !tau_l_.allFinite())) {
+    res_.diverged = true;
+    res_.divergence_reason = "leader state or torque left the bounds at t=" + std::to_string(t) + " s";
+  }
+  if (res_.diverged) return false;
+  fol_.advance(t, dt_, sub_, &ftf_);  // the two plants are independent: one after the other
+  if (teleop_) lead_->advance(t, dt_, sub_, &op_);
+  return true;
+}
+
+void ScenarioRun::record(double t, const ContactState& cs) {
+  const Plant& pf = *fol_.plant;
+  rec_.t_s = t;
+  rec_.follower.present = true;
+  rec_.follower.q = fol_.q;
+  rec_.follower.qdot = fol_.qdot;
+  rec_.follower.tau = tau_f_;
+  rec_.follower.X = pf.X();
+  rec_.follower.Xdot = pf.Xdot();
+  rec_.follower.e = of_->e;
+  rec_.follower.robust_inside = of_->robust_layer.inside;
+  rec_.follower.disturbance_inside = of_->disturbance_layer.inside;
+  rec_.follower.saturated = of_->limits.saturated;
+  rec_.follower.implicit_fallback = of_->implicit_fallback;
+  rec_.follower.force = cs.F_e;
+  rec_.penetration_m = cs.penetration_m;
+  rec_.min_clearance_m = sc_.obstacles.empty() ? std::numeric_limits<double>::infinity()
+                                               : clearance(pf.model(), pf.q(), sc_.clearance_points, sc_.obstacles);
+  if (teleop_) {
+    const Plant& pl = *lead_->plant;
+    rec_.leader.present = true;
+    rec_.leader.q = lead_->q;
+    rec_.leader.qdot = lead_->qdot;
+    rec_.leader.tau = tau_l_;
+    rec_.leader.X = pl.X();
+    rec_.leader.Xdot = pl.Xdot();
+    rec_.leader.e = ol_->e;
+    rec_.leader.robust_inside = ol_->robust_layer.inside;
+    rec_.leader.saturated = ol_->limits.saturated;
+    rec_.leader.implicit_fallback = ol_->implicit_fallback;
+  } else {
+    rec_.leader.X = VecX::Zero(nx_);
+    rec_.leader.Xdot = VecX::Zero(nx_);
+    rec_.leader.e = VecX::Zero(nx_);
+    rec_.leader.force = VecX::Zero(nx_);
+  }
+  rec_.sync_error_m = (pf.X() - rec_.reference).norm();
+}
+
+RunResult ScenarioRun::run() {
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::size_t k = 0;
+  const std::size_t progress_every = std::max<std::size_t>(1, steps_ / 200);
+  for (; k < steps_; ++k) {
+    if (!tick(k)) {
+      ++k;
+      break;
+    }
+    if (opt_.progress && k % progress_every == 0) opt_.progress(static_cast<double>(k) / static_cast<double>(steps_));
+  }
+  res_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res_.steps = k;
+  res_.sim_time_s = static_cast<double>(k) * dt_;
+  res_.control_step_mean_us = k ? 1e6 * law_time_s_ / static_cast<double>(k) : 0.0;
+  if (opt_.progress) opt_.progress(1.0);
+  res_.summary = summary_.finish(res_.sim_time_s, res_.wall_s, res_.diverged, res_.divergence_reason);
+  res_.summary["control_step_mean_us"] = res_.control_step_mean_us;
+  res_.summary["lambda_T_bar"] = sc_.gains.lambda * (sc_.delay_leader_to_follower_s + sc_.delay_follower_to_leader_s);
+  if (mon_) res_.summary["monitor"] = mon_->summary();
+  res_.phases = summary_.phases();
+  write_outputs();
+  return std::move(res_);
+}
+
+void ScenarioRun::write_outputs() {
+  if (opt_.out_dir.empty()) return;
+  std::ofstream(opt_.out_dir + "/summary.json") << res_.summary.dump(2) << "\n";
+  if (!log_) return;
+  const auto header = log_->header();
+  log_.reset();  // flush before gnuplot reads it
+  if (opt_.plots && sc_.output.plots) {
+    write_plots(opt_.out_dir, header, sc_);
+    if (mon_) write_monitor_plot(opt_.out_dir, header, sc_);
+  }
 }
 
 }  // namespace
 
-RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
-  const double dt = 1.0 / sc.control_rate_hz;
-  const int sub = static_cast<int>(std::lround(sc.plant_rate_hz / sc.control_rate_hz));
-  const double h = dt / sub;
-  const auto steps = static_cast<std::size_t>(std::llround(sc.duration_s / dt));
-  const bool teleop = sc.mode == Mode::kTeleoperation;
-
-  auto wrap = [&](const std::string& where, auto&& fn) {
-    try {
-      return fn();
-    } catch (const std::invalid_argument& e) {
-      throw ScenarioError(sc.file + ": " + where + ": " + e.what());
-    }
-  };
-
-  Robot fol = build_robot(sc.follower, "follower", sc, dt);
-  control::LawParams fp = sc.follower.law;
-  if (!teleop) fp.velocity_feedforward = true;
-  auto fside = wrap("follower", [&] {
-    return std::make_unique<control::FollowerSide>(*fol.controller_model, fp, sc.follower.subtasks);
-  });
-  std::optional<Robot> lead;
-  std::unique_ptr<control::LeaderSide> lside;
-  if (teleop) {
-    lead = build_robot(*sc.leader, "leader", sc, dt);
-    lside =
-        wrap("leader", [&] { return std::make_unique<control::LeaderSide>(*lead->controller_model, sc.leader->law); });
-    if (lead->plant->model().task_dim() != fol.plant->model().task_dim())
-      throw ScenarioError(sc.file + ": leader and follower task dimensions differ");
-  }
-  const int nx = fol.plant->model().task_dim();
-  check_environment(sc, nx, fol.plant->model().num_bodies());
-
-  Operator op(sc.op);
-  FollowerTipForce ftf(sc.walls, sc.follower.disturbance);
-
-  // Initial messages: each side's initial state, held until the first real one arrives.
-  control::StateMsg init_l, init_f;
-  init_f.X = fol.plant->X();
-  init_f.Xdot = VecX::Zero(nx);
-  if (teleop) {
-    init_l.X = lead->plant->X();
-    init_l.Xdot = VecX::Zero(nx);
-  }
-  DelayLine l2f(std::make_unique<ConstantDelay>(sc.delay_leader_to_follower_s), dt, init_l);
-  DelayLine f2l(std::make_unique<ConstantDelay>(sc.delay_follower_to_leader_s), dt, init_f);
-
-  // Monitors (teleoperation): M from the truth plants (monitor.model: truth), or from Theta^0 as a
-  // node must (model: nominal, and always when the truth is the FEM plant).
-  std::unique_ptr<SimMonitoring> mon;
-  std::unique_ptr<model::Model> nominal_l, nominal_f;
-  if (teleop) {
-    const bool truth = !lead->fem && !fol.fem && sc.monitoring.settings.model_is_truth;
-    if (!truth) {
-      nominal_l = lead->controller_model->with_params(sc.leader->law.theta0);
-      nominal_f = fol.controller_model->with_params(sc.follower.law.theta0);
-    }
-    mon = std::make_unique<SimMonitoring>(sc.monitoring, sc, *lead->controller_model, *fol.controller_model,
-                                          nominal_l ? *nominal_l : lead->plant->model(),
-                                          nominal_f ? *nominal_f : fol.plant->model(), truth, dt, init_l, init_f);
-  }
-  const bool mon_links = mon && mon->owns_state_links();
-
-  std::unique_ptr<CsvLog> log;
-  if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
-  if (!opt.out_dir.empty() && opt.write_log)
-    log = std::make_unique<CsvLog>(opt.out_dir + "/log.csv", teleop ? lead->controller_model->dof() : 0,
-                                   fol.controller_model->dof(), nx, static_cast<bool>(mon));
-  const auto log_every =
-      static_cast<std::size_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)));
-
-  SummaryBuilder summary(sc.name, full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(),
-                         !sc.walls.empty());
-  RunResult res;
-  TickRecord rec;
-  control::StateMsg msg_l, msg_f;
-  VecQ tau_l, tau_f;
-  double law_time_s = 0.0;
-  const auto wall0 = std::chrono::steady_clock::now();
-  std::size_t k = 0;
-  const std::size_t progress_every = std::max<std::size_t>(1, steps / 200);
-  for (; k < steps; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    Plant& pf = *fol.plant;
-    pf.update_kinematics();
-    fol.measure(t);
-    msg_f.stamp_s = t;
-    msg_f.seq = k;
-    fol.tip(msg_f.X, msg_f.Xdot);
-    f2l.send(msg_f);
-    if (mon) mon->send_state(false, msg_f);
-    const auto c0 = std::chrono::steady_clock::now();
-    const control::LawOutput* ol = nullptr;
-    const control::LawOutput* of = nullptr;
-    if (teleop) {
-      Plant& pl = *lead->plant;
-      pl.update_kinematics();
-      lead->measure(t);
-      msg_l.stamp_s = t;
-      msg_l.seq = k;
-      lead->tip(msg_l.X, msg_l.Xdot);
-      l2f.send(msg_l);
-      mon->send_state(true, msg_l);
-      lside->law().set_lambda(mon->lambda(), mon->lambda_dot());
-      fside->law().set_lambda(mon->lambda(), mon->lambda_dot());
-      ol = &lside->step(
-          t, lead->q, lead->qdot,
-          mon->leader_reference(mon_links ? mon->receive_state(true, t) : f2l.receive(t), msg_l.X, msg_l.Xdot), dt);
-      of =
-          &fside->step(t, fol.q, fol.qdot,
-                       mon->follower_reference(mon_links ? mon->receive_state(false, t) : l2f.receive(t), msg_f.X), dt);
-      rec.reference = pl.X();
-    } else {
-      const control::RemoteState ref = reference_at(sc.reference, t);
-      of = &fside->law().step(fol.q, fol.qdot, ref, dt);
-      rec.reference = ref.X;
-    }
-    law_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-
-    const ContactState cs = wall_contact(sc.walls, fol.plant->X(), fol.plant->Xdot());
-    tau_f = of->tau;
-    if (teleop) {
-      tau_l = ol->tau;
-      rec.leader.force = op.force(t, lead->plant->X(), lead->plant->Xdot());
-      const VecX fin_f = -cs.F_e;  // F_in,s = -F_e (4.18)
-      rec.monitor = mon->after_laws(t, SideTick{ol, lead->q, lead->qdot, rec.leader.force},
-                                    SideTick{of, fol.q, fol.qdot, fin_f}, tau_l, tau_f);
-      // What the plants get after the supervisor, for the implicit steps' observers.
-      lside->law().note_applied_torque(tau_l);
-      fside->law().note_applied_torque(tau_f);
-    }
-    fol.actuator->command(tau_f);
-    if (teleop) lead->actuator->command(tau_l);
-
-    rec.t_s = t;
-    rec.follower.present = true;
-    rec.follower.q = fol.q;
-    rec.follower.qdot = fol.qdot;
-    rec.follower.tau = tau_f;
-    rec.follower.X = pf.X();
-    rec.follower.Xdot = pf.Xdot();
-    rec.follower.e = of->e;
-    rec.follower.robust_inside = of->robust_layer.inside;
-    rec.follower.disturbance_inside = of->disturbance_layer.inside;
-    rec.follower.saturated = of->limits.saturated;
-    rec.follower.implicit_fallback = of->implicit_fallback;
-    rec.follower.force = cs.F_e;
-    rec.penetration_m = cs.penetration_m;
-    rec.min_clearance_m = sc.obstacles.empty() ? std::numeric_limits<double>::infinity()
-                                               : clearance(pf.model(), pf.q(), sc.clearance_points, sc.obstacles);
-    if (teleop) {
-      const Plant& pl = *lead->plant;
-      rec.leader.present = true;
-      rec.leader.q = lead->q;
-      rec.leader.qdot = lead->qdot;
-      rec.leader.tau = tau_l;
-      rec.leader.X = pl.X();
-      rec.leader.Xdot = pl.Xdot();
-      rec.leader.e = ol->e;
-      rec.leader.robust_inside = ol->robust_layer.inside;
-      rec.leader.saturated = ol->limits.saturated;
-      rec.leader.implicit_fallback = ol->implicit_fallback;
-    } else {
-      rec.leader.X = VecX::Zero(nx);
-      rec.leader.Xdot = VecX::Zero(nx);
-      rec.leader.e = VecX::Zero(nx);
-      rec.leader.force = VecX::Zero(nx);
-    }
-    rec.sync_error_m = (pf.X() - rec.reference).norm();
-    summary.add(rec);
-    if (opt.on_tick) opt.on_tick(rec);
-    if (log && k % log_every == 0) log->write(rec);
-    if (opt.stop_when && opt.stop_when(rec)) {
-      ++k;
-      break;
-    }
-
-    if (out_of_bounds(pf, sc.divergence_limit) || !tau_f.allFinite()) {
-      res.diverged = true;
-      res.divergence_reason = "follower state or torque left the bounds at t=" + std::to_string(t) + " s";
-    } else if (teleop && (out_of_bounds(*lead->plant, sc.divergence_limit) || !tau_l.allFinite())) {
-      res.diverged = true;
-      res.divergence_reason = "leader state or torque left the bounds at t=" + std::to_string(t) + " s";
-    }
-    if (res.diverged) {
-      ++k;
-      break;
-    }
-    for (int i = 0; i < sub; ++i) {
-      const double ti = t + i * h;
-      pf.step(ti, h, fol.plant_torque(fol.actuator->advance(h)), &ftf);
-      if (teleop) lead->plant->step(ti, h, lead->plant_torque(lead->actuator->advance(h)), &op);
-    }
-    if (opt.progress && k % progress_every == 0) opt.progress(static_cast<double>(k) / static_cast<double>(steps));
-  }
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  res.steps = k;
-  res.sim_time_s = static_cast<double>(k) * dt;
-  res.control_step_mean_us = k ? 1e6 * law_time_s / static_cast<double>(k) : 0.0;
-  if (opt.progress) opt.progress(1.0);
-  res.summary = summary.finish(res.sim_time_s, res.wall_s, res.diverged, res.divergence_reason);
-  res.summary["control_step_mean_us"] = res.control_step_mean_us;
-  res.summary["lambda_T_bar"] = sc.gains.lambda * (sc.delay_leader_to_follower_s + sc.delay_follower_to_leader_s);
-  if (mon) res.summary["monitor"] = mon->summary();
-  res.phases = summary.phases();
-  if (!opt.out_dir.empty()) {
-    std::ofstream(opt.out_dir + "/summary.json") << res.summary.dump(2) << "\n";
-    if (log) {
-      const auto header = log->header();
-      log.reset();  // flush before gnuplot reads it
-      if (opt.plots && sc.output.plots) {
-        write_plots(opt.out_dir, header, sc);
-        if (mon) write_monitor_plot(opt.out_dir, header, sc);
-      }
-    }
-  }
-  return res;
-}
+RunResult run_scenario(const Scenario& sc, const RunOptions& opt) { return ScenarioRun(sc, opt).run(); }
 
 }  // namespace teleop::sim

@@ -2,46 +2,39 @@
 
 #include <cmath>
 
-#include "teleop/sim/model_factory.hpp"
+#include "teleop/sim/simulated_arm.hpp"
 
 namespace teleop::sim::emulators {
 
 namespace {
 
-model::VecQ to_vecq(const std::vector<double>& v, int n) {
-  model::VecQ q = model::VecQ::Zero(n);
-  for (int i = 0; i < n && static_cast<std::size_t>(i) < v.size(); ++i) q[i] = v[static_cast<std::size_t>(i)];
-  return q;
-}
-
+// The follower's truth exactly as teleop_sim and `teleop_follower --plant sim` build it
+// (sim::build_arm: plant_model or model, true Theta, q0, integrator), checked for what the
+// marker layout needs.
 std::unique_ptr<Plant> make_plant(const Scenario& sc, model::VecQ& q0, model::VecQ& qdot0, double& length) {
-  const FollowerSpec& f = sc.follower;
-  const bool other_truth = f.plant_model.has_value();
-  auto truth = make_model(other_truth ? *f.plant_model : f.model,
-                          sc.file + (other_truth ? ": follower.plant_model" : ": follower.model"));
-  const int n = truth->dof();
+  SimulatedArm arm = build_arm(sc.follower, "follower", sc, 1.0 / sc.control_rate_hz);
+  const model::Model& truth = arm.plant->model();
+  const int n = truth.dof();
   const auto fail = [&](const std::string& why) { throw ScenarioError(sc.file + ": follower: " + why); };
-  if (truth->task_dim() != 2 || truth->num_bodies() != n)
-    fail("the emulated rig is a planar PCC arm (one curvature per segment); '" + std::string(truth->name()) +
+  if (truth.task_dim() != 2 || truth.num_bodies() != n)
+    fail("the emulated rig is a planar PCC arm (one curvature per segment); '" + std::string(truth.name()) +
          "' is not");
-  if (f.q0.size() != static_cast<std::size_t>(n))
-    fail("q0: expected " + std::to_string(n) + " entries, got " + std::to_string(f.q0.size()));
   // Segment lengths from the model itself (straight arm), so the markers sit on its backbone.
   const model::VecQ zero = model::VecQ::Zero(n);
   model::VecX a, b;
   model::MatXQ jp;
   for (int i = 0; i < n; ++i) {
-    truth->body_point(zero, i, 0.0, a, jp);
-    truth->body_point(zero, i, 1.0, b, jp);
+    truth.body_point(zero, i, 0.0, a, jp);
+    truth.body_point(zero, i, 1.0, b, jp);
     const double li = (b - a).norm();
     if (i == 0) length = li;
     if (!(li > 0) || std::abs(li - length) > 1e-9 * length)
       fail("the marker layout needs equal segment lengths; segment " + std::to_string(i + 1) + " is " +
            std::to_string(li) + " m, segment 1 " + std::to_string(length) + " m");
   }
-  q0 = to_vecq(f.q0, n);
-  qdot0 = to_vecq(f.qdot0, n);
-  return std::make_unique<Plant>(std::move(truth), q0, qdot0, sc.integrator);
+  q0 = arm.plant->q();
+  qdot0 = arm.plant->qdot();
+  return std::move(arm.plant);
 }
 
 }  // namespace

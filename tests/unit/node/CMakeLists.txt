@@ -1,6 +1,7 @@
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 teleop_add_gtest(test_node_unit
   SOURCES test_compat.cpp test_gate.cpp test_stream.cpp test_emulator_profile.cpp test_session_clock.cpp
+    test_simulated_robot.cpp
   LIBS teleop::node teleop::delay_emulator)
 teleop_add_gtest(test_node_supervision
   SOURCES test_supervision.cpp test_playout.cpp

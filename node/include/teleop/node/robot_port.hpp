@@ -29,6 +29,10 @@ class RobotPort {
   [[nodiscard]] virtual const model::VecX& Xdot() const noexcept = 0;
   // Leader: the operator's force F_h; follower: the force on the environment F_e.
   [[nodiscard]] virtual const model::VecX& force() const noexcept = 0;
+  // The tip as it really is, for the record: a simulated side's truth, which a sensor fault
+  // hides from X() (what the law and the peer get). Hardware knows only its measurement.
+  [[nodiscard]] virtual const model::VecX& true_X() const noexcept { return X(); }
+  [[nodiscard]] virtual const model::VecX& true_Xdot() const noexcept { return Xdot(); }
   [[nodiscard]] virtual double penetration_m() const noexcept { return 0.0; }
   virtual void command(const model::VecQ& tau) noexcept = 0;
   // Lets time pass by dt from t_s with the last command (a simulation integrates; hardware
@@ -43,7 +47,9 @@ using InputDevice = RobotPort;
 
 // One side as a node runs it: the law's model, the law, and the robot it drives.
 struct SideSetup {
-  std::unique_ptr<model::Model> controller_model;  // geometry for the law (Theta enters via Theta_hat)
+  // Geometry for the law (Theta enters via Theta_hat); shared with the simulated arm, whose
+  // sensor fault evaluates it too.
+  std::shared_ptr<model::Model> controller_model;
   std::unique_ptr<control::Side> side;
   std::unique_ptr<RobotPort> robot;
 };

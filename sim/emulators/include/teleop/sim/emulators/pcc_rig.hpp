@@ -1,7 +1,8 @@
 // The emulated rig's soft arm: the pneumatic valves (pneumatic_valves.hpp) driving the same
-// PCC Lagrangian truth plant that `teleop_follower --plant sim` integrates (sim::Plant with the
-// scenario's follower model, true Theta, q0, integrator and plant rate), so a HIL session and a
-// simulated one differ only in the actuation and measurement path, not in the robot.
+// PCC Lagrangian truth plant that teleop_sim and `teleop_follower --plant sim` integrate (built by
+// sim::build_arm: the scenario's follower plant_model or model, true Theta, q0, integrator, at the
+// plant rate), so a HIL session and a simulated one differ only in the actuation and measurement
+// path, not in the robot.
 #pragma once
 
 #include <cstdint>
