@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Style gates (docs/style.md):
+# Style gates (docs/development.md):
 #   --format          clang-format --dry-run on every C/C++ file in git (the suite runs this too)
 #   --fix-format      rewrite those files in place
 #   --tidy [REV]      clang-tidy (.clang-tidy) on the .cpp files changed since REV (default HEAD~1),
 #                     with the compile database of --build DIR (default build)
 #   --tidy-all        clang-tidy on every .cpp in the compile database (about 30 CPU-seconds per
 #                     file on a 2-core VM: hours, not for CI)
+#   --function-size   no function in non-test code above 120 lines beyond deploy/function_size_allow.txt
+#                     (deploy/function_size.py; the suite runs this too)
 # With no option: --format. Exit 1 when a file is not formatted or clang-tidy warns.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,11 +18,16 @@ while [ $# -gt 0 ]; do
     --fix-format) mode=fix; shift ;;
     --tidy) mode=tidy; shift; if [ $# -gt 0 ] && [[ $1 != --* ]]; then rev=$1; shift; fi ;;
     --tidy-all) mode=tidy-all; shift ;;
+    --function-size) mode=function-size; shift ;;
     --build) build=$2; shift 2 ;;
-    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "lint: unknown argument $1 (see --help)" >&2; exit 2 ;;
   esac
 done
+if [ $mode = function-size ]; then
+  command -v python3 >/dev/null || { echo "lint: python3 not found (apt-get install python3)" >&2; exit 2; }
+  exec python3 deploy/function_size.py --limit 120 --allow deploy/function_size_allow.txt .
+fi
 command -v clang-format >/dev/null || { echo "lint: clang-format not found (apt-get install clang-format)" >&2; exit 2; }
 
 sources() { git ls-files '*.c' '*.h' '*.cpp' '*.hpp'; }

@@ -33,3 +33,11 @@ if(TELEOP_CLANG_FORMAT AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
     COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/lint.sh --format)
   set_tests_properties(Style.EverySourceFileMatchesClangFormat PROPERTIES LABELS unit TIMEOUT 300)
 endif()
+# Size: no function in non-test code above 120 lines, except those deploy/function_size_allow.txt
+# still lists (the list only shrinks; docs/development.md "Function size").
+find_program(TELEOP_PYTHON3 python3)
+if(TELEOP_PYTHON3 AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME Style.NoFunctionAbove120LinesBeyondTheAllowList
+    COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/lint.sh --function-size)
+  set_tests_properties(Style.NoFunctionAbove120LinesBeyondTheAllowList PROPERTIES LABELS unit TIMEOUT 120)
+endif()

@@ -45,22 +45,10 @@ struct Ctx {
 
 }  // namespace
 
-HardwarePlantConfig load_hardware_config(const std::string& path) {
-  Ctx c{path};
-  YAML::Node root;
-  delay::yaml::refuse_directory(path);  // e.g. calibration: "" names the config's own folder
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot open file");
-  } catch (const YAML::ParserException& e) {
-    throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  } catch (const std::ios_base::failure& e) {  // a read error below the parser
-    throw std::runtime_error(path + ": cannot read: " + e.what());
-  }
-  HardwarePlantConfig h;
-  if (!root.IsMap()) c.fail("(top level)", "expected a map");
-  c.keys(root, "", {"serial", "natnet", "calibration", "estimator", "command_rate_hz"});
+namespace {
+
+// serial: the board's link and the limits it is told at HELLO.
+void read_serial(const Ctx& c, const YAML::Node& root, HardwarePlantConfig& h) {
   const YAML::Node s = root["serial"];
   if (!s || !s.IsMap()) c.fail("serial", "missing or not a map");
   c.keys(s, "serial",
@@ -88,7 +76,10 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
   if (hb < 1 || hb > wd / 2)
     c.fail("serial.heartbeat_ms", "must be 1 .. watchdog_ms / 2 (" + std::to_string(wd / 2) + ")");
   h.serial.heartbeat_interval = std::chrono::milliseconds(hb);
+}
 
+// natnet: Motive's addresses and ports, and the stream version to ask for.
+void read_natnet(const Ctx& c, const YAML::Node& root, HardwarePlantConfig& h) {
   const YAML::Node n = root["natnet"];
   if (!n || !n.IsMap()) c.fail("natnet", "missing or not a map");
   c.keys(n, "natnet", {"server", "local", "multicast", "group", "command_port", "data_port", "bitstream"});
@@ -104,11 +95,127 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
     try {
       h.natnet.requested_version = natnet::parse_supported_version(text, "natnet.bitstream");
     } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(path + ": " + e.what());
+      throw std::runtime_error(c.file + ": " + e.what());
     }
     if (h.natnet.multicast) c.fail("natnet.bitstream", "Motive switches the stream version for unicast clients only");
   }
+}
 
+// estimator kind planar: marker clusters, one per segment end.
+void read_planar_estimator(const Ctx& c, const YAML::Node& e, HardwarePlantConfig& h) {
+  PlanarEstimatorConfig p;
+  const YAML::Node cl = e["clusters"];
+  if (!cl || !cl.IsSequence()) c.fail("estimator.clusters", "expected a list of [backbone_id, lateral_id]");
+  for (std::size_t i = 0; i < cl.size(); ++i) {
+    const std::string f = "estimator.clusters[" + std::to_string(i) + "]";
+    if (!cl[i].IsSequence() || cl[i].size() != 2) c.fail(f, "expected [backbone_id, lateral_id]");
+    try {
+      p.clusters.push_back({cl[i][0].as<std::int32_t>(), cl[i][1].as<std::int32_t>()});
+    } catch (const YAML::Exception&) {
+      c.fail(f, "marker ids must be integers");
+    }
+  }
+  p.lateral_side = c.get<int>(e, "lateral_side", "estimator.lateral_side", 1);
+  if (p.lateral_side != 1 && p.lateral_side != -1) c.fail("estimator.lateral_side", "must be 1 or -1");
+  if (p.clusters.size() != h.calibration.segments.size() + 1)
+    c.fail("estimator.clusters", "need segments + 1 = " + std::to_string(h.calibration.segments.size() + 1) +
+                                     " clusters (the calibration has " + std::to_string(h.calibration.segments.size()) +
+                                     " segments)");
+  if (e["chart"]) c.fail("estimator.chart", "only for kind spatial (planar q is one curvature per segment)");
+  h.estimator = p;
+}
+
+// estimator kind spatial: rigid bodies by id or Motive name, their alignment, the model's chart.
+void read_spatial_estimator(const Ctx& c, const YAML::Node& e, HardwarePlantConfig& h) {
+  SpatialEstimatorConfig p;
+  const YAML::Node rb = e["rigid_bodies"];
+  const YAML::Node names = e["rigid_body_names"];
+  if (rb && names) c.fail("estimator.rigid_body_names", "give rigid_bodies (ids) or rigid_body_names, not both");
+  if (names) {
+    // Names as Motive lists them; resolved to ids from its model definitions at start-up.
+    if (!names.IsSequence()) c.fail("estimator.rigid_body_names", "expected a list of Motive rigid-body names");
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string f = "estimator.rigid_body_names[" + std::to_string(i) + "]";
+      if (!names[i].IsScalar() || names[i].Scalar().empty()) c.fail(f, "must be a non-empty name");
+      h.rigid_body_names.push_back(names[i].Scalar());
+      p.rigid_bodies.push_back(0);  // placeholder until start() resolves the name
+    }
+  } else {
+    if (!rb || !rb.IsSequence())
+      c.fail("estimator.rigid_bodies", "expected a list of rigid-body ids (or rigid_body_names: a list of names)");
+    for (std::size_t i = 0; i < rb.size(); ++i) {
+      try {
+        p.rigid_bodies.push_back(rb[i].as<std::int32_t>());
+      } catch (const YAML::Exception&) {
+        c.fail("estimator.rigid_bodies[" + std::to_string(i) + "]", "must be an integer");
+      }
+    }
+  }
+  const char* list = names ? "estimator.rigid_body_names" : "estimator.rigid_bodies";
+  if (p.rigid_bodies.size() != h.calibration.segments.size() + 1) c.fail(list, "need segments + 1 rigid bodies");
+  // Optional: per body, the rotation [qx, qy, qz, qw] from its frame to the backbone frame.
+  if (const YAML::Node al = e["alignment"]) {
+    if (!al.IsSequence() || al.size() != p.rigid_bodies.size())
+      c.fail("estimator.alignment", "expected one [qx, qy, qz, qw] per rigid body");
+    for (std::size_t i = 0; i < al.size(); ++i) {
+      const std::string f = "estimator.alignment[" + std::to_string(i) + "]";
+      if (!al[i].IsSequence() || al[i].size() != 4) c.fail(f, "expected [qx, qy, qz, qw]");
+      try {
+        Eigen::Quaterniond q(al[i][3].as<double>(), al[i][0].as<double>(), al[i][1].as<double>(),
+                             al[i][2].as<double>());
+        // squaredNorm, not norm: a huge component overflows it to inf and normalized() to zeros.
+        if (!(std::isfinite(q.squaredNorm()) && q.squaredNorm() > 0.25)) c.fail(f, "not a rotation (norm ~0 or huge)");
+        p.body_to_backbone.push_back(q.normalized());
+      } catch (const YAML::Exception&) {
+        c.fail(f, "components must be numbers");
+      }
+    }
+  }
+  // The follower model's chart: bend_angle = (theta, phi) (spatial2_sim), bend_vector =
+  // theta (cos phi, sin phi) (spatial2_sim_cv).
+  const std::string chart = c.get<std::string>(e, "chart", "estimator.chart", "bend_angle");
+  if (chart == "bend_vector")
+    p.chart = model::PccChart::kBendVector;
+  else if (chart != "bend_angle")
+    c.fail("estimator.chart", "must be bend_angle or bend_vector, got '" + chart + "'");
+  h.estimator = p;
+}
+
+// estimator timing: hold, the alpha-beta filter and the plausibility gate.
+void read_estimator_timing(const Ctx& c, const YAML::Node& e, HardwarePlantConfig& h) {
+  h.timing.hold_s = c.get<double>(e, "hold_s", "estimator.hold_s", 0.1);
+  h.timing.alpha = c.get<double>(e, "alpha", "estimator.alpha", 0.5);
+  h.timing.beta = c.get<double>(e, "beta", "estimator.beta", 0.1);
+  if (!(h.timing.hold_s >= 0)) c.fail("estimator.hold_s", "must be >= 0");
+  if (!(h.timing.alpha > 0 && h.timing.alpha <= 1)) c.fail("estimator.alpha", "must be in (0, 1]");
+  if (!(h.timing.beta > 0 && h.timing.beta < 2)) c.fail("estimator.beta", "must be in (0, 2)");
+  // The plausibility gate (EstimatorTiming::max_jump_rad): on by default for a rig. A frame of the
+  // rig's fastest motion at 120 Hz moves < 0.1 rad; a swapped marker pair moves a segment ~0.47 rad.
+  h.timing.max_jump_rad = c.get<double>(e, "max_jump_rad", "estimator.max_jump_rad", 0.3);
+  if (!(h.timing.max_jump_rad >= 0 && h.timing.max_jump_rad <= 10))
+    c.fail("estimator.max_jump_rad", "must be in [0, 10] rad (0 turns the gate off)");
+}
+
+}  // namespace
+
+HardwarePlantConfig load_hardware_config(const std::string& path) {
+  Ctx c{path};
+  YAML::Node root;
+  delay::yaml::refuse_directory(path);  // e.g. calibration: "" names the config's own folder
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error(path + ": cannot open file");
+  } catch (const YAML::ParserException& e) {
+    throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const std::ios_base::failure& e) {  // a read error below the parser
+    throw std::runtime_error(path + ": cannot read: " + e.what());
+  }
+  HardwarePlantConfig h;
+  if (!root.IsMap()) c.fail("(top level)", "expected a map");
+  c.keys(root, "", {"serial", "natnet", "calibration", "estimator", "command_rate_hz"});
+  read_serial(c, root, h);
+  read_natnet(c, root, h);
   const std::string cal = c.need<std::string>(root, "calibration", "calibration");
   std::filesystem::path cal_path(cal);
   if (cal_path.is_relative()) cal_path = std::filesystem::path(path).parent_path() / cal_path;
@@ -121,94 +228,13 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
           "alpha", "beta", "max_jump_rad"});
   const std::string kind = c.need<std::string>(e, "kind", "estimator.kind");
   if (kind == "planar") {
-    PlanarEstimatorConfig p;
-    const YAML::Node cl = e["clusters"];
-    if (!cl || !cl.IsSequence()) c.fail("estimator.clusters", "expected a list of [backbone_id, lateral_id]");
-    for (std::size_t i = 0; i < cl.size(); ++i) {
-      const std::string f = "estimator.clusters[" + std::to_string(i) + "]";
-      if (!cl[i].IsSequence() || cl[i].size() != 2) c.fail(f, "expected [backbone_id, lateral_id]");
-      try {
-        p.clusters.push_back({cl[i][0].as<std::int32_t>(), cl[i][1].as<std::int32_t>()});
-      } catch (const YAML::Exception&) {
-        c.fail(f, "marker ids must be integers");
-      }
-    }
-    p.lateral_side = c.get<int>(e, "lateral_side", "estimator.lateral_side", 1);
-    if (p.lateral_side != 1 && p.lateral_side != -1) c.fail("estimator.lateral_side", "must be 1 or -1");
-    if (p.clusters.size() != h.calibration.segments.size() + 1)
-      c.fail("estimator.clusters", "need segments + 1 = " + std::to_string(h.calibration.segments.size() + 1) +
-                                       " clusters (the calibration has " +
-                                       std::to_string(h.calibration.segments.size()) + " segments)");
-    if (e["chart"]) c.fail("estimator.chart", "only for kind spatial (planar q is one curvature per segment)");
-    h.estimator = p;
+    read_planar_estimator(c, e, h);
   } else if (kind == "spatial") {
-    SpatialEstimatorConfig p;
-    const YAML::Node rb = e["rigid_bodies"];
-    const YAML::Node names = e["rigid_body_names"];
-    if (rb && names) c.fail("estimator.rigid_body_names", "give rigid_bodies (ids) or rigid_body_names, not both");
-    if (names) {
-      // Names as Motive lists them; resolved to ids from its model definitions at start-up.
-      if (!names.IsSequence()) c.fail("estimator.rigid_body_names", "expected a list of Motive rigid-body names");
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        const std::string f = "estimator.rigid_body_names[" + std::to_string(i) + "]";
-        if (!names[i].IsScalar() || names[i].Scalar().empty()) c.fail(f, "must be a non-empty name");
-        h.rigid_body_names.push_back(names[i].Scalar());
-        p.rigid_bodies.push_back(0);  // placeholder until start() resolves the name
-      }
-    } else {
-      if (!rb || !rb.IsSequence())
-        c.fail("estimator.rigid_bodies", "expected a list of rigid-body ids (or rigid_body_names: a list of names)");
-      for (std::size_t i = 0; i < rb.size(); ++i) {
-        try {
-          p.rigid_bodies.push_back(rb[i].as<std::int32_t>());
-        } catch (const YAML::Exception&) {
-          c.fail("estimator.rigid_bodies[" + std::to_string(i) + "]", "must be an integer");
-        }
-      }
-    }
-    const char* list = names ? "estimator.rigid_body_names" : "estimator.rigid_bodies";
-    if (p.rigid_bodies.size() != h.calibration.segments.size() + 1) c.fail(list, "need segments + 1 rigid bodies");
-    // Optional: per body, the rotation [qx, qy, qz, qw] from its frame to the backbone frame.
-    if (const YAML::Node al = e["alignment"]) {
-      if (!al.IsSequence() || al.size() != p.rigid_bodies.size())
-        c.fail("estimator.alignment", "expected one [qx, qy, qz, qw] per rigid body");
-      for (std::size_t i = 0; i < al.size(); ++i) {
-        const std::string f = "estimator.alignment[" + std::to_string(i) + "]";
-        if (!al[i].IsSequence() || al[i].size() != 4) c.fail(f, "expected [qx, qy, qz, qw]");
-        try {
-          Eigen::Quaterniond q(al[i][3].as<double>(), al[i][0].as<double>(), al[i][1].as<double>(),
-                               al[i][2].as<double>());
-          // squaredNorm, not norm: a huge component overflows it to inf and normalized() to zeros.
-          if (!(std::isfinite(q.squaredNorm()) && q.squaredNorm() > 0.25))
-            c.fail(f, "not a rotation (norm ~0 or huge)");
-          p.body_to_backbone.push_back(q.normalized());
-        } catch (const YAML::Exception&) {
-          c.fail(f, "components must be numbers");
-        }
-      }
-    }
-    // The follower model's chart: bend_angle = (theta, phi) (spatial2_sim), bend_vector =
-    // theta (cos phi, sin phi) (spatial2_sim_cv).
-    const std::string chart = c.get<std::string>(e, "chart", "estimator.chart", "bend_angle");
-    if (chart == "bend_vector")
-      p.chart = model::PccChart::kBendVector;
-    else if (chart != "bend_angle")
-      c.fail("estimator.chart", "must be bend_angle or bend_vector, got '" + chart + "'");
-    h.estimator = p;
+    read_spatial_estimator(c, e, h);
   } else {
     c.fail("estimator.kind", "must be planar or spatial, got '" + kind + "'");
   }
-  h.timing.hold_s = c.get<double>(e, "hold_s", "estimator.hold_s", 0.1);
-  h.timing.alpha = c.get<double>(e, "alpha", "estimator.alpha", 0.5);
-  h.timing.beta = c.get<double>(e, "beta", "estimator.beta", 0.1);
-  if (!(h.timing.hold_s >= 0)) c.fail("estimator.hold_s", "must be >= 0");
-  if (!(h.timing.alpha > 0 && h.timing.alpha <= 1)) c.fail("estimator.alpha", "must be in (0, 1]");
-  if (!(h.timing.beta > 0 && h.timing.beta < 2)) c.fail("estimator.beta", "must be in (0, 2)");
-  // The plausibility gate (EstimatorTiming::max_jump_rad): on by default for a rig. A frame of the
-  // rig's fastest motion at 120 Hz moves < 0.1 rad; a swapped marker pair moves a segment ~0.47 rad.
-  h.timing.max_jump_rad = c.get<double>(e, "max_jump_rad", "estimator.max_jump_rad", 0.3);
-  if (!(h.timing.max_jump_rad >= 0 && h.timing.max_jump_rad <= 10))
-    c.fail("estimator.max_jump_rad", "must be in [0, 10] rad (0 turns the gate off)");
+  read_estimator_timing(c, e, h);
   h.command_rate_hz = c.get<double>(root, "command_rate_hz", "command_rate_hz", 100.0);
   if (!(h.command_rate_hz > 0 && h.command_rate_hz <= 1000)) c.fail("command_rate_hz", "must be in (0, 1000]");
   h.serial.board.segments = static_cast<std::uint8_t>(h.calibration.segments.size());

@@ -143,12 +143,15 @@ void print_table(const nlohmann::json& chans) {
   std::fflush(stdout);
 }
 
-}  // namespace
+struct RelayOptions {
+  std::string profile_file, leader_dds = "fastdds", follower_dds = "cyclonedds", json_file;
+  int leader_domain = 0, follower_domain = 1, fifo = 0, spin_us = 0;
+  double duration_s = 0.0, stats_interval_s = 0.0;
+  std::optional<std::uint64_t> seed;
+  bool quiet = false;
+};
 
-int main(int argc, char** argv) {
-  CLI::App app{
-      "teleop_delay: DDS relay between the leader's and the follower's domains that injects delay, "
-      "jitter, loss, duplication and reordering from one profile file."};
+void add_options(CLI::App& app, RelayOptions& o) {
   app.footer(
       "Examples:\n"
       "  teleop_delay --profile deploy/profiles/dissertation.yaml --leader-domain 0 --leader-dds fastdds \\\n"
@@ -156,116 +159,76 @@ int main(int argc, char** argv) {
       "  teleop_delay --profile deploy/profiles/lossy.yaml --seed 7 --duration 30\n"
       "Exit codes: 0 done (duration or SIGINT/SIGTERM; statistics printed), 1 internal error,\n"
       "  2 bad command line or profile (file, field, reason), 6 DDS failure.");
-  std::string profile_file, leader_dds = "fastdds", follower_dds = "cyclonedds", json_file;
-  int leader_domain = 0, follower_domain = 1, fifo = 0, spin_us = 0;
-  double duration_s = 0.0, stats_interval_s = 0.0;
-  std::optional<std::uint64_t> seed;
-  bool quiet = false;
-  app.add_option("--profile", profile_file, "link profile YAML (deploy/profiles/)")
+  app.add_option("--profile", o.profile_file, "link profile YAML (deploy/profiles/)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--leader-domain", leader_domain, "DDS domain of the leader")->capture_default_str();
-  app.add_option("--follower-domain", follower_domain, "DDS domain of the follower")->capture_default_str();
-  app.add_option("--leader-dds", leader_dds, "vendor on the leader's domain")
+  app.add_option("--leader-domain", o.leader_domain, "DDS domain of the leader")->capture_default_str();
+  app.add_option("--follower-domain", o.follower_domain, "DDS domain of the follower")->capture_default_str();
+  app.add_option("--leader-dds", o.leader_dds, "vendor on the leader's domain")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
       ->capture_default_str();
-  app.add_option("--follower-dds", follower_dds, "vendor on the follower's domain")
+  app.add_option("--follower-dds", o.follower_dds, "vendor on the follower's domain")
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}))
       ->capture_default_str();
-  app.add_option("--seed", seed, "override the profile's seed (every direction derives its own from it)");
-  app.add_option("--duration", duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")
+  app.add_option("--seed", o.seed, "override the profile's seed (every direction derives its own from it)");
+  app.add_option("--duration", o.duration_s, "stop after this many seconds (0: until SIGINT/SIGTERM)")
       ->capture_default_str();
-  app.add_option("--stats-interval", stats_interval_s,
+  app.add_option("--stats-interval", o.stats_interval_s,
                  "print the statistics table every S seconds (0: only at the end)");
-  app.add_option("--json", json_file, "write the final statistics as JSON to this file");
-  app.add_option("--fifo", fifo, "SCHED_FIFO priority of the relay thread (0: normal)")->check(CLI::Range(0, 99));
-  app.add_option("--spin-us", spin_us,
+  app.add_option("--json", o.json_file, "write the final statistics as JSON to this file");
+  app.add_option("--fifo", o.fifo, "SCHED_FIFO priority of the relay thread (0: normal)")->check(CLI::Range(0, 99));
+  app.add_option("--spin-us", o.spin_us,
                  "wake this many us before a scheduled release and spin to it: removes the timer's wake-up "
                  "latency from the release for that much busy CPU per release (0: sleep to the release)")
       ->check(CLI::Range(0, 500))
       ->capture_default_str();
-  app.add_flag("-q,--quiet", quiet, "only the final JSON line on stdout");
-  CLI11_PARSE(app, argc, argv);
-  if (leader_domain == follower_domain) {
-    std::cerr << "teleop_delay: --leader-domain and --follower-domain must differ (the relay would feed itself)\n";
-    return kUsage;
-  }
-  runtime::install_shutdown_handlers();
+  app.add_flag("-q,--quiet", o.quiet, "only the final JSON line on stdout");
+}
 
-  delay_emulator::EmulatorProfile prof;
-  try {
-    prof = delay_emulator::load_profile(profile_file, seed);
-  } catch (const delay_emulator::ProfileError& e) {
-    std::cerr << "teleop_delay: " << e.what() << "\n";
-    return kUsage;
-  }
-
-  std::vector<std::unique_ptr<ChannelBase>> chans;
-  std::optional<transport::Participant> pl, pf;
-  runtime::set_inherited_priority_for_helper_threads(fifo);  // DDS threads: FIFO below the loop
-  try {
-    transport::ParticipantOptions ol, of;
-    ol.vendor = *transport::parse_vendor(leader_dds);
-    ol.domain_id = leader_domain;
-    ol.name = "teleop_delay_leader_side";
-    of.vendor = *transport::parse_vendor(follower_dds);
-    of.domain_id = follower_domain;
-    of.name = "teleop_delay_follower_side";
-    pl.emplace(ol);
-    pf.emplace(of);
-    using transport::Role;
-    for (const auto& [cls, link] : prof.topics) {
-      for (const Role from : {Role::leader, Role::follower}) {
-        const bool l2f = from == Role::leader;
-        const delay::LinkProfile& lp = l2f ? link.links.leader_to_follower : link.links.follower_to_leader;
-        transport::Participant& src = l2f ? *pl : *pf;
-        transport::Participant& dst = l2f ? *pf : *pl;
-        const std::string name = cls + (l2f ? " leader->follower" : " follower->leader");
-        if (cls == "state")
-          chans.push_back(std::make_unique<Channel<transport::TaskSpaceState>>(
-              name, lp, src, dst, transport::topics::state(from), link.qos));
-        else if (cls == "announce")
-          chans.push_back(std::make_unique<Channel<transport::SessionAnnounce>>(
-              name, lp, src, dst, transport::topics::announce(from), link.qos));
-        else if (cls == "monitor")
-          chans.push_back(std::make_unique<Channel<transport::MonitorReport>>(
-              name, lp, src, dst, transport::topics::monitor(from), link.qos));
-        else if (cls == "clock")  // requests travel from the leader's side, replies back to it
-          chans.push_back(std::make_unique<Channel<transport::ClockSync>>(
-              name, lp, src, dst, l2f ? transport::topics::kClockRequest : transport::topics::kClockReply, link.qos));
-      }
+// One channel per topic class of the profile and direction, from the domain it comes from to
+// the other. Throws transport::TransportError.
+void open_channels(const delay_emulator::EmulatorProfile& prof, transport::Participant& pl, transport::Participant& pf,
+                   std::vector<std::unique_ptr<ChannelBase>>& chans) {
+  using transport::Role;
+  for (const auto& [cls, link] : prof.topics) {
+    for (const Role from : {Role::leader, Role::follower}) {
+      const bool l2f = from == Role::leader;
+      const delay::LinkProfile& lp = l2f ? link.links.leader_to_follower : link.links.follower_to_leader;
+      transport::Participant& src = l2f ? pl : pf;
+      transport::Participant& dst = l2f ? pf : pl;
+      const std::string name = cls + (l2f ? " leader->follower" : " follower->leader");
+      if (cls == "state")
+        chans.push_back(std::make_unique<Channel<transport::TaskSpaceState>>(name, lp, src, dst,
+                                                                             transport::topics::state(from), link.qos));
+      else if (cls == "announce")
+        chans.push_back(std::make_unique<Channel<transport::SessionAnnounce>>(
+            name, lp, src, dst, transport::topics::announce(from), link.qos));
+      else if (cls == "monitor")
+        chans.push_back(std::make_unique<Channel<transport::MonitorReport>>(
+            name, lp, src, dst, transport::topics::monitor(from), link.qos));
+      else if (cls == "clock")  // requests travel from the leader's side, replies back to it
+        chans.push_back(std::make_unique<Channel<transport::ClockSync>>(
+            name, lp, src, dst, l2f ? transport::topics::kClockRequest : transport::topics::kClockReply, link.qos));
     }
-  } catch (const transport::TransportError& e) {
-    std::cerr << "teleop_delay: transport: " << e.what() << "\n";
-    return kTransport;
   }
-  runtime::RealtimeOptions rto;
-  rto.fifo_priority = fifo;
-  const auto rtr = runtime::apply_realtime(rto);
-  if (!rtr.problems.empty()) std::cerr << "teleop_delay: warning: " << rtr.problems << "\n";
-  if (!quiet)
-    std::printf(
-        "teleop_delay: profile %s (%s), seed %llu, leader %s domain %d <-> follower %s domain %d, %zu channels\n",
-        prof.name.c_str(), profile_file.c_str(), static_cast<unsigned long long>(prof.seed), leader_dds.c_str(),
-        leader_domain, follower_dds.c_str(), follower_domain, chans.size());
-  std::fflush(stdout);
+}
 
-  // The relay thread: wake at the earliest scheduled release, or every 100 us to take in
-  // new arrivals (their receipt time was stamped by the listener, so polling adds no delay
-  // error beyond the wake-up latency).
+// The relay thread: wake at the earliest scheduled release, or every 100 us to take in new
+// arrivals (their receipt time was stamped by the listener, so polling adds no delay error
+// beyond the wake-up latency). Returns when the duration is over or on SIGINT/SIGTERM.
+void relay(const RelayOptions& o, std::vector<std::unique_ptr<ChannelBase>>& chans, std::int64_t t0) {
   constexpr std::int64_t kPollNs = 100'000;
-  const std::int64_t spin_ns = static_cast<std::int64_t>(spin_us) * 1000;
-  const std::int64_t t0 = runtime::monotonic_ns();
-  std::int64_t next_stats = t0 + static_cast<std::int64_t>(stats_interval_s * 1e9);
+  const std::int64_t spin_ns = static_cast<std::int64_t>(o.spin_us) * 1000;
+  std::int64_t next_stats = t0 + static_cast<std::int64_t>(o.stats_interval_s * 1e9);
   while (!runtime::shutdown_requested()) {
     const std::int64_t now = runtime::monotonic_ns();
-    if (duration_s > 0 && now - t0 >= static_cast<std::int64_t>(duration_s * 1e9)) break;
+    if (o.duration_s > 0 && now - t0 >= static_cast<std::int64_t>(o.duration_s * 1e9)) break;
     for (auto& c : chans) c->pump(now);
-    if (stats_interval_s > 0 && now >= next_stats && !quiet) {
+    if (o.stats_interval_s > 0 && now >= next_stats && !o.quiet) {
       nlohmann::json a = nlohmann::json::array();
       for (auto& c : chans) a.push_back(c->stats());
       print_table(a);
-      next_stats += static_cast<std::int64_t>(stats_interval_s * 1e9);
+      next_stats += static_cast<std::int64_t>(o.stats_interval_s * 1e9);
     }
     const std::int64_t poll = runtime::monotonic_ns() + kPollNs;
     std::int64_t release = INT64_MAX;
@@ -280,19 +243,79 @@ int main(int argc, char** argv) {
       while (runtime::monotonic_ns() < release) {
       }
   }
+}
 
+// The final statistics: the table (unless --quiet), --json, and the one JSON line on stdout.
+void report(const RelayOptions& o, const delay_emulator::EmulatorProfile& prof,
+            const std::vector<std::unique_ptr<ChannelBase>>& chans, std::int64_t t0) {
   nlohmann::json j;
   j["profile"] = prof.name;
-  j["profile_file"] = profile_file;
+  j["profile_file"] = o.profile_file;
   j["seed"] = prof.seed;
-  j["leader"] = {{"dds", leader_dds}, {"domain", leader_domain}};
-  j["follower"] = {{"dds", follower_dds}, {"domain", follower_domain}};
+  j["leader"] = {{"dds", o.leader_dds}, {"domain", o.leader_domain}};
+  j["follower"] = {{"dds", o.follower_dds}, {"domain", o.follower_domain}};
   j["run_s"] = static_cast<double>(runtime::monotonic_ns() - t0) * 1e-9;
   j["channels"] = nlohmann::json::array();
-  for (auto& c : chans) j["channels"].push_back(c->stats());
-  if (!quiet) print_table(j["channels"]);
-  if (!json_file.empty()) std::ofstream(json_file) << j.dump(2) << "\n";
+  for (const auto& c : chans) j["channels"].push_back(c->stats());
+  if (!o.quiet) print_table(j["channels"]);
+  if (!o.json_file.empty()) std::ofstream(o.json_file) << j.dump(2) << "\n";
   std::printf("%s\n", j.dump().c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "teleop_delay: DDS relay between the leader's and the follower's domains that injects delay, "
+      "jitter, loss, duplication and reordering from one profile file."};
+  RelayOptions o;
+  add_options(app, o);
+  CLI11_PARSE(app, argc, argv);
+  if (o.leader_domain == o.follower_domain) {
+    std::cerr << "teleop_delay: --leader-domain and --follower-domain must differ (the relay would feed itself)\n";
+    return kUsage;
+  }
+  runtime::install_shutdown_handlers();
+
+  delay_emulator::EmulatorProfile prof;
+  try {
+    prof = delay_emulator::load_profile(o.profile_file, o.seed);
+  } catch (const delay_emulator::ProfileError& e) {
+    std::cerr << "teleop_delay: " << e.what() << "\n";
+    return kUsage;
+  }
+
+  std::vector<std::unique_ptr<ChannelBase>> chans;
+  std::optional<transport::Participant> pl, pf;
+  runtime::set_inherited_priority_for_helper_threads(o.fifo);  // DDS threads: FIFO below the loop
+  try {
+    transport::ParticipantOptions ol, of;
+    ol.vendor = *transport::parse_vendor(o.leader_dds);
+    ol.domain_id = o.leader_domain;
+    ol.name = "teleop_delay_leader_side";
+    of.vendor = *transport::parse_vendor(o.follower_dds);
+    of.domain_id = o.follower_domain;
+    of.name = "teleop_delay_follower_side";
+    pl.emplace(ol);
+    pf.emplace(of);
+    open_channels(prof, *pl, *pf, chans);
+  } catch (const transport::TransportError& e) {
+    std::cerr << "teleop_delay: transport: " << e.what() << "\n";
+    return kTransport;
+  }
+  runtime::RealtimeOptions rto;
+  rto.fifo_priority = o.fifo;
+  const auto rtr = runtime::apply_realtime(rto);
+  if (!rtr.problems.empty()) std::cerr << "teleop_delay: warning: " << rtr.problems << "\n";
+  if (!o.quiet)
+    std::printf(
+        "teleop_delay: profile %s (%s), seed %llu, leader %s domain %d <-> follower %s domain %d, %zu channels\n",
+        prof.name.c_str(), o.profile_file.c_str(), static_cast<unsigned long long>(prof.seed), o.leader_dds.c_str(),
+        o.leader_domain, o.follower_dds.c_str(), o.follower_domain, chans.size());
+  std::fflush(stdout);
+  const std::int64_t t0 = runtime::monotonic_ns();
+  relay(o, chans, t0);
+  report(o, prof, chans, t0);
   chans.clear();  // endpoints before their participants
   return kOk;
 }

@@ -196,13 +196,10 @@ void apply_override(YAML::Node& root, const std::string& ov, const std::string& 
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
-  YAML::Node root = detail::load_root_mapping(text, file);
-  for (const auto& ov : overrides) apply_override(root, ov, file);
+namespace {
 
-  Scenario sc;
-  sc.file = file;
-  Reader r(root, "", sc.file);
+// The top level's scalars: mode, times and rates, integrator, law, gains, delay bounds.
+void read_top_level(Reader& r, Scenario& sc) {
   sc.name = r.str("name");
   sc.description = r.str("description", "");
   const auto mode = r.str("mode", "teleoperation");
@@ -251,76 +248,107 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     d->finish();
   }
   sc.divergence_limit = r.num("divergence_limit", sc.divergence_limit);
+}
 
-  if (auto l = r.opt_sub("leader")) {
-    SideSpec s;
-    read_side(*l, s, sc.gains, sc.law, sc.discretization);
-    l->finish();
-    sc.leader = std::move(s);
-  } else if (sc.mode == Mode::kTeleoperation) {
-    r.fail("leader", "required section missing (teleoperation mode)");
-  }
-  {
-    Reader f = r.sub("follower");
-    read_side(f, sc.follower, sc.gains, sc.law, sc.discretization);
-    if (auto st = f.opt_sub("subtasks")) {
-      auto& S = sc.follower.subtasks;
-      S.psi_max_norm = st->num("psi_max_norm", S.psi_max_norm);
-      if (auto p = st->opt_sub("posture")) {
-        S.posture.enabled = p->boolean("enabled", true);
-        S.posture.gain = p->num("gain");
-        const auto qr = p->list("q_rest");
-        if (qr.size() > static_cast<std::size_t>(model::kMaxDof)) p->fail("q_rest", "too many entries");
-        S.posture.q_rest = to_vecq(qr);
-        const auto w = p->list("weights");
-        if (w.size() > static_cast<std::size_t>(model::kMaxDof)) p->fail("weights", "too many entries");
-        if (!w.empty()) S.posture.weights = to_vecq(w);
-        p->finish();
-      }
-      if (auto c = st->opt_sub("collision")) {
-        S.collision.enabled = c->boolean("enabled", true);
-        S.collision.gain = c->num("gain", 1.0);
-        S.collision.r = c->num("r");
-        S.collision.R = c->num("R");
-        S.collision.inside_margin = c->num("inside_margin", S.collision.inside_margin);
-        S.collision.points = read_points(*c, "points");
-        c->finish();
-      }
-      if (auto c = st->opt_sub("curvature_limits")) {
-        S.curvature.enabled = c->boolean("enabled", true);
-        S.curvature.gain = c->num("gain", 1.0);
-        S.curvature.margin = c->num("margin", S.curvature.margin);
-        auto nodes = c->seq("limits");
-        for (std::size_t i = 0; i < nodes.size(); ++i) {
-          Reader li = c->item(nodes[i], "limits", i);
-          S.curvature.limits.push_back({li.integer("index", 0), li.num("min"), li.num("max")});
-          li.finish();
-        }
-        c->finish();
-      }
-      st->finish();
+// follower.subtasks: posture, collision avoidance, curvature limits (4.3).
+void read_subtasks(Reader& f, control::SubtaskParams& S) {
+  if (auto st = f.opt_sub("subtasks")) {
+    S.psi_max_norm = st->num("psi_max_norm", S.psi_max_norm);
+    if (auto p = st->opt_sub("posture")) {
+      S.posture.enabled = p->boolean("enabled", true);
+      S.posture.gain = p->num("gain");
+      const auto qr = p->list("q_rest");
+      if (qr.size() > static_cast<std::size_t>(model::kMaxDof)) p->fail("q_rest", "too many entries");
+      S.posture.q_rest = to_vecq(qr);
+      const auto w = p->list("weights");
+      if (w.size() > static_cast<std::size_t>(model::kMaxDof)) p->fail("weights", "too many entries");
+      if (!w.empty()) S.posture.weights = to_vecq(w);
+      p->finish();
     }
-    if (auto d = f.opt_sub("disturbance")) {
-      const auto preset = d->str("preset", "");
-      if (preset == "eq_4_24")
-        sc.follower.disturbance = Disturbance::eq_4_24();
-      else if (!preset.empty())
-        d->fail("preset", "unknown disturbance preset '" + preset + "' (known: eq_4_24)");
-      auto nodes = d->seq("sines");
+    if (auto c = st->opt_sub("collision")) {
+      S.collision.enabled = c->boolean("enabled", true);
+      S.collision.gain = c->num("gain", 1.0);
+      S.collision.r = c->num("r");
+      S.collision.R = c->num("R");
+      S.collision.inside_margin = c->num("inside_margin", S.collision.inside_margin);
+      S.collision.points = read_points(*c, "points");
+      c->finish();
+    }
+    if (auto c = st->opt_sub("curvature_limits")) {
+      S.curvature.enabled = c->boolean("enabled", true);
+      S.curvature.gain = c->num("gain", 1.0);
+      S.curvature.margin = c->num("margin", S.curvature.margin);
+      auto nodes = c->seq("limits");
       for (std::size_t i = 0; i < nodes.size(); ++i) {
-        Reader si = d->item(nodes[i], "sines", i);
-        SineTerm t;
-        t.axis = si.integer("axis", 0);
-        t.amplitude = si.num("amplitude");
-        t.omega_rad_s = si.num("omega_rad_s");
-        t.phase_rad = si.num("phase_rad", 0.0);
-        si.finish();
-        sc.follower.disturbance.terms.push_back(t);
+        Reader li = c->item(nodes[i], "limits", i);
+        S.curvature.limits.push_back({li.integer("index", 0), li.num("min"), li.num("max")});
+        li.finish();
       }
+      c->finish();
+    }
+    st->finish();
+  }
+}
+
+// follower.disturbance: a preset and/or sine terms (4.24).
+void read_disturbance(Reader& f, Disturbance& w) {
+  if (auto d = f.opt_sub("disturbance")) {
+    const auto preset = d->str("preset", "");
+    if (preset == "eq_4_24")
+      w = Disturbance::eq_4_24();
+    else if (!preset.empty())
+      d->fail("preset", "unknown disturbance preset '" + preset + "' (known: eq_4_24)");
+    auto nodes = d->seq("sines");
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      Reader si = d->item(nodes[i], "sines", i);
+      SineTerm t;
+      t.axis = si.integer("axis", 0);
+      t.amplitude = si.num("amplitude");
+      t.omega_rad_s = si.num("omega_rad_s");
+      t.phase_rad = si.num("phase_rad", 0.0);
+      si.finish();
+      w.terms.push_back(t);
+    }
+    d->finish();
+  }
+}
+
+// operator.input: how a device's readings become the operator's command (docs/input.md).
+void read_input(Reader& o, InputSpec& is) {
+  if (auto in = o.opt_sub("input")) {
+    is.command = in->str("command", is.command);
+    if (is.command != "target" && is.command != "force")
+      in->fail("command", "expected target or force, got '" + is.command + "'");
+    is.scale = in->num("scale", is.scale);
+    is.dead_band = in->num("dead_band", is.dead_band);
+    if (!(is.dead_band >= 0.0 && is.dead_band < 1.0)) in->fail("dead_band", "must be in [0, 1)");
+    is.rate_max = in->num("rate_max", is.rate_max);
+    if (!(is.rate_max > 0.0)) in->fail("rate_max", "must be > 0");
+    is.workspace_min = in->list("workspace_min");
+    is.workspace_max = in->list("workspace_max");
+    if (is.workspace_min.size() != is.workspace_max.size())
+      in->fail("workspace_max", "workspace_min and workspace_max need the same number of entries");
+    is.workspace_half_m = in->num("workspace_half_m", is.workspace_half_m);
+    is.silence_timeout_s = in->num("silence_timeout_s", is.silence_timeout_s);
+    if (!(is.silence_timeout_s > 0.0)) in->fail("silence_timeout_s", "must be > 0");
+    is.hold_damping = in->num("hold_damping", is.hold_damping);
+    is.blend_s = in->num("blend_s", is.blend_s);
+    if (!(is.blend_s > 0.0)) in->fail("blend_s", "must be > 0");
+    for (auto [key, map] :
+         {std::pair<const char*, DeviceMapSpec*>{"spacemouse", &is.spacemouse}, {"gamepad", &is.gamepad}}) {
+      auto d = in->opt_sub(key);
+      if (!d) continue;
+      if (d->has("axes")) map->axes = d->strings("axes");
+      map->engage_button = d->str("engage_button", map->engage_button);
+      map->full_scale = d->num("full_scale", map->full_scale);
       d->finish();
     }
-    f.finish();
+    in->finish();
   }
+}
+
+// operator: the scripted spring-damper person and the device mapping.
+void read_operator(Reader& r, Scenario& sc) {
   if (auto o = r.opt_sub("operator")) {
     sc.op.stiffness = o->num("stiffness");
     sc.op.damping = o->num("damping");
@@ -337,39 +365,13 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
       p.finish();
       sc.op.schedule.push_back(ph);
     }
-    if (auto in = o->opt_sub("input")) {
-      InputSpec& is = sc.op.input;
-      is.command = in->str("command", is.command);
-      if (is.command != "target" && is.command != "force")
-        in->fail("command", "expected target or force, got '" + is.command + "'");
-      is.scale = in->num("scale", is.scale);
-      is.dead_band = in->num("dead_band", is.dead_band);
-      if (!(is.dead_band >= 0.0 && is.dead_band < 1.0)) in->fail("dead_band", "must be in [0, 1)");
-      is.rate_max = in->num("rate_max", is.rate_max);
-      if (!(is.rate_max > 0.0)) in->fail("rate_max", "must be > 0");
-      is.workspace_min = in->list("workspace_min");
-      is.workspace_max = in->list("workspace_max");
-      if (is.workspace_min.size() != is.workspace_max.size())
-        in->fail("workspace_max", "workspace_min and workspace_max need the same number of entries");
-      is.workspace_half_m = in->num("workspace_half_m", is.workspace_half_m);
-      is.silence_timeout_s = in->num("silence_timeout_s", is.silence_timeout_s);
-      if (!(is.silence_timeout_s > 0.0)) in->fail("silence_timeout_s", "must be > 0");
-      is.hold_damping = in->num("hold_damping", is.hold_damping);
-      is.blend_s = in->num("blend_s", is.blend_s);
-      if (!(is.blend_s > 0.0)) in->fail("blend_s", "must be > 0");
-      for (auto [key, map] :
-           {std::pair<const char*, DeviceMapSpec*>{"spacemouse", &is.spacemouse}, {"gamepad", &is.gamepad}}) {
-        auto d = in->opt_sub(key);
-        if (!d) continue;
-        if (d->has("axes")) map->axes = d->strings("axes");
-        map->engage_button = d->str("engage_button", map->engage_button);
-        map->full_scale = d->num("full_scale", map->full_scale);
-        d->finish();
-      }
-      in->finish();
-    }
+    read_input(*o, sc.op.input);
     o->finish();
   }
+}
+
+// environment: walls, obstacles, clearance points.
+void read_environment(Reader& r, Scenario& sc) {
   if (auto e = r.opt_sub("environment")) {
     auto walls = e->seq("walls");
     for (std::size_t i = 0; i < walls.size(); ++i) {
@@ -393,8 +395,10 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     sc.clearance_points = read_points(*e, "clearance_points");
     e->finish();
   }
-  if (sc.clearance_points.empty()) sc.clearance_points = sc.follower.subtasks.collision.points;
-  sc.follower.subtasks.collision.obstacles = sc.obstacles;
+}
+
+// reference: the tracking mode's task-space reference segments.
+void read_reference(Reader& r, Scenario& sc) {
   if (auto rf = r.opt_sub("reference")) {
     auto nodes = rf->seq("segments");
     for (std::size_t i = 0; i < nodes.size(); ++i) {
@@ -413,6 +417,39 @@ Scenario parse_scenario(const std::string& text, const std::string& file, const 
     }
     rf->finish();
   }
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& file, const std::vector<std::string>& overrides) {
+  YAML::Node root = detail::load_root_mapping(text, file);
+  for (const auto& ov : overrides) apply_override(root, ov, file);
+
+  Scenario sc;
+  sc.file = file;
+  Reader r(root, "", sc.file);
+  read_top_level(r, sc);
+
+  if (auto l = r.opt_sub("leader")) {
+    SideSpec s;
+    read_side(*l, s, sc.gains, sc.law, sc.discretization);
+    l->finish();
+    sc.leader = std::move(s);
+  } else if (sc.mode == Mode::kTeleoperation) {
+    r.fail("leader", "required section missing (teleoperation mode)");
+  }
+  {
+    Reader f = r.sub("follower");
+    read_side(f, sc.follower, sc.gains, sc.law, sc.discretization);
+    read_subtasks(f, sc.follower.subtasks);
+    read_disturbance(f, sc.follower.disturbance);
+    f.finish();
+  }
+  read_operator(r, sc);
+  read_environment(r, sc);
+  if (sc.clearance_points.empty()) sc.clearance_points = sc.follower.subtasks.collision.points;
+  sc.follower.subtasks.collision.obstacles = sc.obstacles;
+  read_reference(r, sc);
   if (sc.mode == Mode::kTracking && sc.reference.segments.empty())
     r.fail("reference", "tracking mode needs reference.segments");
   if (auto o = r.opt_sub("output")) {

@@ -3,6 +3,7 @@
 // queue; the server thread drains it. Nothing here touches a socket.
 #pragma once
 
+#include "sources.hpp"
 #include "teleop/transport/mpmc_queue.hpp"
 #include "teleop/transport/qos.hpp"
 #include "teleop/transport/raw_capture.hpp"
@@ -18,10 +19,7 @@
 
 namespace teleop::dashboard {
 
-struct Source {
-  transport::Vendor vendor{transport::Vendor::fastdds};
-  int domain{0};
-};
+using Source = record_tool::Source;  // sources.hpp, shared with teleop_record
 
 // One (source, topic): a Foxglove channel and a stream the page's statistics read.
 struct Channel {

@@ -5,11 +5,11 @@
 
 #include <iostream>
 #include <optional>
-#include <set>
 
 #include "capture.hpp"
 #include "live_view.hpp"
 #include "server.hpp"
+#include "source_options.hpp"
 #include "teleop/runtime/shutdown.hpp"
 #include "teleop/transport/qos.hpp"
 #include "teleop/transport/topics.hpp"
@@ -38,22 +38,12 @@ int main(int argc, char** argv) {
       "Endpoints: /  /dashboard.js  /input.js  /js/chart.min.js  /api/frames?since=N  /api/channels  ws /live\n"
       "Exit codes: 0 done (duration, SIGINT/SIGTERM), 1 cannot serve (address in use, ...), 2 bad\n"
       "command line (also --allow-input on a non-loopback --bind without --allow-remote-input), 6 DDS failure.");
-  std::vector<std::string> dds;
-  std::vector<int> domains;
-  std::string dds2, qos_file;
-  int domain2 = -1;
+  teleop::record_tool::SourceArgs source_args;
+  std::string qos_file;
   int port = 8765;
   double history_s = 60;
   db::ServerOptions so;
-  app.add_option("--dds", dds,
-                 "DDS vendor of a source, fastdds|cyclonedds (repeatable, paired with --domain; default fastdds)")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
-  app.add_option("--domain", domains,
-                 "DDS domain of a source (repeatable, the n-th pairs with the n-th --dds; default 0)")
-      ->check(CLI::Range(0, 230));
-  app.add_option("--dds2", dds2, "vendor of a second source (the follower's side of teleop_delay)")
-      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
-  app.add_option("--domain2", domain2, "domain of the second source")->check(CLI::Range(0, 230));
+  teleop::record_tool::add_source_options(app, source_args, "the follower's side of teleop_delay");
   app.add_option("--port", port, "TCP port (0: any free port, printed on stderr)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
@@ -84,28 +74,10 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
 
-  if (dds.empty()) dds.push_back("fastdds");
-  if (domains.empty()) domains.assign(dds.size(), 0);
-  if (domains.size() != dds.size()) {
-    std::cerr << "teleop_dashboard: give one --domain per --dds (" << dds.size() << " --dds, " << domains.size()
-              << " --domain)\n";
-    return 2;
-  }
   std::vector<db::Source> sources;
-  for (std::size_t i = 0; i < dds.size(); ++i) sources.push_back({*tp::parse_vendor(dds[i]), domains[i]});
-  if (!dds2.empty() || domain2 >= 0) {
-    if (dds2.empty() || domain2 < 0) {
-      std::cerr << "teleop_dashboard: --dds2 and --domain2 go together\n";
-      return 2;
-    }
-    sources.push_back({*tp::parse_vendor(dds2), domain2});
-  }
-  std::set<std::pair<int, int>> seen;
-  for (const auto& s : sources) {
-    if (!seen.insert({static_cast<int>(s.vendor), s.domain}).second) {
-      std::cerr << "teleop_dashboard: source " << tp::to_string(s.vendor) << " domain " << s.domain << " given twice\n";
-      return 2;
-    }
+  if (const std::string why = teleop::record_tool::resolve_sources(source_args, sources); !why.empty()) {
+    std::cerr << "teleop_dashboard: " << why << "\n";
+    return 2;
   }
   so.port = static_cast<std::uint16_t>(port);
   // Moving a robot arm from a page that has no login: only from this host unless said twice.

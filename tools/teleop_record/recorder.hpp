@@ -12,13 +12,9 @@
 #include <functional>
 #include <string>
 #include <vector>
+#include "sources.hpp"  // Source
 
 namespace teleop::record_tool {
-
-struct Source {
-  transport::Vendor vendor{transport::Vendor::fastdds};
-  int domain{0};
-};
 
 struct RecorderOptions {
   std::vector<Source> sources;

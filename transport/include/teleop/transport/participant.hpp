@@ -69,8 +69,7 @@ template <class T>
 class ReaderCore final : public SampleSink {
  public:
   static constexpr std::size_t kQueueDepth = 64;
-  ReaderCore(ReaderOptions opts, std::function<void(const T&)> cb)
-      : opts_(opts), on_sample_(std::move(cb)) {}
+  ReaderCore(ReaderOptions opts, std::function<void(const T&)> cb) : opts_(opts), on_sample_(std::move(cb)) {}
 
   void on_sample(const void* plain, std::uint64_t writer_id) noexcept override {
     const T& msg = *static_cast<const T*>(plain);
@@ -156,8 +155,7 @@ class Participant {
   template <class T>
   [[nodiscard]] Reader<T> make_reader(const std::string& topic, const TopicQos& qos, ReaderOptions opts = {},
                                       std::function<void(const T&)> on_sample = {}) {
-    Reader<T> r(core_, make_shared_state(topic),
-                std::make_unique<detail::ReaderCore<T>>(opts, std::move(on_sample)));
+    Reader<T> r(core_, make_shared_state(topic), std::make_unique<detail::ReaderCore<T>>(opts, std::move(on_sample)));
     r.impl_ = core_->backend->create_reader(detail::MessageTypeOf<T>::value, topic, qos, *r.shared_, *r.core_);
     return r;
   }
