@@ -66,7 +66,8 @@ TickLoop::TickLoop(const NodeOptions& o, NodeConfig& cfg, PeerLink& link, Record
       force_in_(VecX::Zero(cfg.nx)),
       rX_(VecX::Zero(cfg.nx)),
       rXdot_(VecX::Zero(cfg.nx)),
-      rF_(VecX::Zero(cfg.nx)) {
+      rF_(VecX::Zero(cfg.nx)),
+      peer_X_(VecX::Zero(cfg.nx)) {
   if (o.playout) playout_.emplace(cfg.tbar_in, cfg.dt, cfg.tbar_in + o.late_margin_s, cfg.nx);
   report_.role = o.role;
   report_.session_id = o.session_id;
@@ -150,9 +151,16 @@ void TickLoop::drain_arrivals() {
     last_arrival_ns_ = a.arrival_ns;
     // Delayed assembly (as teleop_sim): the peer's terms for its stamp meet ours of that instant.
     supervision_.on_peer_energy(a.msg.energy_in);
-    if (s_.started)
-      (void)supervision_.on_peer_state(static_cast<double>(a.msg.stamp_ns - s_.epoch_ns) * 1e-9, v.age_s, rX_,
-                                       a.msg.storage, a.msg.storage_count);
+    if (s_.started) {
+      // The instant on the session grid, as the Recorder files it: the same double as our own
+      // tk = g dt of that instant (the raw stamp differs from it by rounding, or by the peer's
+      // loop phase, which made the assembler call half the current-tick samples too new).
+      const auto g = static_cast<std::int64_t>(
+          std::llround(static_cast<double>(a.msg.stamp_ns - s_.epoch_ns) / static_cast<double>(cfg_.period_ns)));
+      to_vecx(a.msg.x, peer_X_);  // this sample's tip (rX_ is the playout's output when it runs)
+      (void)supervision_.on_peer_state(static_cast<double>(g) * cfg_.dt, v.age_s, peer_X_, a.msg.storage,
+                                       a.msg.storage_count);
+    }
     if (s_.have_epoch) rec_.on_peer(a.msg, s_.epoch_ns, cfg_.period_ns, supervision_.record());
   }
 }
@@ -225,7 +233,10 @@ void TickLoop::control_step(std::int64_t g, double tk) {
   peer.alive = have_remote_ && in.silence_s <= sopt_.peer_timeout_s && in.peer_matched && in.peer_alive;
   peer.synced = s_.have_epoch && peer_compatible_;
   const GateOutput& gout = gate_.update(in, cfg_.dt);
-  if (gout.changed) record_event(gout.mode, gout.cause, in.silence_s);
+  if (gout.changed) {
+    record_event(gout.mode, gout.cause, in.silence_s);
+    supervision_.on_reference_switched();
+  }
   ref_.X = gout.X_ref;
   ref_.Xdot = gout.Xdot_ref;
   const double speed = robot_.Xdot().norm();

@@ -44,6 +44,40 @@ TEST(FrozenMeasurement, FlagsAStreamThatStopsWhileTheReferenceMoves) {
   EXPECT_FALSE(c.push(q_of(0.2), e_of(0.05), kDt)) << "a measurement that moves again clears it";
 }
 
+// A node's gate switching to hold moves e by the sync error at once; with the estimate already
+// frozen (a MoCap dropout the port has noticed) that jump is not a moving reference. After the
+// switch the check measures from the new e: a hold's fixed reference never flags, a resync ramp does.
+TEST(FrozenMeasurement, AReferenceSwitchReAnchorsTheErrorSoAHoldsJumpIsNotAMovingReference) {
+  FrozenMeasurementCheck told(FrozenConfig{});
+  bool told_flagged_in_hold = false;
+  int told_first_in_ramp = -1;
+  for (int k = 0; k < 600; ++k) {
+    const double t = k * kDt;
+    const VecQ q = q_of(0.05);  // frozen from the start
+    const VecX e = t < 0.095 ? e_of(0.001)
+                   : t < 0.3 ? e_of(0.0)
+                             : e_of(0.1 * (t - 0.3));  // hold at 95 ms, ramp at 0.3 s
+    if (k == 95 || k == 300) told.reference_switched();
+    const bool f = told.push(q, e, kDt);
+    if (t < 0.3) told_flagged_in_hold = told_flagged_in_hold || f;
+    if (t >= 0.3 && f && told_first_in_ramp < 0) told_first_in_ramp = k;
+  }
+  EXPECT_FALSE(told_flagged_in_hold);
+  // The ramp moves e 5 mm in 50 ms; the dwell restarts at the switch (0.1 s): flagged at 0.4 s.
+  EXPECT_NEAR(told_first_in_ramp, 400, 2);
+  FrozenMeasurementCheck big(FrozenConfig{});
+  FrozenMeasurementCheck big_told(FrozenConfig{});
+  bool big_flagged = false, big_told_flagged = false;
+  for (int k = 0; k < 300; ++k) {
+    const VecX e = k < 95 ? e_of(0.012) : e_of(0.0);  // a 12 mm sync error held at 95 ms
+    if (k == 95) big_told.reference_switched();
+    big_flagged = big.push(q_of(0.05), e, kDt) || big_flagged;
+    big_told_flagged = big_told.push(q_of(0.05), e, kDt) || big_told_flagged;
+  }
+  EXPECT_TRUE(big_flagged) << "without the switch, the hold's 12 mm jump reads as a moving reference";
+  EXPECT_FALSE(big_told_flagged);
+}
+
 TEST(FrozenMeasurement, RestingArmsMoCapFramesAndMovingArmsAreNotFrozen) {
   FrozenMeasurementCheck rest(FrozenConfig{});
   FrozenMeasurementCheck mocap(FrozenConfig{});

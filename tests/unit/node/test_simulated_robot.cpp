@@ -55,8 +55,9 @@ struct Pair {
 
 TEST(NodeSimulatedRobot, TruthIsTheScenariosPlantModelBitwiseAsTeleopSimsArm) {
   // The truth twice as heavy as the law's model says.
-  Pair p(scenario({"follower.plant_model={preset: planar3_exp, params: [0.16, 0.16, 0.16, 0.75, 0.2], "
-                   "options: {quadrature_order: 6}}"}));
+  Pair p(
+      scenario({"follower.plant_model={preset: planar3_exp, params: [0.16, 0.16, 0.16, 0.75, 0.2], "
+                "options: {quadrature_order: 6}}"}));
   ts::Scenario plain = p.sc;
   plain.follower.plant_model.reset();
   Pair without(plain);
@@ -79,6 +80,6 @@ TEST(NodeSimulatedRobot, SensorFaultBiasesWhatTheLawSeesAndLeavesTheRecordedTrut
   teleop::model::VecX X = p.sim.plant->X(), Xdot = p.sim.plant->Xdot();
   p.sim.tip(X, Xdot);
   for (Eigen::Index i = 0; i < X.size(); ++i) EXPECT_EQ(r.X()[i], X[i]) << i;  // the sensed tip goes out
-  EXPECT_GT((r.X() - r.true_X()).norm(), 0.01);                              // 0.3 rad per segment of bias
+  EXPECT_GT((r.X() - r.true_X()).norm(), 0.01);                                // 0.3 rad per segment of bias
   for (Eigen::Index i = 0; i < X.size(); ++i) EXPECT_EQ(r.true_X()[i], p.sim.plant->X()[i]) << i;
 }

@@ -114,7 +114,7 @@ class TickLoop {
 
   std::array<double, NodeSupervision::kTerms> own_terms_{};
   model::VecQ tau_cmd_;
-  model::VecX force_in_, rX_, rXdot_, rF_;
+  model::VecX force_in_, rX_, rXdot_, rF_, peer_X_;
   bool have_remote_ = false, peer_compatible_ = true;
   std::int64_t last_arrival_ns_ = 0;
   Arrival last_popped_{};  // the newest arrival of this tick (msg.dim 0: none)

@@ -55,6 +55,17 @@ class FrozenMeasurementCheck {
     return active_;
   }
 
+  // The reference source switched (the node's gate went to hold or resync): e jumps by the
+  // switch, not because a reference moved while the arm stood still, so the run of bitwise-equal
+  // q is measured against the new e from here. A frozen stream under a moving reference after
+  // the switch (a resync ramp) is still caught; one under a hold's fixed reference is harmless.
+  // Measured before: a 0.3 s MoCap dropout held the rig (the estimate stale) and, when that
+  // hold's switch moved e by the sync error (> 5 mm) 95 ms into the frozen estimate, the check
+  // latched a fault (1 of 4 runs of HardwareInTheLoopFaults.MocapDrop... on 2026-12-25).
+  void reference_switched() noexcept {
+    have_ = false;
+    active_ = false;
+  }
   [[nodiscard]] bool active() const noexcept { return active_; }
   [[nodiscard]] const FrozenCounters& counters() const noexcept { return c_; }
 

@@ -186,6 +186,9 @@ class NodeMonitor {
     return a;
   }
 
+  // The node's reference source switched (hold, resync): see FrozenMeasurementCheck::reference_switched.
+  void reference_switched() noexcept { frozen_.reference_switched(); }
+
   // Every sample received from the peer: its measured one-way delay and whether it was late.
   void on_peer_delay(double delay_s, double uncertainty_s, bool late) noexcept {
     const Side peer = cfg_.side == Side::kLeader ? Side::kFollower : Side::kLeader;
