@@ -200,17 +200,7 @@ void read_estimator_timing(const Ctx& c, const YAML::Node& e, HardwarePlantConfi
 
 HardwarePlantConfig load_hardware_config(const std::string& path) {
   Ctx c{path};
-  YAML::Node root;
-  delay::yaml::refuse_directory(path);  // e.g. calibration: "" names the config's own folder
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot open file");
-  } catch (const YAML::ParserException& e) {
-    throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  } catch (const std::ios_base::failure& e) {  // a read error below the parser
-    throw std::runtime_error(path + ": cannot read: " + e.what());
-  }
+  const YAML::Node root = delay::yaml::load_file(path);  // also refuses a directory (calibration: "")
   HardwarePlantConfig h;
   if (!root.IsMap()) c.fail("(top level)", "expected a map");
   c.keys(root, "", {"serial", "natnet", "calibration", "estimator", "command_rate_hz"});

@@ -53,17 +53,7 @@ double evaluate_polynomial(const std::array<double, 4>& c, double u) noexcept {
 }
 
 Calibration load_calibration(const std::string& path) {
-  YAML::Node root;
-  delay::yaml::refuse_directory(path);  // e.g. calibration: "" names the config's own folder
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot open file");
-  } catch (const YAML::ParserException& e) {
-    throw std::runtime_error(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  } catch (const std::ios_base::failure& e) {  // a read error below the parser
-    throw std::runtime_error(path + ": cannot read: " + e.what());
-  }
+  const YAML::Node root = delay::yaml::load_file(path);  // also refuses a directory (calibration: "")
   if (!root.IsMap()) field_error(path, "(root)", "expected a map");
   // A misspelt key would silently leave its default in force: refuse it, naming what is allowed.
   delay::yaml::check_keys(root, delay::yaml::Ctx{path, ""}, {"stiffness", "torque_deadband", "segments"});

@@ -52,12 +52,16 @@ log "up (duration ${TELEOP_DURATION} s)"
 # diverged intermittently; the scenario's curvature limits fixed that, docs/control.md.)
 # Wait until the follower's session starts (it says so once the leader's announce is
 # compatible; its log file is written in large blocks, so its size says nothing early on).
+# Both handshakes done: the follower's alone is not enough, the leader's needs the follower's
+# first state through the relay, and its stream starts only then (twice on 2026-12-25 the leader
+# was killed before its first state reached the follower, which then waited for a stream).
 started=0
 for _ in $(seq 1 120); do
-  if podman logs "${PROJECT}_follower_1" 2>&1 | grep -q "leader compatible"; then started=1; break; fi
+  if podman logs "${PROJECT}_follower_1" 2>&1 | grep -q "leader compatible" &&
+     podman logs "${PROJECT}_leader_1" 2>&1 | grep -q "follower compatible"; then started=1; break; fi
   sleep 1
 done
-[ "$started" = 1 ] || { log "FAIL: follower never started a session"; "${COMPOSE[@]}" logs 2>&1 | tail -40; exit 1; }
+[ "$started" = 1 ] || { log "FAIL: leader and follower never both started a session"; "${COMPOSE[@]}" logs 2>&1 | tail -40; exit 1; }
 sleep "${TELEOP_COMPOSE_RUN_S:-3}"
 log "kill the leader container"
 podman kill "${PROJECT}_leader_1" >/dev/null || { log "FAIL: leader container not running"; podman ps -a; exit 1; }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <initializer_list>
+#include <ios>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -120,15 +121,19 @@ inline void refuse_directory(const std::string& file) {
   if (std::filesystem::is_directory(file, ec)) throw std::runtime_error(file + ": is a directory, not a file");
 }
 
-// Loads a file, wrapping parse errors as "<file>: line N: <msg>".
+// Loads a file (every YAML loader of the project reads its file here): "<file>: cannot open
+// file", "<file>: line N: <msg>" for a parse error, "<file>: cannot read: ..." for a read error
+// below the parser, "<file>: is a directory, not a file".
 inline YAML::Node load_file(const std::string& file) {
   refuse_directory(file);
   try {
     return YAML::LoadFile(file);
   } catch (const YAML::BadFile&) {
-    throw std::runtime_error(file + ": cannot open");
+    throw std::runtime_error(file + ": cannot open file");
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(file + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const std::ios_base::failure& e) {
+    throw std::runtime_error(file + ": cannot read: " + e.what());
   }
 }
 
