@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The suite under a sanitizer, in its own build folder (not the default suite: a sanitized build
-# takes 25-35 min on a 2-core VM and runs 2-10x slower).
+# The suite under a sanitizer, in its own build folder (not the default suite: the whole tree
+# sanitized takes well over an hour to build on a 2-core VM, and runs 2-10x slower).
 #   deploy/sanitize.sh --asan [ctest args]   AddressSanitizer + UndefinedBehaviorSanitizer, build-asan/
 #   deploy/sanitize.sh --tsan [ctest args]   ThreadSanitizer, build-tsan/
 # Without ctest args it runs the unit tests (-L unit): the integration tests time real 1 kHz
 # sessions, which a sanitized build cannot keep. Pass e.g. `-R Recorder` or `-L integration` to
 # choose others. Optimised (-O1) so the loops run at all; halts on the first report.
+# TARGETS="test_node_tick_loop test_monitor" builds only those targets (and what they need) first.
 # ThreadSanitizer sees only what is compiled with it: Fast DDS and Cyclone DDS from Debian are not,
 # so reports inside their own threads are suppressed by deploy/tsan.supp (docs/development.md).
 set -euo pipefail
@@ -30,7 +31,12 @@ BUILD_DIR=${BUILD_DIR:-build-$kind}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=None -DTELEOP_WARNINGS_AS_ERRORS=ON \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="${flags#-O1 -g }" -DCMAKE_SHARED_LINKER_FLAGS="${flags#-O1 -g }"
-cmake --build "$BUILD_DIR" --parallel "$(nproc)"
+if [ -n "${TARGETS:-}" ]; then
+  # shellcheck disable=SC2086  # a list of target names
+  cmake --build "$BUILD_DIR" --parallel "$(nproc)" --target $TARGETS
+else
+  cmake --build "$BUILD_DIR" --parallel "$(nproc)"
+fi
 cd "$BUILD_DIR"
 if [ $# -eq 0 ]; then set -- -L unit; fi
 ctest --output-on-failure --timeout 900 "$@"
