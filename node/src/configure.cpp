@@ -19,8 +19,6 @@ void Console::say(const std::string& s) const {
 }
 void Console::err(const std::string& s) const { std::fprintf(stderr, "%s: %s\n", me, s.c_str()); }
 
-double preroll_s(const transport::SessionAnnounce& a) noexcept { return 1.0 + a.Tbar_r + a.Tbar_s; }
-
 namespace {
 
 // A device's mapping errors (input::resolve_device) are configuration errors (exit 2).

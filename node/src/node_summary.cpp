@@ -204,11 +204,13 @@ json node_block(const RunParts& p) {
       {"hold_timeout_s", p.o.hold_timeout_s},
       {"mode_changes", modes},
       {"mode_changes_dropped", n.events_dropped},
-      {"rows",
-       {{"written", rows.written},
-        {"unassembled", rows.unassembled},
-        {"dropped", rows.dropped},
-        {"peer_first", rows.peer_first}}},
+      {"rows", {{"written", rows.written}, {"unassembled", rows.unassembled}, {"dropped", rows.dropped}}},
+      // Peer samples that came before our tick of their instant: held, then offered to the
+      // assembler and the rows; still held when the session ended; more than 64 ticks ahead.
+      {"peer_first",
+       {{"kept", n.peer_first_kept},
+        {"pending_at_end", p.loop.peer_first_pending()},
+        {"overflow", n.peer_first_overflow}}},
       {"supervisor", p.loop.supervision().applying()
                          ? "core/monitor Supervisor (applied: hold and re-coupling through the HoldGate's reference, "
                            "leader damping, lambda scheduler)"

@@ -20,9 +20,7 @@ Recorder::Recorder(const sim::Scenario& sc, const RecorderOptions& o)
       nx_(o.nx),
       log_every_(static_cast<std::int64_t>(std::max(1.0, std::round(sc.control_rate_hz / sc.output.log_rate_hz)))),
       summary_(sc.name, sim::full_schedule(sc.op.schedule, sc.duration_s), !sc.obstacles.empty(), !sc.walls.empty()),
-      history_(static_cast<std::size_t>(std::ceil(o.history_s / o.dt))),
-      early_(kEarly),
-      early_grid_(kEarly, INT64_MIN) {
+      history_(static_cast<std::size_t>(std::ceil(o.history_s / o.dt))) {
   if (!o.log_dir.empty()) {
     std::filesystem::create_directories(o.log_dir);
     csv_ = std::make_unique<sim::CsvLog>(o.log_dir + "/log.csv", leader_ ? o.ndof : o.peer_dof,
@@ -74,11 +72,10 @@ void Recorder::stop() {
   if (writer_.joinable()) writer_.join();
 }
 
-void Recorder::note_own(std::int64_t g, const RobotPort& robot, const control::LawOutput& lo, const VecQ& tau, int mode,
-                        const sim::MonitorRecord& mon) noexcept {
+void Recorder::note_own(std::int64_t g, const RobotPort& robot, const control::LawOutput& lo, const VecQ& tau,
+                        int mode) noexcept {
   HistoryEntry& h = history_[static_cast<std::size_t>(g) % history_.size()];
   h.grid = g;
-  own_grid_ = g;
   h.rec.present = true;
   h.rec.q = robot.q();
   h.rec.qdot = robot.qdot();
@@ -93,29 +90,14 @@ void Recorder::note_own(std::int64_t g, const RobotPort& robot, const control::L
   h.rec.implicit_fallback = lo.implicit_fallback;
   h.penetration_m = robot.penetration_m();
   h.mode = mode;
-  const std::size_t es = static_cast<std::size_t>(g) % kEarly;
-  if (early_grid_[es] == g) {  // the peer's sample of this instant came first
-    early_grid_[es] = INT64_MIN;
-    assemble(g, early_[es], mon);
-  }
 }
 
-void Recorder::on_peer(const transport::TaskSpaceState& m, std::int64_t epoch_ns, std::int64_t period_ns,
-                       const sim::MonitorRecord& mon) noexcept {
-  const auto g = static_cast<std::int64_t>(
-      std::llround(static_cast<double>(m.stamp_ns - epoch_ns) / static_cast<double>(period_ns)));
-  const double ts = static_cast<double>(g) * dt_;
-  if (g < 0 || ts >= duration_s_ - 0.5 * dt_) return;
-  if (history_[static_cast<std::size_t>(g) % history_.size()].grid == g) {
+void Recorder::on_peer(std::int64_t g, const transport::TaskSpaceState& m, const sim::MonitorRecord& mon) noexcept {
+  if (g < 0 || static_cast<double>(g) * dt_ >= duration_s_ - 0.5 * dt_) return;
+  if (history_[static_cast<std::size_t>(g) % history_.size()].grid == g)
     assemble(g, m, mon);
-  } else if (g > own_grid_ && g - own_grid_ <= static_cast<std::int64_t>(kEarly)) {
-    const std::size_t slot = static_cast<std::size_t>(g) % kEarly;
-    early_[slot] = m;
-    early_grid_[slot] = g;
-    ++early_count_;
-  } else {
+  else
     ++unassembled_;
-  }
 }
 
 void Recorder::assemble(std::int64_t g, const transport::TaskSpaceState& m, const sim::MonitorRecord& mon) noexcept {
@@ -146,7 +128,7 @@ std::string Recorder::close_log() {
   return e;
 }
 
-RowCounts Recorder::counts() const noexcept { return RowCounts{written_, unassembled_, dropped_, early_count_}; }
+RowCounts Recorder::counts() const noexcept { return RowCounts{written_, unassembled_, dropped_}; }
 
 void Recorder::write_own_history(const std::string& path) const {
   std::vector<const HistoryEntry*> rows;

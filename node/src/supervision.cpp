@@ -51,19 +51,6 @@ struct NodeSupervision::Impl {
   // V_2 bound integration for the log (as teleop_sim: from the last restart of the history).
   bool anchored = false;
   double bound_t = 0.0, bound_g = 0.0;
-  // Peer samples of instants this node has not ticked yet, oldest first (a FIFO ring): on a
-  // direct link the peer's sample of instant g can arrive before our tick g, and the assembler
-  // has no own record to meet it yet. Kept up to kEarly ticks ahead, assembled after that tick.
-  struct Early {
-    double t = 0.0;
-    VecX X;
-    std::array<double, kTerms> terms{};
-  };
-  static constexpr std::size_t kEarly = 64;
-  std::array<Early, kEarly> early{};
-  std::size_t early_first = 0, early_count = 0;
-  double newest_local_t = -1e300;  // the last instant after_law ran the local monitor for
-  std::uint64_t early_kept = 0, early_overflow = 0;
 };
 
 NodeSupervision::NodeSupervision(const sim::Scenario& sc, bool leader, const model::Model& ctrl, double dt,
@@ -158,25 +145,6 @@ bool NodeSupervision::on_peer_state(double t_stamp_s, double delay_s, const VecX
   if (count < kTerms) return false;  // a peer without monitors: delays only
   std::array<double, kTerms> packed{};
   std::copy_n(storage.begin(), kTerms, packed.begin());
-  const double ahead = t_stamp_s - m.newest_local_t;
-  if (ahead > 0.5 * m.dt && ahead <= Impl::kEarly * m.dt) {  // our record of that instant comes later
-    if (m.early_count == Impl::kEarly) {
-      ++m.early_overflow;  // cannot happen within kEarly ticks ahead; kept as a count, not silent
-      return false;
-    }
-    Impl::Early& e = m.early[(m.early_first + m.early_count++) % Impl::kEarly];
-    e.t = t_stamp_s;
-    e.X = X;
-    e.terms = packed;
-    ++m.early_kept;
-    return false;
-  }
-  return assemble_peer(t_stamp_s, X, packed);
-}
-
-bool NodeSupervision::assemble_peer(double t_stamp_s, const VecX& X,
-                                    const std::array<double, kTerms>& packed) noexcept {
-  Impl& m = *p_;
   // The theorem covers the full law at constant lambda: not while lambda moves or the ramp blends.
   const bool coupled = t_stamp_s > m.last_uncoupled_t;
   const bool settled = !m.sched || m.sched->state().settled;
@@ -288,13 +256,6 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   m.terms = lt.pack();
   m.tau_prev = tau;
   m.have_prev = true;
-  m.newest_local_t = t;
-  while (m.early_count > 0 && m.early[m.early_first].t <= t + 0.5 * m.dt) {  // their instant has come
-    const Impl::Early& e = m.early[m.early_first];
-    m.early_first = (m.early_first + 1) % Impl::kEarly;
-    --m.early_count;
-    (void)assemble_peer(e.t, e.X, e.terms);
-  }
   rec_.lambda = m.lambda_now;
   const int own = static_cast<int>(so.mode);
   (m.leader ? rec_.mode_r : rec_.mode_s) = own;
@@ -361,10 +322,7 @@ nlohmann::json NodeSupervision::summary(const char* side_name) const {
         {"energy_out_J", m.pass.e_out()},
         {"peer_energy_in_J", m.e_in_peer}}},
       {"delay_uncertainty_s", opt_.delay_uncertainty_s},
-      {"peer_timeout_s", opt_.peer_timeout_s},
-      // Peer samples that came before our tick of their instant: kept, then offered for assembly
-      // (in checks.dissipation.peer_samples from then on); still waiting when the session ended.
-      {"peer_first", {{"kept", m.early_kept}, {"pending_at_end", m.early_count}, {"overflow", m.early_overflow}}}};
+      {"peer_timeout_s", opt_.peer_timeout_s}};
 }
 
 }  // namespace teleop::node

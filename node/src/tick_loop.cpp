@@ -47,6 +47,8 @@ std::int64_t ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e
 
 }  // namespace
 
+double preroll_s(const transport::SessionAnnounce& a) noexcept { return 1.0 + a.Tbar_r + a.Tbar_s; }
+
 TickLoop::TickLoop(const NodeOptions& o, NodeConfig& cfg, PeerLink& link, Recorder& rec, SessionClock& clock,
                    const transport::SessionAnnounce& peer_ann)
     : o_(o),
@@ -149,19 +151,41 @@ void TickLoop::drain_arrivals() {
     to_vecx(a.msg.force, rF_);
     have_remote_ = true;
     last_arrival_ns_ = a.arrival_ns;
-    // Delayed assembly (as teleop_sim): the peer's terms for its stamp meet ours of that instant.
     supervision_.on_peer_energy(a.msg.energy_in);
-    if (s_.started) {
-      // The instant on the session grid, as the Recorder files it: the same double as our own
-      // tk = g dt of that instant (the raw stamp differs from it by rounding, or by the peer's
-      // loop phase, which made the assembler call half the current-tick samples too new).
-      const auto g = static_cast<std::int64_t>(
-          std::llround(static_cast<double>(a.msg.stamp_ns - s_.epoch_ns) / static_cast<double>(cfg_.period_ns)));
-      to_vecx(a.msg.x, peer_X_);  // this sample's tip (rX_ is the playout's output when it runs)
-      (void)supervision_.on_peer_state(static_cast<double>(g) * cfg_.dt, v.age_s, peer_X_, a.msg.storage,
-                                       a.msg.storage_count);
+    if (!s_.have_epoch) continue;
+    // The instant on the session grid, as our own tk = g dt of that instant (the raw stamp differs
+    // from it by rounding, or by the peer's loop phase, which made the assembler call half the
+    // current-tick samples too new).
+    const auto g = static_cast<std::int64_t>(
+        std::llround(static_cast<double>(a.msg.stamp_ns - s_.epoch_ns) / static_cast<double>(cfg_.period_ns)));
+    const std::int64_t base = own_grid_ == INT64_MIN ? -1 : own_grid_;  // before our first tick: t = 0 is next
+    const bool ahead = g > base;
+    if (ahead && g - base <= static_cast<std::int64_t>(kPeerFirst) && pf_count_ < kPeerFirst) {
+      peer_first_[(pf_head_ + pf_count_++) % kPeerFirst] = PeerFirst{g, v.age_s, a.msg};
+      ++n_.peer_first_kept;
+      continue;
     }
-    if (s_.have_epoch) rec_.on_peer(a.msg, s_.epoch_ns, cfg_.period_ns, supervision_.record());
+    if (ahead) ++n_.peer_first_overflow;  // offered now: counted too new by both, not silent
+    offer_peer_sample(g, v.age_s, a.msg);
+  }
+}
+
+// Delayed assembly (as teleop_sim): the peer's terms for its instant meet ours of that instant.
+void TickLoop::offer_peer_sample(std::int64_t g, double age_s, const transport::TaskSpaceState& m) noexcept {
+  if (s_.started) {
+    to_vecx(m.x, peer_X_);  // this sample's tip (rX_ is the playout's output when it runs)
+    (void)supervision_.on_peer_state(static_cast<double>(g) * cfg_.dt, age_s, peer_X_, m.storage, m.storage_count);
+  }
+  rec_.on_peer(g, m, supervision_.record());
+}
+
+void TickLoop::offer_peer_first(std::int64_t g) noexcept {
+  own_grid_ = g;
+  while (pf_count_ > 0 && peer_first_[pf_head_].g <= g) {  // their instant has come
+    const PeerFirst& p = peer_first_[pf_head_];
+    pf_head_ = (pf_head_ + 1) % kPeerFirst;
+    --pf_count_;
+    offer_peer_sample(p.g, p.age_s, p.msg);
   }
 }
 
@@ -251,7 +275,8 @@ void TickLoop::control_step(std::int64_t g, double tk) {
   own_terms_ = supervision_.after_law(tk, lo, robot_.q(), robot_.qdot(), force_in_, peer, tau_cmd_);
   side_.law().note_applied_torque(tau_cmd_);  // what the plant gets, for the implicit step's observer
   robot_.command(tau_cmd_);
-  if (g >= 0) rec_.note_own(g, robot_, lo, tau_cmd_, static_cast<int>(supervision_.mode()), supervision_.record());
+  if (g >= 0) rec_.note_own(g, robot_, lo, tau_cmd_, static_cast<int>(supervision_.mode()));
+  offer_peer_first(g);
   check_divergence(tk);
 }
 

@@ -247,11 +247,13 @@ TEST(DirectLink, BothNodesLogNearlyEveryInstantWhateverTheLoopsPhase) {
   ASSERT_EQ(f.wait_for(seconds(30)), 0) << teleop::test::slurp(dir + "/f.log");
   std::uint64_t peer_first = 0;
   for (const char* side : {"/l", "/f"}) {
-    const auto rows = load_json(dir + side + "/summary.json")["node"]["rows"];
+    const auto node = load_json(dir + side + "/summary.json")["node"];
+    const auto& rows = node["rows"];
     // 4000 instants; the last few tens of ms have no peer sample before the peer stopped, and a
     // host stall of up to 100 ms can cost its instants (samples beyond the late margin).
     EXPECT_GE(rows["written"].get<int>(), 3800) << side << " " << rows.dump();
-    peer_first += rows["peer_first"].get<std::uint64_t>();
+    peer_first += node["peer_first"]["kept"].get<std::uint64_t>();
+    EXPECT_EQ(node["peer_first"]["overflow"].get<int>(), 0) << side;
   }
   EXPECT_GT(peer_first, 0u);  // the case this pins down did happen
 }

@@ -8,6 +8,7 @@
 
 #include "teleop/node/robot_port.hpp"
 #include "teleop/sim/environment.hpp"
+#include "teleop/sim/model_factory.hpp"
 #include "teleop/sim/simulated_arm.hpp"
 
 namespace tn = teleop::node;
@@ -35,9 +36,10 @@ struct Pair {
         tip(sc.walls, sc.follower.disturbance),
         dt(1.0 / sc.control_rate_hz),
         sub(std::max(1, static_cast<int>(std::lround(sc.plant_rate_hz / sc.control_rate_hz)))) {}
+  int k0 = 0;  // ticks run so far: a second run() goes on in time
   void run(int ticks) {
     const VecQ tau = VecQ::Constant(node.robot->dof(), 0.05);
-    for (int k = 0; k < ticks; ++k) {
+    for (int k = k0; k < k0 + ticks; ++k) {
       const double t = k * dt;
       node.robot->measure(t);
       node.robot->command(tau);
@@ -46,8 +48,9 @@ struct Pair {
       sim.actuator->command(tau);
       sim.advance(t, dt, sub, &tip);
     }
-    node.robot->measure(ticks * dt);
-    sim.measure(ticks * dt);
+    k0 += ticks;
+    node.robot->measure(k0 * dt);
+    sim.measure(k0 * dt);
   }
 };
 
@@ -72,14 +75,25 @@ TEST(NodeSimulatedRobot, TruthIsTheScenariosPlantModelBitwiseAsTeleopSimsArm) {
   EXPECT_GT((p.node.robot->true_X() - without.node.robot->true_X()).norm(), 1e-4);
 }
 
+// Checked against the plant and the model directly (not against a second SimulatedArm, which
+// would be the same code): before the onset the port reports the plant's q; after it, q is the
+// plant's plus the bias, the tip sent is the model's h at that biased q, the truth is the plant's.
 TEST(NodeSimulatedRobot, SensorFaultBiasesWhatTheLawSeesAndLeavesTheRecordedTruth) {
-  Pair p(scenario({"follower.sensor_fault={bias: [0.3, 0.3, 0.3], bias_at_s: 0.1}"}));
-  p.run(300);  // past the bias onset
+  const std::vector<double> bias{0.3, -0.2, 0.1};
+  Pair p(scenario({"follower.sensor_fault={bias: [0.3, -0.2, 0.1], bias_at_s: 0.1}"}));
   const tn::RobotPort& r = *p.node.robot;
-  for (Eigen::Index i = 0; i < p.sim.q.size(); ++i) EXPECT_EQ(r.q()[i], p.sim.q[i]) << i;
-  teleop::model::VecX X = p.sim.plant->X(), Xdot = p.sim.plant->Xdot();
-  p.sim.tip(X, Xdot);
-  for (Eigen::Index i = 0; i < X.size(); ++i) EXPECT_EQ(r.X()[i], X[i]) << i;  // the sensed tip goes out
-  EXPECT_GT((r.X() - r.true_X()).norm(), 0.01);                                // 0.3 rad per segment of bias
-  for (Eigen::Index i = 0; i < X.size(); ++i) EXPECT_EQ(r.true_X()[i], p.sim.plant->X()[i]) << i;
+  const auto model = ts::make_model(p.sc.follower.model, "follower.model");
+  teleop::model::Data d = model->make_data();
+  p.run(50);  // before the onset
+  ASSERT_EQ(r.q().size(), static_cast<Eigen::Index>(bias.size()));
+  for (Eigen::Index i = 0; i < r.q().size(); ++i) EXPECT_EQ(r.q()[i], p.sim.plant->q()[i]) << i;
+  for (Eigen::Index i = 0; i < r.X().size(); ++i) EXPECT_EQ(r.X()[i], r.true_X()[i]) << i;
+  p.run(250);  // past it (t = 0.3 s)
+  const teleop::model::VecQ& q_true = p.sim.plant->q();
+  for (Eigen::Index i = 0; i < r.q().size(); ++i)
+    EXPECT_NEAR(r.q()[i] - q_true[i], bias[static_cast<std::size_t>(i)], 1e-12) << i;
+  model->compute_kinematics(d, r.q(), r.qdot());
+  for (Eigen::Index i = 0; i < r.X().size(); ++i) EXPECT_EQ(r.X()[i], d.h[i]) << i;  // the sensed tip goes out
+  for (Eigen::Index i = 0; i < r.X().size(); ++i) EXPECT_EQ(r.true_X()[i], p.sim.plant->X()[i]) << i;
+  EXPECT_GT((r.X() - r.true_X()).norm(), 0.01);
 }

@@ -51,6 +51,7 @@ class FakeLeader final : public tn::PeerLink {
       out.msg.period_ns = period_ns_;
       out.msg.dim = static_cast<std::uint8_t>(X_.size());
       for (Eigen::Index i = 0; i < X_.size(); ++i) out.msg.x[static_cast<std::size_t>(i)] = X_[i];
+      out.msg.storage_count = storage_count_;  // zero terms: a leader at rest with its monitors on
       out.arrival_ns = stamp + delay_ns_;
       if (stamp >= epoch_ns_ && stamp < end_ns_) ++delivered_in_session_;
       return true;
@@ -68,6 +69,7 @@ class FakeLeader final : public tn::PeerLink {
   }
   void write_report(const teleop::transport::MonitorReport&) noexcept override { ++reports_; }
 
+  std::uint8_t storage_count_ = 0;
   std::uint64_t delivered_in_session_ = 0, written_ = 0, written_in_session_ = 0, reports_ = 0;
   std::uint64_t seq_backwards_ = 0, seq_skipped_ = 0;
 
@@ -83,7 +85,9 @@ class FakeLeader final : public tn::PeerLink {
 struct Follower {
   tn::NodeOptions o;
   tn::NodeConfig cfg;
-  Follower(double duration_s) {
+  tn::SessionClock clock;
+  teleop::transport::SessionAnnounce peer_ann{};
+  explicit Follower(double duration_s) {
     o.role = Role::follower;
     o.config = TELEOP_SOURCE_DIR "/sim/scenarios/planar_rtsbt_exp.yaml";
     o.duration_s = duration_s;
@@ -91,6 +95,8 @@ struct Follower {
     const tn::Console c{"teleop_follower", true};
     const tn::Stage s = tn::configure(o, c, cfg);
     if (s) ADD_FAILURE() << "configure: " << s->message;
+    peer_ann = tn::make_announce(cfg.sc, Role::leader, 0, cfg.nx);
+    cfg.robot().measure(0.0);
   }
   tn::RecorderOptions recorder() const {
     tn::RecorderOptions r;
@@ -99,6 +105,28 @@ struct Follower {
     return r;
   }
 };
+
+struct Ran {
+  tn::TickLoop::Tick r = tn::TickLoop::Tick::next;
+  std::uint64_t allocations = 0, ticks = 0, missed = 0;
+};
+
+// Ticks on absolute deadlines until the session ends, counting what each tick after the first
+// allocates (the first may size what it keeps).
+Ran run_to_end(tn::TickLoop& loop, std::int64_t period_ns) {
+  teleop::runtime::PeriodicLoop pl(period_ns);
+  pl.start();
+  Ran out;
+  for (std::uint64_t n = 0; out.r == tn::TickLoop::Tick::next && n < 10000; ++n) {
+    (void)pl.wait_next();
+    const teleop::testing::AllocationScope scope;
+    out.r = loop.tick(n, pl.deadline_ns());
+    out.allocations += n > 0 ? scope.count() : 0;
+    ++out.ticks;
+  }
+  out.missed = pl.stats().missed();
+  return out;
+}
 
 }  // namespace
 
@@ -126,36 +154,23 @@ TEST(TickLoop, ConfigureStageNamesTheFileAndFieldOfABadOverride) {
 TEST(TickLoop, FollowerSessionAgainstAFakeLeaderHoldsOnSilenceAndAllocatesNothing) {
   Follower f(2.0);
   ASSERT_GT(f.cfg.nx, 0);
-  tn::SessionClock clock;
-  const auto peer_ann = tn::make_announce(f.cfg.sc, Role::leader, 0, f.cfg.nx);
-  f.cfg.robot().measure(0.0);
   const VecX& X0 = f.cfg.robot().X();
   VecX target(X0.size());
   for (Eigen::Index i = 0; i < X0.size(); ++i) target[i] = X0[i] + (i == 0 ? 0.01 : 0.0);  // 1 cm beside the start
-  FakeLeader leader(clock, target, f.cfg.tbar_in, f.cfg.period_ns, tn::preroll_s(peer_ann), 2.0);
+  FakeLeader leader(f.clock, target, f.cfg.tbar_in, f.cfg.period_ns, tn::preroll_s(f.peer_ann), 2.0);
   leader.silence(0.8, 0.95);  // beyond the gate's hold timeout (50 ms), within the supervisor's peer timeout (0.25 s)
   tn::Recorder rec(f.cfg.sc, f.recorder());
   rec.start();
-  tn::TickLoop loop(f.o, f.cfg, leader, rec, clock, peer_ann);
-
-  teleop::runtime::PeriodicLoop pl(f.cfg.period_ns);
-  pl.start();
-  std::uint64_t allocations = 0, ticks = 0;
-  tn::TickLoop::Tick r = tn::TickLoop::Tick::next;
-  for (std::uint64_t n = 0; r == tn::TickLoop::Tick::next && n < 10000; ++n) {
-    (void)pl.wait_next();
-    const teleop::testing::AllocationScope scope;
-    r = loop.tick(n, pl.deadline_ns());
-    allocations += n > 0 ? scope.count() : 0;  // the first tick may size what it keeps
-    ++ticks;
-  }
+  tn::TickLoop loop(f.o, f.cfg, leader, rec, f.clock, f.peer_ann);
+  const Ran ran = run_to_end(loop, f.cfg.period_ns);
+  const std::uint64_t ticks = ran.ticks;
   rec.stop();
-  ASSERT_EQ(r, tn::TickLoop::Tick::done);
+  ASSERT_EQ(ran.r, tn::TickLoop::Tick::done);
   const tn::SessionState& s = loop.session();
   EXPECT_TRUE(s.started);
   EXPECT_FALSE(s.diverged) << s.divergence_reason;
   EXPECT_LT(s.late_start_s, 0.05);
-  EXPECT_EQ(allocations, 0u) << "over " << ticks << " ticks";
+  EXPECT_EQ(ran.allocations, 0u) << "over " << ticks << " ticks";
 
   // Modes: run at t = 0, hold within the hold timeout (50 ms) of the silence, resync once it ends.
   std::vector<tn::ModeEvent> ev(loop.events(), loop.events() + loop.event_count());
@@ -192,9 +207,42 @@ TEST(TickLoop, FollowerSessionAgainstAFakeLeaderHoldsOnSilenceAndAllocatesNothin
   // Our own stream: one state per tick, its seq on the tick grid (a deadline the host made us
   // miss is skipped, as the loop re-phases), the session's with storage terms.
   EXPECT_EQ(leader.seq_backwards_, 0u);
-  EXPECT_EQ(leader.seq_skipped_, pl.stats().missed());
+  EXPECT_EQ(leader.seq_skipped_, ran.missed);
   EXPECT_EQ(leader.written_, ticks);
   EXPECT_GT(leader.written_in_session_, static_cast<std::uint64_t>(0.9 * (2.0 + f.cfg.tail_s) / f.cfg.dt));
   EXPECT_GT(leader.reports_, 0u);
   EXPECT_EQ(loop.stream().streams(), 1u);
+}
+
+// A direct link with the loops out of phase: every leader sample of instant g arrives 0.6 periods
+// before its stamp (as from a peer whose clock leads by that, within the stream's lead margin),
+// so always before the follower's own tick g, whatever the phase of the two tick grids. The loop
+// holds it until that tick; then the supervisor's assembler and the rows both meet it with the
+// follower's state of that instant, and none is lost as "too new".
+TEST(TickLoop, APeerSampleThatComesBeforeOurTickWaitsForItAndIsAssembledOnce) {
+  Follower f(1.0);
+  ASSERT_GT(f.cfg.nx, 0);
+  FakeLeader leader(f.clock, f.cfg.robot().X(), -0.6 * f.cfg.dt, f.cfg.period_ns, tn::preroll_s(f.peer_ann), 1.0);
+  leader.storage_count_ = static_cast<std::uint8_t>(tn::NodeSupervision::kTerms);
+  tn::Recorder rec(f.cfg.sc, f.recorder());
+  rec.start();
+  tn::TickLoop loop(f.o, f.cfg, leader, rec, f.clock, f.peer_ann);
+  const Ran ran = run_to_end(loop, f.cfg.period_ns);
+  rec.stop();
+  ASSERT_EQ(ran.r, tn::TickLoop::Tick::done);
+  EXPECT_EQ(ran.allocations, 0u);
+  const tn::LoopCounts& n = loop.counts();
+  const tn::RowCounts rows = rec.counts();
+  // A stall of the host can deliver several instants in one tick: still held, still in order.
+  EXPECT_GE(n.peer_first_kept, leader.delivered_in_session_);
+  EXPECT_EQ(n.peer_first_overflow, 0u);
+  EXPECT_EQ(loop.peer_first_pending(), 0u);
+  EXPECT_EQ(rows.unassembled, 0u);
+  EXPECT_EQ(rows.written, leader.delivered_in_session_);
+  // The assembler also takes the samples of the tail after the duration (the rows do not).
+  const auto mon = loop.supervision().summary("follower");
+  const auto& na = mon["checks"]["dissipation"]["not_assembled"];
+  EXPECT_GE(mon["assembled"].get<std::uint64_t>(), leader.delivered_in_session_) << mon["checks"].dump();
+  EXPECT_EQ(na["too_new"].get<std::uint64_t>(), 0u) << mon["checks"].dump();
+  EXPECT_EQ(na["too_old"].get<std::uint64_t>(), 0u) << mon["checks"].dump();
 }

@@ -42,7 +42,6 @@ struct RowCounts {
   std::uint64_t written = 0;      // rows summarised (and logged at the log rate)
   std::uint64_t unassembled = 0;  // a peer sample whose instant is no longer (or not yet) in the history
   std::uint64_t dropped = 0;      // the writer's ring was full
-  std::uint64_t peer_first = 0;   // the peer's sample came before our tick of its instant (then assembled)
 };
 
 class Recorder {
@@ -55,11 +54,11 @@ class Recorder {
 
   void start();  // the writer thread
   // Loop side (no allocation): this node's state at grid instant g after the law ran.
-  void note_own(std::int64_t g, const RobotPort& robot, const control::LawOutput& lo, const model::VecQ& tau, int mode,
-                const sim::MonitorRecord& mon) noexcept;
-  // Loop side: a peer sample (stamped on the session clock, epoch E) meets our state of its instant.
-  void on_peer(const transport::TaskSpaceState& m, std::int64_t epoch_ns, std::int64_t period_ns,
-               const sim::MonitorRecord& mon) noexcept;
+  void note_own(std::int64_t g, const RobotPort& robot, const control::LawOutput& lo, const model::VecQ& tau,
+                int mode) noexcept;
+  // Loop side: the peer's sample of grid instant g meets our state of that instant (note_own(g)
+  // first: TickLoop holds a sample that came before our tick until then).
+  void on_peer(std::int64_t g, const transport::TaskSpaceState& m, const sim::MonitorRecord& mon) noexcept;
   // Joins the writer: every pushed row is summarised after this.
   void stop();
 
@@ -88,16 +87,9 @@ class Recorder {
   std::uint64_t written_ = 0;  // the writer thread's; read after stop()
 
   std::vector<HistoryEntry> history_;
-  // A peer sample can arrive before this node's own tick of the same instant (a direct link,
-  // delay below a period, loops out of phase): it waits here for that tick instead of being lost,
-  // else the summary would cover only the instants at which this loop happened to run first.
-  static constexpr std::size_t kEarly = 64;
-  std::vector<transport::TaskSpaceState> early_;
-  std::vector<std::int64_t> early_grid_;
-  std::int64_t own_grid_ = INT64_MIN;  // newest instant in the own history
   sim::SideRecord remote_;
   sim::TickRecord row_;
-  std::uint64_t unassembled_ = 0, dropped_ = 0, early_count_ = 0;
+  std::uint64_t unassembled_ = 0, dropped_ = 0;
 };
 
 }  // namespace teleop::node

@@ -65,9 +65,6 @@ struct NodeConfig {
   [[nodiscard]] control::Side& side() const { return *setup.side; }
 };
 
-// 1 s + Tbar_r + Tbar_s: the leader's stream runs this long before t = 0 (session.cpp).
-[[nodiscard]] double preroll_s(const transport::SessionAnnounce& a) noexcept;
-
 // configure: scenario and overrides, --plant / --dds / --input, QoS profile, the input device,
 // the side (law, model, robot port), the rig's port (not yet started).
 [[nodiscard]] Stage configure(const NodeOptions& o, const Console& c, NodeConfig& cfg);

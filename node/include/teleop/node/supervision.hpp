@@ -57,9 +57,8 @@ class NodeSupervision {
 
   // Every accepted peer sample during the session: the session instant it shows (on the tick
   // grid: the same double as this node's own t of that instant), its measured one-way delay, its
-  // X and storage terms. Returns true when it was assembled into V_1/V_2. A sample of an instant
-  // this node has not ticked yet (a direct link, the loops out of phase) is kept and assembled
-  // right after that tick's after_law, instead of being lost as too new.
+  // X and storage terms. Returns true when it was assembled into V_1/V_2. Offer it once this node
+  // has run after_law for that instant (TickLoop keeps a sample that came first until then).
   bool on_peer_state(double t_stamp_s, double delay_s, const model::VecX& X,
                      const std::array<double, transport::kStorageTermsMax>& storage, std::uint8_t count) noexcept;
   // The gate switched the law's reference (hold, resync, run): the local checks that watch the
@@ -95,7 +94,6 @@ class NodeSupervision {
 
  private:
   struct Impl;
-  bool assemble_peer(double t, const model::VecX& X, const std::array<double, kTerms>& packed) noexcept;
   std::unique_ptr<Impl> p_;
   SupervisionOptions opt_;
   sim::MonitorRecord rec_;

@@ -28,6 +28,9 @@
 
 namespace teleop::node {
 
+// 1 s + Tbar_r + Tbar_s: the leader's stream runs this long before t = 0 (above).
+[[nodiscard]] double preroll_s(const transport::SessionAnnounce& a) noexcept;
+
 struct ModeEvent {
   double t_s = 0.0;
   std::int64_t rt_ns = 0;
@@ -43,6 +46,9 @@ struct LoopCounts {
   std::uint64_t reports_sent = 0, peer_reports = 0;
   std::uint64_t caught_up = 0;  // overrun ticks run late to keep the plant on the wall clock
   std::uint64_t events_dropped = 0;
+  // Peer samples of an instant this loop had not ticked yet (a direct link: the peer's tick g
+  // can come before ours), held and offered after our tick g; more than kPeerFirst ahead.
+  std::uint64_t peer_first_kept = 0, peer_first_overflow = 0;
   double max_speed_run = 0.0, max_speed_resync = 0.0, hold_time_s = 0.0;
 };
 
@@ -80,6 +86,7 @@ class TickLoop {
   [[nodiscard]] std::size_t event_count() const noexcept { return n_events_; }
   [[nodiscard]] GateMode gate_mode() const noexcept { return gate_.mode(); }
   [[nodiscard]] double wall_s() const noexcept { return wall_s_; }
+  [[nodiscard]] std::size_t peer_first_pending() const noexcept { return pf_count_; }
 
  private:
   void drain_arrivals();
@@ -90,6 +97,8 @@ class TickLoop {
   void check_divergence(double tk);
   void publish(std::uint64_t n, std::int64_t now_rt);
   void record_event(GateMode to, GateCause cause, double silence) noexcept;
+  void offer_peer_sample(std::int64_t g, double age_s, const transport::TaskSpaceState& m) noexcept;
+  void offer_peer_first(std::int64_t g) noexcept;
 
   const NodeOptions& o_;
   NodeConfig& cfg_;
@@ -124,6 +133,17 @@ class TickLoop {
   std::uint64_t report_every_ = 1;
   std::int64_t first_deadline_ = 0, g_prev_ = INT64_MIN;
   std::int64_t stream_wait_deadline_ = 0;  // CLOCK_MONOTONIC: the peer's stream must have started by then
+  // The one place a sample that came before our tick of its instant waits (oldest first), so the
+  // supervisor's assembler and the recorder both meet it with our state of that instant.
+  struct PeerFirst {
+    std::int64_t g = 0;
+    double age_s = 0.0;
+    transport::TaskSpaceState msg{};
+  };
+  static constexpr std::size_t kPeerFirst = 64;
+  std::array<PeerFirst, kPeerFirst> peer_first_{};
+  std::size_t pf_head_ = 0, pf_count_ = 0;
+  std::int64_t own_grid_ = INT64_MIN;  // the newest instant this loop ran its law for
   SessionState s_;
   LoopCounts n_;
   double wall_s_ = 0.0;
