@@ -260,23 +260,10 @@ std::string make_plan(const record::McapReader& reader, const ReplayOptions& o, 
   return "";
 }
 
-std::string run_replay(const record::McapReader& reader, const Plan& plan, const ReplayOptions& o, Controls& controls,
-                       int& exit_code) {
-  exit_code = 0;
-  tp::ParticipantOptions po;
-  po.vendor = o.vendor;
-  po.domain_id = o.domain;
-  po.name = "teleop_replay";
-  tp::Participant part(po);
-  std::vector<Output> outs(plan.channels.size());
-  std::map<std::uint16_t, std::size_t> by_channel;
-  for (std::size_t i = 0; i < plan.channels.size(); ++i) {
-    outs[i].plan = &plan.channels[i];
-    open_writer(part, o.qos.at(plan.channels[i].qos_class), outs[i]);
-    by_channel[plan.channels[i].channel_id] = i;
-  }
+namespace {
 
-  // A live peer discards what it gets before its reader matched: wait for one per topic.
+// A live peer discards what it gets before its reader matched: wait for one per topic.
+void wait_for_readers(const std::vector<Output>& outs, const ReplayOptions& o, const Controls& controls) {
   const auto wait_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_match_s);
   while (std::chrono::steady_clock::now() < wait_end && !runtime::shutdown_requested() && !controls.quit.load()) {
     if (std::all_of(outs.begin(), outs.end(), [](const Output& w) { return w.matched() > 0; })) break;
@@ -287,116 +274,175 @@ std::string run_replay(const record::McapReader& reader, const Plan& plan, const
     if (w.matched() == 0) unmatched += " " + w.plan->dds_topic;
   if (!o.quiet && !unmatched.empty())
     std::fprintf(stderr, "teleop_replay: no reader yet of%s (publishing anyway)\n", unmatched.c_str());
+}
 
-  std::vector<std::string> mcap_topics;
-  for (const auto& p : plan.channels) mcap_topics.push_back(p.mcap_topic);
-  record::MessageFilter filter{mcap_topics, plan.window_start_ns, plan.window_end_ns};
+// The passes over the recording on one timeline: pacing, pause and step, loops.
+class Player {
+ public:
+  Player(const record::McapReader& reader, const Plan& plan, const ReplayOptions& o, Controls& controls,
+         std::vector<Output>& outs)
+      : reader_(reader),
+        plan_(plan),
+        o_(o),
+        controls_(controls),
+        outs_(outs),
+        tl_(plan.window_start_ns, o.rate, now_ns(CLOCK_MONOTONIC), now_ns(CLOCK_REALTIME)),
+        window_s_(static_cast<double>(plan.window_end_ns - plan.window_start_ns) * 1e-9) {
+    for (std::size_t i = 0; i < plan.channels.size(); ++i) by_channel_[plan.channels[i].channel_id] = i;
+    std::vector<std::string> topics;
+    for (const auto& p : plan.channels) topics.push_back(p.mcap_topic);
+    filter_ = record::MessageFilter{topics, plan.window_start_ns, plan.window_end_ns};
+    if (o.paused) controls.paused.store(true);
+  }
 
-  Timeline tl(plan.window_start_ns, o.rate, now_ns(CLOCK_MONOTONIC), now_ns(CLOCK_REALTIME));
-  std::vector<std::int64_t> lateness;
-  std::string stopped = "end", error;
-  int passes = 0;
-  std::uint64_t handled = 0;
-  bool frozen = false;
-  std::int64_t frozen_at = 0;
-  auto progress_at = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  const double window_s = static_cast<double>(plan.window_end_ns - plan.window_start_ns) * 1e-9;
-  if (o.paused) controls.paused.store(true);
+  // Every pass until the end (--loop), a signal, quit or a read error (exit_code 1).
+  void run(int& exit_code) {
+    for (;;) {
+      std::uint64_t last_log = plan_.window_start_ns;
+      const bool any = pass(last_log, exit_code);
+      ++passes_;
+      if (stopped_ != "end" || !any) break;
+      if (o_.loops != 0 && passes_ >= o_.loops) break;
+      // The next pass starts one millisecond (recorded) after this one's last message.
+      tl_.shift(tl_.deadline(last_log) - tl_.deadline(plan_.window_start_ns) +
+                static_cast<std::int64_t>(std::llround(1e6 / o_.rate)));
+    }
+  }
 
-  for (;;) {
-    record::MessageCursor cursor = reader.messages(filter);
+  [[nodiscard]] nlohmann::json summary() {
+    nlohmann::json chans = nlohmann::json::array();
+    std::uint64_t published = 0;
+    for (const auto& w : outs_) {
+      published += w.published;
+      chans.push_back({{"topic", w.plan->dds_topic},
+                       {"recorded_as", w.plan->mcap_topic},
+                       {"source_domain", w.plan->source_domain},
+                       {"recorded", w.plan->recorded},
+                       {"published", w.published},
+                       {"decode_failures", w.decode_failures},
+                       {"write_failures", w.write_failures},
+                       {"seq_rebased", w.seq.rebased()},
+                       {"matched", w.matched()}});
+    }
+    nlohmann::json j = {{"file", o_.file},
+                        {"dds", tp::to_string(o_.vendor)},
+                        {"domain", o_.domain},
+                        {"rate", o_.rate},
+                        {"restamp", o_.restamp},
+                        {"window_s", window_s_},
+                        {"passes", passes_},
+                        {"messages", handled_},
+                        {"published", published},
+                        {"stopped", stopped_},
+                        {"lateness_ms",
+                         {{"p50", percentile(lateness_, 0.5)},
+                          {"p99", percentile(lateness_, 0.99)},
+                          {"max", percentile(lateness_, 1.0)}}},
+                        {"channels", chans}};
+    if (!error_.empty()) j["error"] = error_;
+    return j;
+  }
+
+ private:
+  // One pass over the window; false when it held no message at all.
+  bool pass(std::uint64_t& last_log, int& exit_code) {
+    record::MessageCursor cursor = reader_.messages(filter_);
     record::MessageView m;
-    std::uint64_t last_log = plan.window_start_ns;
     bool any = false;
-    while (stopped == "end") {
+    while (stopped_ == "end") {
       if (!cursor.next(m)) break;
       any = true;
       last_log = m.log_time_ns;
-      const auto it = by_channel.find(m.channel->id);
-      if (it == by_channel.end()) continue;
-      // Wait for this message's instant; a pause freezes the timeline where it is.
-      for (;;) {
-        if (runtime::shutdown_requested()) stopped = "signal";
-        if (controls.quit.load()) stopped = "quit";
-        if (stopped != "end") break;
-        const std::int64_t now = now_ns(CLOCK_MONOTONIC);
-        if (controls.paused.load()) {
-          if (!frozen) {
-            frozen = true;
-            frozen_at = now;
-          }
-          tl.shift(now - frozen_at);
-          frozen_at = now;
-          if (controls.steps.load() > 0) {
-            controls.steps.fetch_sub(1);
-            tl.shift(now - tl.deadline(m.log_time_ns));  // the stepped message is due now
-            break;
-          }
-          std::this_thread::sleep_for(std::chrono::milliseconds(10));
-          continue;
-        }
-        frozen = false;
-        const std::int64_t due = tl.deadline(m.log_time_ns);
-        if (now >= due) break;
-        sleep_until_mono(std::min(due, now + 50'000'000));  // wake at least every 50 ms for commands
-      }
-      if (stopped != "end") break;
-      Output& out = outs[it->second];
-      publish(out, m, tl, o.restamp);
-      lateness.push_back(now_ns(CLOCK_MONOTONIC) - tl.deadline(m.log_time_ns));
-      ++handled;
-      if (!o.quiet && std::chrono::steady_clock::now() >= progress_at) {
-        progress_at += std::chrono::seconds(5);
-        std::fprintf(stderr, "teleop_replay: pass %d, %.1f s of %.1f s, %llu messages\n", passes + 1,
-                     static_cast<double>(m.log_time_ns - plan.window_start_ns) * 1e-9, window_s,
-                     static_cast<unsigned long long>(handled));
+      const auto it = by_channel_.find(m.channel->id);
+      if (it == by_channel_.end()) continue;
+      if (!wait_due(m.log_time_ns)) break;
+      publish(outs_[it->second], m, tl_, o_.restamp);
+      lateness_.push_back(now_ns(CLOCK_MONOTONIC) - tl_.deadline(m.log_time_ns));
+      ++handled_;
+      if (!o_.quiet && std::chrono::steady_clock::now() >= progress_at_) {
+        progress_at_ += std::chrono::seconds(5);
+        std::fprintf(stderr, "teleop_replay: pass %d, %.1f s of %.1f s, %llu messages\n", passes_ + 1,
+                     static_cast<double>(m.log_time_ns - plan_.window_start_ns) * 1e-9, window_s_,
+                     static_cast<unsigned long long>(handled_));
       }
     }
     if (!cursor.status().ok) {
-      error = cursor.status().error;
-      stopped = "error";
+      error_ = cursor.status().error;
+      stopped_ = "error";
       exit_code = 1;
     }
-    ++passes;
-    if (stopped != "end" || !any) break;
-    if (o.loops != 0 && passes >= o.loops) break;
-    // The next pass starts one millisecond (recorded) after this one's last message.
-    tl.shift(tl.deadline(last_log) - tl.deadline(plan.window_start_ns) +
-             static_cast<std::int64_t>(std::llround(1e6 / o.rate)));
+    return any;
   }
+
+  // Waits for the instant of a message logged at log_ns; a pause freezes the timeline where it
+  // is, a step makes the message due at once. False: stop (a signal or quit).
+  bool wait_due(std::uint64_t log_ns) {
+    for (;;) {
+      if (runtime::shutdown_requested()) stopped_ = "signal";
+      if (controls_.quit.load()) stopped_ = "quit";
+      if (stopped_ != "end") return false;
+      const std::int64_t now = now_ns(CLOCK_MONOTONIC);
+      if (controls_.paused.load()) {
+        if (!frozen_) {
+          frozen_ = true;
+          frozen_at_ = now;
+        }
+        tl_.shift(now - frozen_at_);
+        frozen_at_ = now;
+        if (controls_.steps.load() > 0) {
+          controls_.steps.fetch_sub(1);
+          tl_.shift(now - tl_.deadline(log_ns));  // the stepped message is due now
+          return true;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        continue;
+      }
+      frozen_ = false;
+      const std::int64_t due = tl_.deadline(log_ns);
+      if (now >= due) return true;
+      sleep_until_mono(std::min(due, now + 50'000'000));  // wake at least every 50 ms for commands
+    }
+  }
+
+  const record::McapReader& reader_;
+  const Plan& plan_;
+  const ReplayOptions& o_;
+  Controls& controls_;
+  std::vector<Output>& outs_;
+  std::map<std::uint16_t, std::size_t> by_channel_;
+  record::MessageFilter filter_;
+  Timeline tl_;
+  double window_s_;
+  std::vector<std::int64_t> lateness_;
+  std::string stopped_ = "end", error_;
+  int passes_ = 0;
+  std::uint64_t handled_ = 0;
+  bool frozen_ = false;
+  std::int64_t frozen_at_ = 0;
+  std::chrono::steady_clock::time_point progress_at_ = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+};
+
+}  // namespace
+
+std::string run_replay(const record::McapReader& reader, const Plan& plan, const ReplayOptions& o, Controls& controls,
+                       int& exit_code) {
+  exit_code = 0;
+  tp::ParticipantOptions po;
+  po.vendor = o.vendor;
+  po.domain_id = o.domain;
+  po.name = "teleop_replay";
+  tp::Participant part(po);
+  std::vector<Output> outs(plan.channels.size());
+  for (std::size_t i = 0; i < plan.channels.size(); ++i) {
+    outs[i].plan = &plan.channels[i];
+    open_writer(part, o.qos.at(plan.channels[i].qos_class), outs[i]);
+  }
+  wait_for_readers(outs, o, controls);
+  Player player(reader, plan, o, controls, outs);
+  player.run(exit_code);
   // Reliable samples still in flight are delivered before the writers go away.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-
-  nlohmann::json chans = nlohmann::json::array();
-  std::uint64_t published = 0;
-  for (const auto& w : outs) {
-    published += w.published;
-    chans.push_back({{"topic", w.plan->dds_topic},
-                     {"recorded_as", w.plan->mcap_topic},
-                     {"source_domain", w.plan->source_domain},
-                     {"recorded", w.plan->recorded},
-                     {"published", w.published},
-                     {"decode_failures", w.decode_failures},
-                     {"write_failures", w.write_failures},
-                     {"seq_rebased", w.seq.rebased()},
-                     {"matched", w.matched()}});
-  }
-  nlohmann::json j = {
-      {"file", o.file},
-      {"dds", tp::to_string(o.vendor)},
-      {"domain", o.domain},
-      {"rate", o.rate},
-      {"restamp", o.restamp},
-      {"window_s", window_s},
-      {"passes", passes},
-      {"messages", handled},
-      {"published", published},
-      {"stopped", stopped},
-      {"lateness_ms",
-       {{"p50", percentile(lateness, 0.5)}, {"p99", percentile(lateness, 0.99)}, {"max", percentile(lateness, 1.0)}}},
-      {"channels", chans}};
-  if (!error.empty()) j["error"] = error;
-  return j.dump();
+  return player.summary().dump();
 }
 
 }  // namespace teleop::replay
