@@ -104,11 +104,22 @@ void TaskSpaceLaw::reset() noexcept {
   implicit_.reset();
 }
 
+// One tick of the law, in the order of its equations: (4.3) the reference and s, (4.5) / (2.15)
+// the parameter estimate, (4.6)-(4.7) and (4.19) the sampled continuous law, the implicit step
+// over the period (DISCRETE_TIME.md), then the actuator's limits.
 const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const RemoteState& remote, double dt) noexcept {
+  reference(q, qdot, remote);
+  parameter_estimate(q, qdot, dt);
+  continuous_torque(q, qdot, dt);
+  implicit_torque(q, qdot, dt);
+  limit(dt);
+  return out_;
+}
+
+void TaskSpaceLaw::reference(const VecQ& q, const VecQ& qdot, const RemoteState& remote) noexcept {
   const int n = model_.dof();
   const LawParams& P = params_;
   LawOutput& o = out_;
-
   model_.compute_kinematics(data_, q, qdot);
   const MatXQ& J = data_.J;
   const MatXQ& Jdot = data_.Jdot;
@@ -121,15 +132,15 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
   o.pinv = model::damped_pinv(J, Jdot, P.pinv, Jp, Jpdot);
 
   // r = lambda e (+ Xdot_ref when tracking); v = J^+ r + (I - J^+J) psi  (4.3 corrected)
-  VecX r = P.lambda * o.e;
+  r_ = P.lambda * o.e;
   VecX rdot = P.lambda * o.edot;
   if (lambda_dot_ != 0.0) rdot += lambda_dot_ * o.e;
   if (P.velocity_feedforward) {
-    r += remote.Xdot;
-    if (remote.Xddot.size() == r.size()) rdot += remote.Xddot;
+    r_ += remote.Xdot;
+    if (remote.Xddot.size() == r_.size()) rdot += remote.Xddot;
   }
-  o.v.noalias() = Jp * r;
-  o.a.noalias() = Jpdot * r;
+  o.v.noalias() = Jp * r_;
+  o.a.noalias() = Jpdot * r_;
   o.a.noalias() += Jp * rdot;
   if (subtasks_.active()) {
     VecQ psi_dot;
@@ -146,7 +157,11 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
     o.a.noalias() -= Jp * jdpsi;
   }
   o.s = qdot - o.v;
+}
 
+void TaskSpaceLaw::parameter_estimate(const VecQ& q, const VecQ& qdot, double dt) noexcept {
+  const LawParams& P = params_;
+  LawOutput& o = out_;
   model_.compute_regressor(data_, q, qdot, o.v, o.a);
   const VecP yts = data_.Y.transpose() * o.s;
   if (P.kind == LawKind::kRobust) {
@@ -163,10 +178,15 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
     // (2.15) explicit Euler: the estimate used at tick k+1 integrates tick k's Y^T s.
     theta_adaptive_.array() -= dt * P.adaptive.gamma_diag.array() * yts.array();
   }
+}
 
+void TaskSpaceLaw::continuous_torque(const VecQ& q, const VecQ& qdot, double dt) noexcept {
+  const LawParams& P = params_;
+  LawOutput& o = out_;
+  const MatXQ& J = data_.J;
   o.Js.noalias() = J * o.s;
   // (4.7) taubar = k_r(-lambda e + Xdot) - k_J edot   (feed-forward: -r instead of -lambda e)
-  o.taubar = P.k_r * (o.Xdot - r) - P.k_J * o.edot;
+  o.taubar = P.k_r * (o.Xdot - r_) - P.k_J * o.edot;
 
   if (nominal_) {
     nominal_->compute_dynamics(nominal_data_, q, qdot);
@@ -187,7 +207,12 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
   } else {
     o.delta.setZero(o.Js.size());
   }
+}
 
+void TaskSpaceLaw::implicit_torque(const VecQ& q, const VecQ& qdot, double dt) noexcept {
+  const LawParams& P = params_;
+  LawOutput& o = out_;
+  const MatXQ& J = data_.J;
   o.implicit_fallback = false;
   if (prediction_) {
     // The law without u and delta, which the implicit step evaluates at the end of the period.
@@ -237,16 +262,18 @@ const LawOutput& TaskSpaceLaw::step(const VecQ& q, const VecQ& qdot, const Remot
     o.s_next = o.s;
     o.implicit_sweeps = 0;
   }
+}
 
+void TaskSpaceLaw::limit(double dt) noexcept {
+  LawOutput& o = out_;
   const VecQ tau_last = o.tau;  // previous tick's command (fixed capacity: no allocation)
   o.tau = o.tau_law;
-  o.limits = apply_torque_limits(P.limits, dt, has_prev_, tau_prev_, o.tau);
+  o.limits = apply_torque_limits(params_.limits, dt, has_prev_, tau_prev_, o.tau);
   if (prediction_) implicit_.applied(o.tau, dt);
   dt_last_ = dt;
   o.unmodelled_power = std::max(0.0, o.s.dot(o.tau - o.tau_raw));
   if (has_prev_ && tau_last.size() == o.tau.size()) o.unmodelled_power += 0.5 * std::abs(o.s.dot(o.tau - tau_last));
   has_prev_ = true;
-  return o;
 }
 
 }  // namespace teleop::control

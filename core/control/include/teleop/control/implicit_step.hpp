@@ -73,6 +73,13 @@ class ImplicitStep {
   }
 
  private:
+  // The residual-force observer's update from how far the last prediction missed.
+  void observe(const ImplicitStepInput& in) noexcept;
+  // Outside a layer (or set-valued): W z* = rhs, then the two ball inclusions by sweep().
+  bool solve_with_surfaces(const ImplicitStepInput& in, const model::VecQ& rhs, bool use_u, bool use_d, model::VecQ& z,
+                           ImplicitStepOutput& out) noexcept;
+  void sweep(const ImplicitStepInput& in, const model::VecP& sig_u_star, const model::VecX& sig_d_star, bool use_u,
+             bool use_d, ImplicitStepOutput& out) noexcept;
   bool solve_inside_layers(const ImplicitStepInput& in, const model::VecQ& Ws_star, bool use_u, bool use_d,
                            ImplicitStepOutput& out) noexcept;
   model::MatQ W_, D_, Wl_;

@@ -91,6 +91,13 @@ class TaskSpaceLaw {
   [[nodiscard]] const NullSpaceSubtasks& subtasks() const noexcept { return subtasks_; }
 
  private:
+  // The parts of step(), in its order (each reads what the ones before wrote into out_).
+  void reference(const model::VecQ& q, const model::VecQ& qdot, const RemoteState& remote) noexcept;  // (4.3)
+  void parameter_estimate(const model::VecQ& q, const model::VecQ& qdot, double dt) noexcept;         // (4.5), (2.15)
+  void continuous_torque(const model::VecQ& q, const model::VecQ& qdot, double dt) noexcept;  // (4.6), (4.7), (4.19)
+  void implicit_torque(const model::VecQ& q, const model::VecQ& qdot, double dt) noexcept;    // over the period
+  void limit(double dt) noexcept;                                                             // the actuator's limits
+
   const model::Model& model_;
   LawParams params_;
   NullSpaceSubtasks subtasks_;
@@ -107,6 +114,7 @@ class TaskSpaceLaw {
   double dt_last_ = 1e-3;
   bool has_prev_ = false;
   LawOutput out_;
+  model::VecX r_;  // r of the tick (4.3), which taubar (4.7) uses again
 };
 
 }  // namespace teleop::control
