@@ -50,6 +50,7 @@ set(TELEOP_COMPONENTS
   record
   sim
   bridge
+  emulators
   input
   node
   leader

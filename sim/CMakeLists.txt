@@ -36,6 +36,3 @@ target_compile_definitions(teleop_monitor_eval PRIVATE
   TELEOP_EVAL_SUITE="${CMAKE_CURRENT_SOURCE_DIR}/scenarios/evaluation/monitor_suite.yaml")
 teleop_warnings(teleop_monitor_eval)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/emulators/CMakeLists.txt)
-  add_subdirectory(emulators)
-endif()

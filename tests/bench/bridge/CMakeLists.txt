@@ -1,6 +1,3 @@
-if(NOT TARGET teleop_sim_emulators)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/sim/emulators ${PROJECT_BINARY_DIR}/sim_emulators_from_tests)
-endif()
 add_executable(bench_bridge bench_bridge.cpp)
-target_link_libraries(bench_bridge PRIVATE teleop::bridge teleop::bridge_board teleop::sim_emulators CLI11::CLI11)
+target_link_libraries(bench_bridge PRIVATE teleop::bridge teleop::bridge_board teleop::emulators CLI11::CLI11)
 teleop_warnings(bench_bridge)

@@ -1,13 +1,10 @@
 # Multi-process and socket tests of the follower bridge against its emulators.
-if(NOT TARGET teleop_sim_emulators)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/sim/emulators ${PROJECT_BINARY_DIR}/sim_emulators_from_tests)
-endif()
 
 teleop_add_gtest(test_bridge_natnet_client SOURCES test_natnet_client.cpp
-  LIBS teleop::bridge teleop::sim_emulators teleop::test_support LABELS integration TIMEOUT 60)
+  LIBS teleop::bridge teleop::emulators teleop::test_support LABELS integration TIMEOUT 60)
 
 teleop_add_gtest(test_bridge_rig_emulator SOURCES test_rig_emulator.cpp
-  LIBS teleop::bridge teleop::sim_emulators teleop::test_support LABELS integration TIMEOUT 90)
+  LIBS teleop::bridge teleop::emulators teleop::test_support LABELS integration TIMEOUT 90)
 target_compile_definitions(test_bridge_rig_emulator PRIVATE
   TELEOP_PNEUMATIC_EMULATOR="$<TARGET_FILE:teleop_pneumatic_emulator>"
   TELEOP_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")

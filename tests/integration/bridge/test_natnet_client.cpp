@@ -9,12 +9,12 @@
 
 #include "teleop/bridge/hardware_plant.hpp"
 #include "teleop/bridge/natnet_client.hpp"
-#include "teleop/sim/emulators/natnet_server.hpp"
-#include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/emulators/natnet_server.hpp"
+#include "teleop/emulators/rig_geometry.hpp"
 #include "teleop/testing/free_port.hpp"
 
 namespace tb = teleop::bridge;
-namespace em = teleop::sim::emulators;
+namespace em = teleop::emulators;
 using namespace std::chrono_literals;
 
 namespace {

@@ -19,13 +19,13 @@
 #include "teleop/bridge/natnet_client.hpp"
 #include "teleop/bridge/pneumatic_link.hpp"
 #include "teleop/bridge/torque_map.hpp"
-#include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/emulators/rig_geometry.hpp"
 #include "teleop/testing/free_port.hpp"
 
 extern char** environ;
 
 namespace tb = teleop::bridge;
-namespace em = teleop::sim::emulators;
+namespace em = teleop::emulators;
 using namespace std::chrono_literals;
 
 namespace {

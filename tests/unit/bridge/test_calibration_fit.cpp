@@ -6,10 +6,10 @@
 #include <fstream>
 
 #include "teleop/bridge/calibration_fit.hpp"
-#include "teleop/sim/emulators/pneumatic_plant.hpp"
+#include "teleop/emulators/pneumatic_plant.hpp"
 
 namespace tb = teleop::bridge;
-namespace em = teleop::sim::emulators;
+namespace em = teleop::emulators;
 
 namespace {
 

@@ -8,11 +8,11 @@
 #include <vector>
 
 #include "teleop/bridge/configuration_estimator.hpp"
-#include "teleop/sim/emulators/pneumatic_plant.hpp"
-#include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/emulators/pneumatic_plant.hpp"
+#include "teleop/emulators/rig_geometry.hpp"
 
 namespace tb = teleop::bridge;
-namespace em = teleop::sim::emulators;
+namespace em = teleop::emulators;
 namespace bn = teleop::bridge::natnet;
 
 namespace {

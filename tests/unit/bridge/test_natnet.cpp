@@ -7,8 +7,8 @@
 
 #include "natnet_bytes.hpp"
 #include "teleop/bridge/natnet_parser.hpp"
-#include "teleop/sim/emulators/natnet_commands.hpp"
-#include "teleop/sim/emulators/natnet_writer.hpp"
+#include "teleop/emulators/natnet_commands.hpp"
+#include "teleop/emulators/natnet_writer.hpp"
 
 namespace bn = teleop::bridge::natnet;
 using teleop::bridge::testing::Bytes;
@@ -184,7 +184,7 @@ TEST(NatNetFrame, EmulatorWriterProducesTheHandBuiltBytes) {
       f.precision_timestamp_s = 1700000000;
       f.precision_timestamp_fraction = 123456;
     }
-    const auto written = teleop::sim::emulators::write_frame_packet(f, v41 ? k41 : k31);
+    const auto written = teleop::emulators::write_frame_packet(f, v41 ? k41 : k31);
     EXPECT_EQ(written, packet(bn::kFrameOfData, one_rigid_body_payload(v41))) << (v41 ? "4.1" : "3.1");
   }
 }
@@ -255,7 +255,7 @@ TEST(NatNetFrame, Frame40IsWrittenAndReadAs3x) {
   bn::FrameOfData w = one_rigid_body_frame();
   w.precision_timestamp_s = 99;  // not on the wire before 4.1
   for (bn::Version v : {k30, k31, k40})
-    EXPECT_EQ(teleop::sim::emulators::write_frame_packet(w, v), packet(bn::kFrameOfData, p30)) << bn::to_text(v);
+    EXPECT_EQ(teleop::emulators::write_frame_packet(w, v), packet(bn::kFrameOfData, p30)) << bn::to_text(v);
 }
 
 TEST(NatNetVersion, TheListIsExactlyWhatTheLayoutsCover) {
@@ -311,7 +311,7 @@ TEST(NatNetPacket, DeclaredSizeMustFitTheDatagram) {
 
 TEST(NatNetServerInfo, Parses279BytePayload) {
   const std::uint8_t group[4] = {239, 255, 42, 99};
-  const auto pkt = teleop::sim::emulators::write_server_info_packet("Motive", k41, 10000000, 1511, true, group);
+  const auto pkt = teleop::emulators::write_server_info_packet("Motive", k41, 10000000, 1511, true, group);
   ASSERT_GE(pkt.size(), 4u);
   std::uint16_t declared = 0;
   std::memcpy(&declared, pkt.data() + 2, 2);
@@ -349,7 +349,7 @@ std::int32_t response_code(const std::vector<std::uint8_t>& pkt) {
 }  // namespace
 
 TEST(NatNetCommands, BitstreamSwitchesToASupportedVersion) {
-  namespace em = teleop::sim::emulators;
+  namespace em = teleop::emulators;
   const auto a = em::answer_command("Bitstream,3.1", k41, k41, false);
   EXPECT_EQ(response_code(a.packet), em::kCommandDone);
   EXPECT_EQ(a.stream, k31);
@@ -362,7 +362,7 @@ TEST(NatNetCommands, BitstreamSwitchesToASupportedVersion) {
 }
 
 TEST(NatNetCommands, RefusalsAreAnsweredAndLeaveTheStreamAlone) {
-  namespace em = teleop::sim::emulators;
+  namespace em = teleop::emulators;
   for (const char* bad : {"Bitstream,4.2", "Bitstream,2.9", "Bitstream,x"}) {
     const auto a = em::answer_command(bad, k41, k41, false);
     EXPECT_EQ(response_code(a.packet), em::kCommandFailed) << bad;

@@ -8,7 +8,7 @@
 #include "natnet_bytes.hpp"
 #include "teleop/bridge/natnet_modeldef.hpp"
 #include "teleop/bridge/natnet_parser.hpp"
-#include "teleop/sim/emulators/natnet_writer.hpp"
+#include "teleop/emulators/natnet_writer.hpp"
 
 namespace bn = teleop::bridge::natnet;
 using teleop::bridge::testing::Bytes;
@@ -100,7 +100,7 @@ TEST(NatNetModelDef, EmulatorWriterProducesTheHandBuiltBytes) {
     Bytes pkt;
     const auto body = payload(v);
     pkt.u16(bn::kModelDef).u16(static_cast<std::uint16_t>(body.size())).raw(body);
-    EXPECT_EQ(teleop::sim::emulators::write_model_def_packet(defs, v), pkt.b) << bn::to_text(v);
+    EXPECT_EQ(teleop::emulators::write_model_def_packet(defs, v), pkt.b) << bn::to_text(v);
   }
 }
 

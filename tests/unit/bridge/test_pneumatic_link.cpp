@@ -7,10 +7,10 @@
 #include <thread>
 
 #include "teleop/bridge/pneumatic_link.hpp"
-#include "teleop/sim/emulators/pty_board.hpp"
+#include "teleop/emulators/pty_board.hpp"
 
 namespace tb = teleop::bridge;
-namespace em = teleop::sim::emulators;
+namespace em = teleop::emulators;
 using namespace std::chrono_literals;
 
 namespace {

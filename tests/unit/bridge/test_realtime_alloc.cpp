@@ -12,14 +12,14 @@
 #include "teleop/bridge/natnet_parser.hpp"
 #include "teleop/bridge/pneumatic_link.hpp"
 #include "teleop/bridge/torque_map.hpp"
-#include "teleop/sim/emulators/natnet_server.hpp"
-#include "teleop/sim/emulators/natnet_writer.hpp"
-#include "teleop/sim/emulators/pty_board.hpp"
-#include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/emulators/natnet_server.hpp"
+#include "teleop/emulators/natnet_writer.hpp"
+#include "teleop/emulators/pty_board.hpp"
+#include "teleop/emulators/rig_geometry.hpp"
 #include "teleop/testing/alloc_counter.hpp"
 
 namespace tb = teleop::bridge;
-namespace em = teleop::sim::emulators;
+namespace em = teleop::emulators;
 using namespace std::chrono_literals;
 using teleop::testing::AllocationScope;
 

@@ -12,12 +12,12 @@
 #include "teleop/bridge/configuration_estimator.hpp"
 #include "teleop/bridge/natnet_client.hpp"
 #include "teleop/bridge/valve_check.hpp"
-#include "teleop/sim/emulators/natnet_server.hpp"
-#include "teleop/sim/emulators/pneumatic_valves.hpp"
-#include "teleop/sim/emulators/rig_geometry.hpp"
+#include "teleop/emulators/natnet_server.hpp"
+#include "teleop/emulators/pneumatic_valves.hpp"
+#include "teleop/emulators/rig_geometry.hpp"
 
 namespace tb = teleop::bridge;
-namespace em = teleop::sim::emulators;
+namespace em = teleop::emulators;
 namespace bn = teleop::bridge::natnet;
 using namespace std::chrono_literals;
 
