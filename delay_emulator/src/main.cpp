@@ -29,12 +29,6 @@ using namespace teleop;
 
 enum Exit : int { kOk = 0, kInternal = 1, kUsage = 2, kTransport = 6 };
 
-template <class T>
-struct Stamped {
-  T msg;
-  std::int64_t recv_ns = 0;  // CLOCK_MONOTONIC on the listener thread
-};
-
 class ChannelBase {
  public:
   virtual ~ChannelBase() = default;
@@ -52,16 +46,14 @@ class Channel final : public ChannelBase {
       : name_(std::move(name)), link_(link), line_(link, 16384), lateness_(5e-6, 200000), in_flight_(20e-6, 100000) {
     transport::ReaderOptions ro;
     ro.rules.check_seq = false;  // relay everything as it came, duplicates and all
-    ro.queue = false;
     writer_.emplace(to.make_writer<T>(topic, qos));
-    reader_.emplace(from.make_reader<T>(topic, qos, ro, [this](const T& m) {
-      if (!in_.try_push(Stamped<T>{m, runtime::monotonic_ns()})) in_drops_.fetch_add(1, std::memory_order_relaxed);
-    }));
+    // Arrivals on CLOCK_MONOTONIC (the reader's default), stamped on the listener thread.
+    reader_.emplace(from.make_reader<T, kInDepth>(topic, qos, ro));
   }
 
   void pump(std::int64_t now_ns) noexcept override {
-    Stamped<T> s;
-    while (in_.try_pop(s)) (void)line_.push(s.recv_ns, s.msg, sizeof(T));
+    transport::Sample<T> s;
+    while (reader_->try_take(s)) (void)line_.push(s.arrival_ns, s.msg, sizeof(T));
     while (auto r = line_.pop(now_ns)) {
       if (!writer_->write(r->sample)) ++write_failures_;
       const std::int64_t done = runtime::monotonic_ns();
@@ -84,9 +76,10 @@ class Channel final : public ChannelBase {
             {"overflow", c.overflow},
             {"duplicated", c.duplicated},
             {"order_clamped", c.order_clamped},
-            {"listener_drops", in_drops_.load()},
+            {"listener_drops", reader_->rejects().count(transport::RejectReason::queue_full)},
             {"write_failures", write_failures_},
-            {"reader_rejects", reader_->rejects().total_rejected()},
+            {"reader_rejects",
+             reader_->rejects().total_rejected() - reader_->rejects().count(transport::RejectReason::queue_full)},
             {"loss_rate", c.loss_rate()},
             {"configured",
              {{"delay_s", link_.delay_s},
@@ -115,15 +108,14 @@ class Channel final : public ChannelBase {
  private:
   std::string name_;
   delay::LinkProfile link_;
-  transport::SpscRing<Stamped<T>, 1024> in_;
-  std::atomic<std::uint64_t> in_drops_{0};
+  static constexpr std::size_t kInDepth = 1024;  // a second at 1 kHz between two pumps
   std::uint64_t write_failures_ = 0;
   delay::DelayLine<T> line_;
   delay::Histogram lateness_;   // written - scheduled release: the relay's own timing error
   delay::Histogram in_flight_;  // written - received: the delay it actually added
   // Reader last: destroyed first, so no callback runs into a dead channel.
   std::optional<transport::Writer<T>> writer_;
-  std::optional<transport::Reader<T>> reader_;
+  std::optional<transport::Reader<T, kInDepth>> reader_;
 };
 
 void print_table(const nlohmann::json& chans) {

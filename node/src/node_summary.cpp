@@ -40,8 +40,10 @@ json rejects(const RunParts& p) {
     rej[to_string(r)] = rej.value(to_string(r), std::uint64_t{0}) + p.loop.stream().rejected(r);
     total += p.loop.stream().rejected(r);
   }
-  rej["queue_full"] = rej.value("queue_full", std::uint64_t{0}) + p.link.queue_drops();
-  total += p.link.queue_drops();
+  // The ring's overflows while the handshake kept the loop from taking any are not the session's.
+  const std::uint64_t before = p.link.queue_full_before_session();
+  rej["queue_full"] = rej.value("queue_full", std::uint64_t{0}) - before;
+  total -= before;
   rej["total"] = total;
   return rej;
 }

@@ -27,11 +27,11 @@ DdsPeerLink::DdsPeerLink(const DdsLinkOptions& o, SessionClock& clock) {
   transport::ReaderOptions rs = from_peer(peer);
   rs.rules.expected_dim = o.task_dim;
   rs.rules.max_abs = o.max_abs;
-  rs.queue = false;  // the callback stamps the arrival; the ring below is the loop's queue
-  state_reader_.emplace(part_->make_reader<transport::TaskSpaceState>(
-      transport::topics::state(peer), o.state_qos, rs, [this, &clock](const transport::TaskSpaceState& m) {
-        if (!arrivals_.try_push(Arrival{m, clock.now_ns()})) drops_.fetch_add(1, std::memory_order_relaxed);
-      }));
+  // Arrivals on the session clock, stamped on the listener thread.
+  rs.arrival_clock = transport::ArrivalClock{
+      [](const void* c) noexcept { return static_cast<const SessionClock*>(c)->now_ns(); }, &clock};
+  state_reader_.emplace(
+      part_->make_reader<transport::TaskSpaceState, kStateDepth>(transport::topics::state(peer), o.state_qos, rs));
   state_writer_.emplace(part_->make_writer<transport::TaskSpaceState>(transport::topics::state(o.role), o.state_qos));
   announce_reader_.emplace(part_->make_reader<transport::SessionAnnounce>(transport::topics::announce(peer),
                                                                           o.announce_qos, from_peer(peer)));
@@ -48,8 +48,11 @@ DdsPeerLink::DdsPeerLink(const DdsLinkOptions& o, SessionClock& clock) {
 std::uint64_t DdsPeerLink::discard_states() noexcept {
   std::uint64_t n = 0;
   Arrival stale;
-  while (arrivals_.try_pop(stale)) ++n;
-  return n + drops_.exchange(0);
+  while (state_reader_->try_take(stale)) ++n;
+  const std::uint64_t full = state_reader_->rejects().count(transport::RejectReason::queue_full);
+  n += full - queue_full_before_;
+  queue_full_before_ = full;
+  return n;
 }
 
 }  // namespace teleop::node

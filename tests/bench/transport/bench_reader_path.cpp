@@ -21,13 +21,13 @@ int main(int argc, char** argv) {
   ro.rules.expected_role = tp::Role::leader;
   ro.rules.expected_dim = 3;
   ro.rules.max_abs = 1e3;
-  tp::detail::ReaderCore<tp::TaskSpaceState> core(ro, {});
+  tp::detail::ReaderCore<tp::TaskSpaceState, tp::kReaderDepth> core(ro, {});
   tp::TaskSpaceState s;
   s.role = tp::Role::leader;
   s.dim = 3;
   s.x = {0.1, 0.2, 0.3};
   s.storage_count = 4;
-  tp::TaskSpaceState out;
+  tp::Sample<tp::TaskSpaceState> out;
   const auto t0 = std::chrono::steady_clock::now();
   for (long i = 1; i <= iterations; ++i) {
     s.seq = static_cast<std::uint64_t>(i);

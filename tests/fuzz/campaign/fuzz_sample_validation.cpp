@@ -65,10 +65,10 @@ struct Topic {
   fd::CheckedType<PubSub> type;  // the type support the backend registers
   Gen sample;
   Plain plain;
-  teleop::transport::detail::ReaderCore<Plain> core;
+  teleop::transport::detail::ReaderCore<Plain, teleop::transport::kReaderDepth> core;
   std::vector<Plain> delivered;
   explicit Topic(const tr::ValidationRules& r)
-      : core(tr::ReaderOptions{r, true}, [this](const Plain& p) { delivered.push_back(p); }) {}
+      : core(tr::ReaderOptions{r, true, {}}, [this](const Plain& p) { delivered.push_back(p); }) {}
   void receive(const std::uint8_t* bytes, std::size_t n, std::uint64_t writer) {
     SerializedPayload_t payload(static_cast<std::uint32_t>(n));
     if (n) std::memcpy(payload.data, bytes, n);
@@ -78,7 +78,7 @@ struct Topic {
     (void)type.deserialize(&payload, &sample);
     fd::from_wire(sample, plain);
     core.on_sample(&plain, writer);
-    Plain popped;
+    teleop::transport::Sample<Plain> popped;
     while (core.ring_.try_pop(popped)) {
     }
   }

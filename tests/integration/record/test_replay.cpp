@@ -72,7 +72,7 @@ struct Subscriber {
           return o;
         }()),
         state(p.make_reader<tp::TaskSpaceState>(tp::topics::kLeaderState, qos.at(tp::kQosState),
-                                                tp::ReaderOptions{{}, false},
+                                                tp::ReaderOptions{{}, false, {}},
                                                 [this](const tp::TaskSpaceState& s) {
                                                   std::lock_guard l(m);
                                                   got.push_back(s);

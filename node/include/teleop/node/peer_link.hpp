@@ -17,11 +17,9 @@
 
 namespace teleop::node {
 
-// One peer state as it arrived: the sample and the session clock on the receiving thread.
-struct Arrival {
-  transport::TaskSpaceState msg;
-  std::int64_t arrival_ns = 0;
-};
+// One peer state as it arrived: the sample and the session clock on the receiving thread
+// (the transport's reader stamps it there).
+using Arrival = transport::Sample<transport::TaskSpaceState>;
 
 // Every method is called from the 1 kHz loop: none may block, allocate or throw.
 class PeerLink {
@@ -55,7 +53,7 @@ class DdsPeerLink final : public PeerLink {
   // Throws transport::TransportError with the vendor's reason.
   DdsPeerLink(const DdsLinkOptions& o, SessionClock& clock);
 
-  [[nodiscard]] bool pop_state(Arrival& out) noexcept override { return arrivals_.try_pop(out); }
+  [[nodiscard]] bool pop_state(Arrival& out) noexcept override { return state_reader_->try_take(out); }
   [[nodiscard]] bool state_matched() const noexcept override { return state_reader_->matched() > 0; }
   [[nodiscard]] bool take_announce(transport::SessionAnnounce& out) noexcept override {
     return announce_reader_->take_latest(out);
@@ -69,21 +67,23 @@ class DdsPeerLink final : public PeerLink {
   // Handshake side (not the loop).
   [[nodiscard]] bool write_announce(const transport::SessionAnnounce& a) noexcept { return announce_writer_->write(a); }
   [[nodiscard]] bool announce_matched() const noexcept { return announce_writer_->matched() > 0; }
-  [[nodiscard]] std::size_t pending_states() const noexcept { return arrivals_.size(); }
+  [[nodiscard]] std::size_t pending_states() const noexcept { return state_reader_->pending(); }
   // Drops what arrived so far (states stamped before a clock correction); returns how many,
-  // the ring's overflows included.
+  // the ring's overflows included (which then no longer count as the session's queue_full).
   std::uint64_t discard_states() noexcept;
 
   [[nodiscard]] transport::Participant& participant() noexcept { return *part_; }
   [[nodiscard]] const transport::RejectCounters& state_rejects() const noexcept { return state_reader_->rejects(); }
-  [[nodiscard]] std::uint64_t queue_drops() const noexcept { return drops_.load(std::memory_order_relaxed); }
+  // The state reader's queue_full count when the session's states began (discard_states).
+  [[nodiscard]] std::uint64_t queue_full_before_session() const noexcept { return queue_full_before_; }
   [[nodiscard]] const ClockServer* clock_server() const noexcept { return clock_server_ ? &*clock_server_ : nullptr; }
 
  private:
-  transport::SpscRing<Arrival, 1024> arrivals_;
-  std::atomic<std::uint64_t> drops_{0};
+  // A second of peer states at 1 kHz: a stalled loop catches up instead of losing the stream.
+  static constexpr std::size_t kStateDepth = 1024;
+  std::uint64_t queue_full_before_ = 0;
   std::optional<transport::Participant> part_;
-  std::optional<transport::Reader<transport::TaskSpaceState>> state_reader_;
+  std::optional<transport::Reader<transport::TaskSpaceState, kStateDepth>> state_reader_;
   std::optional<transport::Writer<transport::TaskSpaceState>> state_writer_;
   std::optional<transport::Reader<transport::SessionAnnounce>> announce_reader_;
   std::optional<transport::Writer<transport::SessionAnnounce>> announce_writer_;

@@ -1,13 +1,15 @@
 // The vendor-neutral transport: a Participant (Fast DDS or Cyclone DDS, chosen at run time)
 // makes typed Writer<T> / Reader<T> over the plain structs of messages.hpp.
 // Reader<T>::try_take() is what the 1 kHz loop calls: a lock-free pop from a ring that the
-// vendor's listener thread fills with validated samples; it never blocks and never allocates.
+// vendor's listener thread fills with validated samples, each stamped with its arrival
+// (Sample<T>); it never blocks and never allocates.
 #pragma once
 
 #include "teleop/transport/detail/backend.hpp"
 #include "teleop/transport/events.hpp"
 #include "teleop/transport/messages.hpp"
 #include "teleop/transport/qos.hpp"
+#include "teleop/transport/sample.hpp"
 #include "teleop/transport/spsc_ring.hpp"
 #include "teleop/transport/validation.hpp"
 
@@ -30,7 +32,14 @@ struct ReaderOptions {
   ValidationRules rules;
   // false: samples go only to the on_sample callback (e.g. an echo), not to the ring.
   bool queue = true;
+  // What the ring's Sample<T>::arrival_ns is read from (default CLOCK_MONOTONIC).
+  ArrivalClock arrival_clock;
 };
+
+// How many samples a reader's ring holds before it rejects (queue_full): 64 for topics the loop
+// takes every tick or keeps the newest of; 1024 (a second at 1 kHz) where a stall of the taker
+// must not lose a stream (the node's peer states, the relay).
+inline constexpr std::size_t kReaderDepth = 64;
 
 template <class T>
 class Writer {
@@ -65,13 +74,13 @@ class Writer {
 
 namespace detail {
 // Validates each sample on the vendor thread and hands it to the ring and/or the callback.
-template <class T>
+template <class T, std::size_t Depth>
 class ReaderCore final : public SampleSink {
  public:
-  static constexpr std::size_t kQueueDepth = 64;
   ReaderCore(ReaderOptions opts, std::function<void(const T&)> cb) : opts_(opts), on_sample_(std::move(cb)) {}
 
   void on_sample(const void* plain, std::uint64_t writer_id) noexcept override {
+    const std::int64_t arrival_ns = opts_.arrival_clock();  // first: before the lock and the checks
     const T& msg = *static_cast<const T*>(plain);
     // Serialises vendor threads only (a vendor may deliver on several); the loop never takes it.
     std::lock_guard lock(producer_mutex_);
@@ -83,9 +92,9 @@ class ReaderCore final : public SampleSink {
     }
     rejects_.accepted.fetch_add(1, std::memory_order_relaxed);
     if (on_sample_) on_sample_(msg);
-    if (opts_.queue && !ring_.try_push(msg)) reject(RejectReason::queue_full);
+    if (opts_.queue && !ring_.try_push(Sample<T>{msg, arrival_ns})) reject(RejectReason::queue_full);
   }
-  SpscRing<T, kQueueDepth> ring_;
+  SpscRing<Sample<T>, Depth> ring_;
   RejectCounters rejects_;
 
  private:
@@ -99,7 +108,7 @@ class ReaderCore final : public SampleSink {
 };
 }  // namespace detail
 
-template <class T>
+template <class T, std::size_t Depth = kReaderDepth>
 class Reader {
  public:
   Reader(Reader&&) noexcept = default;
@@ -111,14 +120,22 @@ class Reader {
     impl_ = std::move(o.impl_);
     return *this;
   }
-  // Loop side: oldest validated sample, if any. Lock-free, no allocation, never blocks.
-  [[nodiscard]] bool try_take(T& out) noexcept { return core_->ring_.try_pop(out); }
+  // Loop side: oldest validated sample with its arrival, if any. Lock-free, no allocation, never blocks.
+  [[nodiscard]] bool try_take(Sample<T>& out) noexcept { return core_->ring_.try_pop(out); }
+  [[nodiscard]] bool try_take(T& out) noexcept {
+    if (!core_->ring_.try_pop(s_)) return false;
+    out = s_.msg;
+    return true;
+  }
   // Loop side: drains the ring and keeps the newest; false when nothing was queued.
   [[nodiscard]] bool take_latest(T& out) noexcept {
     bool any = false;
-    while (core_->ring_.try_pop(out)) any = true;
+    while (core_->ring_.try_pop(s_)) any = true;
+    if (any) out = s_.msg;
     return any;
   }
+  // Samples queued and not yet taken (the taker's view; the listener may be adding one).
+  [[nodiscard]] std::size_t pending() const noexcept { return core_->ring_.size(); }
   [[nodiscard]] std::int32_t matched() const noexcept { return shared_->counters.matched.load(); }
   [[nodiscard]] bool wait_for_match(std::chrono::milliseconds timeout, std::int32_t min_count = 1) const {
     return detail::wait_for_count(shared_->counters.matched, min_count, timeout);
@@ -130,11 +147,12 @@ class Reader {
  private:
   friend class Participant;
   Reader(std::shared_ptr<detail::ParticipantCore> pc, std::unique_ptr<detail::EndpointShared> shared,
-         std::unique_ptr<detail::ReaderCore<T>> core)
+         std::unique_ptr<detail::ReaderCore<T, Depth>> core)
       : pcore_(std::move(pc)), shared_(std::move(shared)), core_(std::move(core)) {}
   std::shared_ptr<detail::ParticipantCore> pcore_;
   std::unique_ptr<detail::EndpointShared> shared_;
-  std::unique_ptr<detail::ReaderCore<T>> core_;
+  std::unique_ptr<detail::ReaderCore<T, Depth>> core_;
+  Sample<T> s_{};                                // the taker's scratch (try_take(T&), take_latest)
   std::unique_ptr<detail::BackendReader> impl_;  // destroyed first: no callback after this
 };
 
@@ -152,10 +170,11 @@ class Participant {
     return w;
   }
   // on_sample, when given, runs on the vendor thread for each accepted sample (not for the loop).
-  template <class T>
-  [[nodiscard]] Reader<T> make_reader(const std::string& topic, const TopicQos& qos, ReaderOptions opts = {},
-                                      std::function<void(const T&)> on_sample = {}) {
-    Reader<T> r(core_, make_shared_state(topic), std::make_unique<detail::ReaderCore<T>>(opts, std::move(on_sample)));
+  template <class T, std::size_t Depth = kReaderDepth>
+  [[nodiscard]] Reader<T, Depth> make_reader(const std::string& topic, const TopicQos& qos, ReaderOptions opts = {},
+                                             std::function<void(const T&)> on_sample = {}) {
+    Reader<T, Depth> r(core_, make_shared_state(topic),
+                       std::make_unique<detail::ReaderCore<T, Depth>>(opts, std::move(on_sample)));
     r.impl_ = core_->backend->create_reader(detail::MessageTypeOf<T>::value, topic, qos, *r.shared_, *r.core_);
     return r;
   }
