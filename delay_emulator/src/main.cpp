@@ -68,6 +68,10 @@ class Channel final : public ChannelBase {
     const auto& c = line_.counters();
     const auto& h = line_.delay_histogram();
     auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    // The ring's overflows (listener_drops) apart from the validation rejects. queue_full is read
+    // first: the listener may add one between the two reads, which must not wrap the difference.
+    const std::uint64_t full = reader_->rejects().count(transport::RejectReason::queue_full);
+    const std::uint64_t rejected = reader_->rejects().total_rejected();
     return {{"channel", name_},
             {"sent", c.sent},
             {"delivered", c.delivered},
@@ -76,10 +80,9 @@ class Channel final : public ChannelBase {
             {"overflow", c.overflow},
             {"duplicated", c.duplicated},
             {"order_clamped", c.order_clamped},
-            {"listener_drops", reader_->rejects().count(transport::RejectReason::queue_full)},
+            {"listener_drops", full},
             {"write_failures", write_failures_},
-            {"reader_rejects",
-             reader_->rejects().total_rejected() - reader_->rejects().count(transport::RejectReason::queue_full)},
+            {"reader_rejects", rejected > full ? rejected - full : 0},
             {"loss_rate", c.loss_rate()},
             {"configured",
              {{"delay_s", link_.delay_s},

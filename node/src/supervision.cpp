@@ -134,14 +134,18 @@ bool NodeSupervision::coupling_allowed() const noexcept {
   return md == monitor::Mode::kSync && !p_->ever_coupled;
 }
 
-bool NodeSupervision::on_peer_state(double t_stamp_s, double delay_s, const VecX& X,
-                                    const std::array<double, transport::kStorageTermsMax>& storage,
-                                    std::uint8_t count) noexcept {
+void NodeSupervision::on_peer_delay(double delay_s) noexcept {
   Impl& m = *p_;
   const double unc = opt_.delay_uncertainty_s;
   const bool late = delay_s > m.tbar_in + unc;
   m.mon->on_peer_delay(delay_s, unc, late);
   m.peak_in_s = std::max(m.peak_in_s, delay_s);
+}
+
+bool NodeSupervision::on_peer_state(double t_stamp_s, const VecX& X,
+                                    const std::array<double, transport::kStorageTermsMax>& storage,
+                                    std::uint8_t count) noexcept {
+  Impl& m = *p_;
   if (count < kTerms) return false;  // a peer without monitors: delays only
   std::array<double, kTerms> packed{};
   std::copy_n(storage.begin(), kTerms, packed.begin());

@@ -107,7 +107,7 @@ TickLoop::Tick TickLoop::tick(std::uint64_t n, std::int64_t deadline_ns) {
     s_.epoch_ns = now_rt + ns(preroll_s(cfg_.own_ann));
     s_.have_epoch = true;
   }
-  drain_arrivals();
+  drain_arrivals(now_rt);
   poll_peer_topics(n);
   // With the playout the law sees the state due now (stamp + Tbar_in); until one is due, the
   // newest one (only in the pre-roll: the stream runs longer than Tbar before t = 0).
@@ -129,7 +129,7 @@ TickLoop::Tick TickLoop::tick(std::uint64_t n, std::int64_t deadline_ns) {
   return Tick::next;
 }
 
-void TickLoop::drain_arrivals() {
+void TickLoop::drain_arrivals(std::int64_t now_rt) {
   last_popped_.msg.dim = 0;
   Arrival a;
   while (link_.pop_state(a)) {
@@ -152,29 +152,35 @@ void TickLoop::drain_arrivals() {
     have_remote_ = true;
     last_arrival_ns_ = a.arrival_ns;
     supervision_.on_peer_energy(a.msg.energy_in);
+    if (s_.started) supervision_.on_peer_delay(v.age_s);  // at arrival: the late-rate and lambda inputs
     if (!s_.have_epoch) continue;
     // The instant on the session grid, as our own tk = g dt of that instant (the raw stamp differs
     // from it by rounding, or by the peer's loop phase, which made the assembler call half the
     // current-tick samples too new).
-    const auto g = static_cast<std::int64_t>(
-        std::llround(static_cast<double>(a.msg.stamp_ns - s_.epoch_ns) / static_cast<double>(cfg_.period_ns)));
-    const std::int64_t base = own_grid_ == INT64_MIN ? -1 : own_grid_;  // before our first tick: t = 0 is next
-    const bool ahead = g > base;
-    if (ahead && g - base <= static_cast<std::int64_t>(kPeerFirst) && pf_count_ < kPeerFirst) {
-      peer_first_[(pf_head_ + pf_count_++) % kPeerFirst] = PeerFirst{g, v.age_s, a.msg};
+    const auto g = grid_of(a.msg.stamp_ns);
+    // Not ticked yet (this tick's catch-up steps, or a later one): held until our tick g, unless
+    // it is further ahead of this tick than any clock offset the stream lets through.
+    const bool ahead = g >= 0 && (own_grid_ == INT64_MIN || g > own_grid_);
+    if (ahead && g - grid_of(now_rt) <= kPeerFirstLead && pf_count_ < kPeerFirst) {
+      peer_first_[(pf_head_ + pf_count_++) % kPeerFirst] = PeerFirst{g, a.msg};
       ++n_.peer_first_kept;
       continue;
     }
-    if (ahead) ++n_.peer_first_overflow;  // offered now: counted too new by both, not silent
-    offer_peer_sample(g, v.age_s, a.msg);
+    if (ahead) ++n_.peer_first_overflow;  // offered now, so counted too new (or before the session)
+    offer_peer_sample(g, a.msg);
   }
 }
 
+std::int64_t TickLoop::grid_of(std::int64_t stamp_ns) const noexcept {
+  return static_cast<std::int64_t>(
+      std::llround(static_cast<double>(stamp_ns - s_.epoch_ns) / static_cast<double>(cfg_.period_ns)));
+}
+
 // Delayed assembly (as teleop_sim): the peer's terms for its instant meet ours of that instant.
-void TickLoop::offer_peer_sample(std::int64_t g, double age_s, const transport::TaskSpaceState& m) noexcept {
+void TickLoop::offer_peer_sample(std::int64_t g, const transport::TaskSpaceState& m) noexcept {
   if (s_.started) {
     to_vecx(m.x, peer_X_);  // this sample's tip (rX_ is the playout's output when it runs)
-    (void)supervision_.on_peer_state(static_cast<double>(g) * cfg_.dt, age_s, peer_X_, m.storage, m.storage_count);
+    (void)supervision_.on_peer_state(static_cast<double>(g) * cfg_.dt, peer_X_, m.storage, m.storage_count);
   }
   rec_.on_peer(g, m, supervision_.record());
 }
@@ -185,7 +191,7 @@ void TickLoop::offer_peer_first(std::int64_t g) noexcept {
     const PeerFirst& p = peer_first_[pf_head_];
     pf_head_ = (pf_head_ + 1) % kPeerFirst;
     --pf_count_;
-    offer_peer_sample(p.g, p.age_s, p.msg);
+    offer_peer_sample(p.g, p.msg);
   }
 }
 

@@ -96,7 +96,8 @@ struct Pair {
       f.ref.X = p.X;
       f.ref.Xdot = p.Xdot;
       f.sup->on_peer_energy(p.e_in);
-      (void)f.sup->on_peer_state(p.stamp, 0.3 + extra_delay_r, p.X, p.storage, 8);
+      f.sup->on_peer_delay(0.3 + extra_delay_r);
+      (void)f.sup->on_peer_state(p.stamp, p.X, p.storage, 8);
       l2f.pop_front();
     }
     while (f2l.size() > static_cast<std::size_t>(d_s)) {
@@ -104,7 +105,8 @@ struct Pair {
       l.ref.X = p.X;
       l.ref.Xdot = p.Xdot;
       l.sup->on_peer_energy(p.e_in);
-      (void)l.sup->on_peer_state(p.stamp, 0.4, p.X, p.storage, 8);
+      l.sup->on_peer_delay(0.4);
+      (void)l.sup->on_peer_state(p.stamp, p.X, p.storage, 8);
       f2l.pop_front();
     }
     t += 1e-3;
@@ -284,7 +286,8 @@ TEST(NodeSupervision, TickAllocatesNothing) {
     const auto& lo = f.setup.side->step(t, r.q(), r.qdot(), f.ref, 1e-3);
     fin = -r.force();
     teleop::testing::AllocationScope scope;
-    (void)f.sup->on_peer_state(pk.stamp, 0.3, pk.X, pk.storage, 8);
+    f.sup->on_peer_delay(0.3);
+    (void)f.sup->on_peer_state(pk.stamp, pk.X, pk.storage, 8);
     tau = lo.tau;
     (void)f.sup->after_law(t, lo, r.q(), r.qdot(), fin, node::PeerStatus{true, true}, tau);
     f.sup->fill_report(rep);

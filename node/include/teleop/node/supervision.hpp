@@ -55,11 +55,14 @@ class NodeSupervision {
   [[nodiscard]] double lambda() const noexcept;
   [[nodiscard]] double lambda_dot() const noexcept;
 
-  // Every accepted peer sample during the session: the session instant it shows (on the tick
-  // grid: the same double as this node's own t of that instant), its measured one-way delay, its
-  // X and storage terms. Returns true when it was assembled into V_1/V_2. Offer it once this node
-  // has run after_law for that instant (TickLoop keeps a sample that came first until then).
-  bool on_peer_state(double t_stamp_s, double delay_s, const model::VecX& X,
+  // Every accepted peer sample during the session, when it arrives: its measured one-way delay
+  // (late-rate window, the lambda scheduler's inbound peak).
+  void on_peer_delay(double delay_s) noexcept;
+  // Every accepted peer sample during the session, once this node has run after_law for the
+  // instant it shows (on the tick grid: the same double as this node's own t of that instant;
+  // TickLoop holds a sample that came first until then): its X and storage terms. Returns true
+  // when it was assembled into V_1/V_2 (a peer without monitors sends count < kTerms).
+  bool on_peer_state(double t_stamp_s, const model::VecX& X,
                      const std::array<double, transport::kStorageTermsMax>& storage, std::uint8_t count) noexcept;
   // The gate switched the law's reference (hold, resync, run): the local checks that watch the
   // error e re-anchor (NodeMonitor::reference_switched).

@@ -47,7 +47,8 @@ struct LoopCounts {
   std::uint64_t caught_up = 0;  // overrun ticks run late to keep the plant on the wall clock
   std::uint64_t events_dropped = 0;
   // Peer samples of an instant this loop had not ticked yet (a direct link: the peer's tick g
-  // can come before ours), held and offered after our tick g; more than kPeerFirst ahead.
+  // can come before ours), held and offered after our tick g; offered at once instead (more than
+  // 64 ticks ahead of the current tick, or 256 already held).
   std::uint64_t peer_first_kept = 0, peer_first_overflow = 0;
   double max_speed_run = 0.0, max_speed_resync = 0.0, hold_time_s = 0.0;
 };
@@ -89,7 +90,8 @@ class TickLoop {
   [[nodiscard]] std::size_t peer_first_pending() const noexcept { return pf_count_; }
 
  private:
-  void drain_arrivals();
+  void drain_arrivals(std::int64_t now_rt);
+  [[nodiscard]] std::int64_t grid_of(std::int64_t stamp_ns) const noexcept;  // on the session grid
   void poll_peer_topics(std::uint64_t n);
   void start_session_if_due(std::int64_t now_rt);
   void run_steps(std::uint64_t n, std::int64_t now_rt);
@@ -97,7 +99,7 @@ class TickLoop {
   void check_divergence(double tk);
   void publish(std::uint64_t n, std::int64_t now_rt);
   void record_event(GateMode to, GateCause cause, double silence) noexcept;
-  void offer_peer_sample(std::int64_t g, double age_s, const transport::TaskSpaceState& m) noexcept;
+  void offer_peer_sample(std::int64_t g, const transport::TaskSpaceState& m) noexcept;
   void offer_peer_first(std::int64_t g) noexcept;
 
   const NodeOptions& o_;
@@ -137,10 +139,11 @@ class TickLoop {
   // supervisor's assembler and the recorder both meet it with our state of that instant.
   struct PeerFirst {
     std::int64_t g = 0;
-    double age_s = 0.0;
     transport::TaskSpaceState msg{};
   };
-  static constexpr std::size_t kPeerFirst = 64;
+  // Room for a stall's worth (the loop catches up to 100 ticks at once) plus the lead below.
+  static constexpr std::size_t kPeerFirst = 256;
+  static constexpr std::int64_t kPeerFirstLead = 64;  // ticks ahead of this tick a sample may be held
   std::array<PeerFirst, kPeerFirst> peer_first_{};
   std::size_t pf_head_ = 0, pf_count_ = 0;
   std::int64_t own_grid_ = INT64_MIN;  // the newest instant this loop ran its law for
