@@ -236,7 +236,9 @@ TEST(TickLoop, APeerSampleThatComesBeforeOurTickWaitsForItAndIsAssembledOnce) {
   // A stall of the host can deliver several instants in one tick: still held, still in order.
   EXPECT_GE(n.peer_first_kept, leader.delivered_in_session_);
   EXPECT_EQ(n.peer_first_overflow, 0u);
-  EXPECT_EQ(loop.peer_first_pending(), 0u);
+  // The loop may end holding samples of instants after its last tick (more after a late last
+  // tick), never one of the session's: those were all released into rows (below).
+  EXPECT_LE(loop.peer_first_pending(), n.peer_first_kept - leader.delivered_in_session_);
   EXPECT_EQ(rows.unassembled, 0u);
   EXPECT_EQ(rows.written, leader.delivered_in_session_);
   // The assembler also takes the samples of the tail after the duration (the rows do not).
