@@ -31,4 +31,7 @@ estimator:
   # can make (a relabelled or swapped marker): rejected, and after hold_s of them the session ends
   # (docs/faults.md, "The hardware path"). 0 turns the gate off; 0.3 rad is the default.
   max_jump_rad: 0.3
+  # The velocity's noise (for the monitors' measurement allowance, docs/monitor.md) is averaged
+  # over this long; 1 s is the default.
+  noise_window_s: 1.0
 command_rate_hz: 100

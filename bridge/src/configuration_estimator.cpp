@@ -44,7 +44,10 @@ Eigen::Vector2d bend_vector_from_rotation(const Eigen::Matrix3d& r) noexcept {
 }
 
 ConfigurationEstimator::ConfigurationEstimator(PlanarEstimatorConfig cfg, EstimatorTiming timing)
-    : planar_(true), planar_cfg_(std::move(cfg)), timing_(timing) {
+    : planar_(true),
+      planar_cfg_(std::move(cfg)),
+      timing_(timing),
+      noise_(timing.alpha, timing.beta, timing.noise_window_s) {
   if (planar_cfg_.clusters.size() < 2 || planar_cfg_.clusters.size() > kMaxEstimatedSegments + 1)
     throw std::invalid_argument("planar estimator: clusters must number segments + 1 (2..13)");
   if (planar_cfg_.lateral_side != 1 && planar_cfg_.lateral_side != -1)
@@ -53,12 +56,16 @@ ConfigurationEstimator::ConfigurationEstimator(PlanarEstimatorConfig cfg, Estima
   est_.q.setZero(dof_);
   est_.qdot.setZero(dof_);
   meas_.setZero(dof_);
+  resid_.setZero(dof_);
   last_meas_.setZero(dof_);
   prev_meas_.setZero(dof_);
 }
 
 ConfigurationEstimator::ConfigurationEstimator(SpatialEstimatorConfig cfg, EstimatorTiming timing)
-    : planar_(false), spatial_cfg_(std::move(cfg)), timing_(timing) {
+    : planar_(false),
+      spatial_cfg_(std::move(cfg)),
+      timing_(timing),
+      noise_(timing.alpha, timing.beta, timing.noise_window_s) {
   const std::size_t n = spatial_cfg_.rigid_bodies.size();
   if (n < 2 || n > kMaxEstimatedSegments + 1)
     throw std::invalid_argument("spatial estimator: rigid_bodies must number segments + 1 (2..13)");
@@ -68,6 +75,7 @@ ConfigurationEstimator::ConfigurationEstimator(SpatialEstimatorConfig cfg, Estim
   est_.q.setZero(dof_);
   est_.qdot.setZero(dof_);
   meas_.setZero(dof_);
+  resid_.setZero(dof_);
   last_meas_.setZero(dof_);
   prev_meas_.setZero(dof_);
 }
@@ -155,12 +163,14 @@ void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s
   if (est_.implausible) {  // latched: a relabelled rig is not trusted again in this session
     last_frame_ok_ = false;
     ++est_.rejected;
+    noise_.break_sequence();
     return;
   }
   const bool ok = planar_ ? measure_planar(frame, meas_) : measure_spatial(frame, t_s, meas_);
   last_frame_ok_ = ok;
   if (!ok) {
     ++est_.rejected;
+    noise_.break_sequence();
     return;
   }
   const double dt = t_s - est_.stamp_s;
@@ -187,6 +197,7 @@ void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s
       est_.jump_index = worst_i;
       est_.jump_rad = worst;
       last_frame_ok_ = false;
+      noise_.break_sequence();
       if (t_s - jump_since_ >= timing_.hold_s) est_.implausible = true;
       return;
     }
@@ -195,14 +206,18 @@ void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s
   if (!have_ || !(dt > 0) || dt > timing_.max_dt_s) {
     est_.q = meas_;
     est_.qdot.setZero(dof_);
+    noise_.break_sequence();
   } else {
     // Alpha-beta tracker: predict with the velocity, correct by the residual.
     for (int i = 0; i < dof_; ++i) {
       const double pred = est_.q[i] + dt * est_.qdot[i];
       const double r = meas_[i] - pred;
+      resid_[i] = r;
       est_.q[i] = pred + timing_.alpha * r;
       est_.qdot[i] += timing_.beta / dt * r;
     }
+    noise_.update(resid_, dt);
+    est_.qdot_noise_std = noise_.std_dev();
   }
   if (have_) {
     prev_meas_ = last_meas_;

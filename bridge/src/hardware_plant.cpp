@@ -181,7 +181,7 @@ void read_spatial_estimator(const Ctx& c, const YAML::Node& e, HardwarePlantConf
   h.estimator = p;
 }
 
-// estimator timing: hold, the alpha-beta filter and the plausibility gate.
+// estimator timing: hold, the alpha-beta filter, the plausibility gate and the velocity-noise window.
 void read_estimator_timing(const Ctx& c, const YAML::Node& e, HardwarePlantConfig& h) {
   h.timing.hold_s = c.get<double>(e, "hold_s", "estimator.hold_s", 0.1);
   h.timing.alpha = c.get<double>(e, "alpha", "estimator.alpha", 0.5);
@@ -194,6 +194,9 @@ void read_estimator_timing(const Ctx& c, const YAML::Node& e, HardwarePlantConfi
   h.timing.max_jump_rad = c.get<double>(e, "max_jump_rad", "estimator.max_jump_rad", 0.3);
   if (!(h.timing.max_jump_rad >= 0 && h.timing.max_jump_rad <= 10))
     c.fail("estimator.max_jump_rad", "must be in [0, 10] rad (0 turns the gate off)");
+  h.timing.noise_window_s = c.get<double>(e, "noise_window_s", "estimator.noise_window_s", 1.0);
+  if (!(h.timing.noise_window_s > 0 && h.timing.noise_window_s <= 60))
+    c.fail("estimator.noise_window_s", "must be in (0, 60] s");
 }
 
 }  // namespace
@@ -215,7 +218,7 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
   if (!e || !e.IsMap()) c.fail("estimator", "missing or not a map");
   c.keys(e, "estimator",
          {"kind", "clusters", "lateral_side", "rigid_bodies", "rigid_body_names", "alignment", "chart", "hold_s",
-          "alpha", "beta", "max_jump_rad"});
+          "alpha", "beta", "max_jump_rad", "noise_window_s"});
   const std::string kind = c.need<std::string>(e, "kind", "estimator.kind");
   if (kind == "planar") {
     read_planar_estimator(c, e, h);

@@ -102,6 +102,7 @@ void HardwarePort::measure(double) noexcept {
   if (e.status != bridge::EstimateStatus::kNone) {
     q_ = e.q;
     qdot_ = e.qdot;
+    qdot_noise_ = e.qdot_noise_std;
   }
   model_.compute_kinematics(data_, q_, qdot_);
   Xdot_.noalias() = data_.J * qdot_;  // (2.19) Xdot = J(q) qdot

@@ -191,7 +191,7 @@ void NodeSupervision::on_peer_report(const transport::MonitorReport& r) noexcept
 
 const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(double t, const control::LawOutput& law,
                                                                               const VecQ& q, const VecQ& qdot,
-                                                                              const VecX& force_in,
+                                                                              double qdot_noise, const VecX& force_in,
                                                                               const PeerStatus& peer,
                                                                               VecQ& tau) noexcept {
   Impl& m = *p_;
@@ -256,7 +256,8 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   // overstate the dissipation the plant provides.
   const MatQ KB = m.K.asDiagonal();
   const monitor::LocalTerms& lt = m.mon->local_step(
-      t, law.X, monitor::SideSignals{law.s, m.d_nom.M, KB, law.e, law.edot, law.Xdot, law.Js, force_in, u, &tau, &q});
+      t, law.X,
+      monitor::SideSignals{law.s, m.d_nom.M, KB, law.e, law.edot, law.Xdot, law.Js, force_in, u, &tau, &q, qdot_noise});
   m.terms = lt.pack();
   m.tau_prev = tau;
   m.have_prev = true;

@@ -278,7 +278,8 @@ void TickLoop::control_step(std::int64_t g, double tk) {
   tau_cmd_ = lo.tau;
   force_in_ = robot_.force();
   if (!cfg_.leader) force_in_ = -force_in_;  // F_in: F_h, -F_e (4.18)
-  own_terms_ = supervision_.after_law(tk, lo, robot_.q(), robot_.qdot(), force_in_, peer, tau_cmd_);
+  own_terms_ =
+      supervision_.after_law(tk, lo, robot_.q(), robot_.qdot(), robot_.qdot_noise_std(), force_in_, peer, tau_cmd_);
   side_.law().note_applied_torque(tau_cmd_);  // what the plant gets, for the implicit step's observer
   robot_.command(tau_cmd_);
   if (g >= 0) rec_.note_own(g, robot_, lo, tau_cmd_, static_cast<int>(supervision_.mode()));

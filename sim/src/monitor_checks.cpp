@@ -55,6 +55,7 @@ nlohmann::json monitor_checks_json(const monitor::MonitorSummary& s, bool bound_
         {"worst_ratio", s.dissipation_windows ? json(s.dissipation_worst_ratio) : json(nullptr)},
         {"model", s.model_is_truth ? "truth" : "nominal"},
         {"inertia_uncertainty", {{"leader", s.inertia_uncertainty_r}, {"follower", s.inertia_uncertainty_s}}},
+        {"measurement_allowance_max_J", s.measurement_allowance_max},
         {"skipped",
          {{"lambda_moving", s.skipped_lambda_moving},
           {"uncoupled", s.skipped_uncoupled},

@@ -5,12 +5,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "teleop/sim/scenario.hpp"
@@ -41,11 +43,21 @@ class Reader {
 
   template <class T>
   T as(const YAML::Node& node, const std::string& key, const char* what) const {
+    T v;
     try {
-      return node.as<T>();
+      v = node.as<T>();
     } catch (const YAML::Exception&) {
       fail(key, std::string("expected ") + what);
     }
+    // yaml-cpp reads .nan and .inf as numbers; no scenario field means either (a limit that is
+    // off is left out), and a NaN would pass every range check below (it compares false).
+    if constexpr (std::is_same_v<T, double>) {
+      if (!std::isfinite(v)) fail(key, std::string("expected ") + what + ", got a non-finite value");
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (!std::isfinite(v[i])) fail(key, "entry " + std::to_string(i) + " is not a finite number");
+    }
+    return v;
   }
 
   double num(const std::string& key, double def) { return has(key) ? as<double>(n_[key], key, "a number") : def; }

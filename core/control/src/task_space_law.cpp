@@ -27,13 +27,15 @@ std::string size_msg(Eigen::Index expected, Eigen::Index got) {
 }  // namespace
 
 void validate(const LawParams& p, int dof, int task_dim, int num_params) {
-  if (!(p.lambda > 0)) bad("lambda", "must be > 0");
-  if (p.k_r < 0) bad("k_r", "must be >= 0");
-  if (p.k_J < 0) bad("k_J", "must be >= 0");
+  // Written as !(x >= 0) so that NaN fails too (a NaN compares false both ways).
+  if (!(p.lambda > 0) || !std::isfinite(p.lambda)) bad("lambda", "must be finite and > 0");
+  if (!(p.k_r >= 0) || !std::isfinite(p.k_r)) bad("k_r", "must be finite and >= 0");
+  if (!(p.k_J >= 0) || !std::isfinite(p.k_J)) bad("k_J", "must be finite and >= 0");
   if (p.K.size() != dof) bad("K", size_msg(dof, p.K.size()));
-  if ((p.K.array() <= 0).any()) bad("K", "every entry must be > 0");
+  if (!p.K.allFinite() || !(p.K.array() > 0).all()) bad("K", "every entry must be finite and > 0");
   if (p.theta0.size() != num_params) bad("theta0", size_msg(num_params, p.theta0.size()));
-  if (p.robust.gamma < 0) bad("robust.gamma", "must be >= 0");
+  if (!p.theta0.allFinite()) bad("theta0", "every entry must be finite");
+  if (!(p.robust.gamma >= 0) || !std::isfinite(p.robust.gamma)) bad("robust.gamma", "must be finite and >= 0");
   // The explicit law divides by its layer widths; the implicit one also takes 0 (set-valued).
   const bool implicit = p.discretization == Discretization::kImplicit;
   const auto layer_ok = [implicit](double w) {
@@ -42,7 +44,8 @@ void validate(const LawParams& p, int dof, int task_dim, int num_params) {
   const char* layer_why = implicit ? "must be >= 0 (0 = set-valued)" : "must be > 0 (the explicit law divides by it)";
   if (!layer_ok(p.robust.epsilon)) bad("robust.epsilon", layer_why);
   if (p.disturbance.enabled) {
-    if (p.disturbance.eta < 0) bad("disturbance.eta", "must be >= 0");
+    if (!(p.disturbance.eta >= 0) || !std::isfinite(p.disturbance.eta))
+      bad("disturbance.eta", "must be finite and >= 0");
     if (!layer_ok(p.disturbance.varepsilon)) bad("disturbance.varepsilon", layer_why);
     if (p.disturbance.w0.size() != 0 && p.disturbance.w0.size() != task_dim)
       bad("disturbance.w0", size_msg(task_dim, p.disturbance.w0.size()));
@@ -50,7 +53,8 @@ void validate(const LawParams& p, int dof, int task_dim, int num_params) {
   if (p.kind == LawKind::kAdaptive) {
     if (p.adaptive.gamma_diag.size() != num_params)
       bad("adaptive.Gamma", size_msg(num_params, p.adaptive.gamma_diag.size()));
-    if ((p.adaptive.gamma_diag.array() < 0).any()) bad("adaptive.Gamma", "entries must be >= 0");
+    if (!p.adaptive.gamma_diag.allFinite() || !(p.adaptive.gamma_diag.array() >= 0).all())
+      bad("adaptive.Gamma", "entries must be finite and >= 0");
   }
   if (!(p.K_sampled_cap >= 0) || !std::isfinite(p.K_sampled_cap)) bad("K_sampled_cap", "must be >= 0 (0 = off)");
   if (!(p.observer_gain >= 0 && p.observer_gain < 1)) bad("observer_gain", "must be in [0, 1)");

@@ -29,7 +29,7 @@ teleop_add_gtest(test_bridge_natnet SOURCES test_natnet.cpp LIBS teleop::bridge 
 target_include_directories(test_bridge_natnet PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 teleop_add_gtest(test_bridge_natnet_modeldef SOURCES test_natnet_modeldef.cpp LIBS teleop::bridge teleop::emulators)
 target_include_directories(test_bridge_natnet_modeldef PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-teleop_add_gtest(test_bridge_estimation SOURCES test_estimation.cpp LIBS teleop::bridge teleop::emulators)
+teleop_add_gtest(test_bridge_estimation SOURCES test_estimation.cpp test_velocity_noise.cpp LIBS teleop::bridge teleop::emulators)
 teleop_add_gtest(test_bridge_torque_map SOURCES test_torque_map.cpp LIBS teleop::bridge)
 teleop_add_gtest(test_bridge_calibration_fit SOURCES test_calibration_fit.cpp LIBS teleop::bridge teleop::emulators)
 teleop_add_gtest(test_bridge_hardware_config SOURCES test_hardware_config.cpp LIBS teleop::bridge)

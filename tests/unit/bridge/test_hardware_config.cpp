@@ -50,6 +50,25 @@ TEST(HardwareConfig, ShippedEmulatorConfigLoads) {
   EXPECT_EQ(h.timing.max_jump_rad, 0.3);  // the rig's plausibility gate is on
 }
 
+// The velocity-noise window (the monitors' measurement allowance): shipped 1 s, absent the
+// default, zero, negative or beyond a minute refused naming the field.
+TEST(HardwareConfig, NoiseWindowComesFromTheConfigAndIsChecked) {
+  EXPECT_EQ(
+      tb::load_hardware_config(std::string(TELEOP_BRIDGE_CONFIG_DIR) + "/rig_emulated.yaml").timing.noise_window_s,
+      1.0);
+  auto p = config_with("  noise_window_s: 1.0\n", "");
+  EXPECT_EQ(tb::load_hardware_config(p).timing.noise_window_s, 1.0);
+  std::filesystem::remove(p);
+  p = config_with("noise_window_s: 1.0", "noise_window_s: 2.5");
+  EXPECT_EQ(tb::load_hardware_config(p).timing.noise_window_s, 2.5);
+  std::filesystem::remove(p);
+  for (const char* v : {"0", "-1", "61", ".nan"}) {
+    p = config_with("noise_window_s: 1.0", std::string("noise_window_s: ") + v);
+    const std::string e = error_of(p);
+    EXPECT_NE(e.find("estimator.noise_window_s: must be in (0, 60] s"), std::string::npos) << v << ": " << e;
+  }
+}
+
 // The gate's threshold is the rig config's: absent means the default (on), 0 turns it off, and a
 // negative or absurd one is refused naming the field.
 TEST(HardwareConfig, PlausibilityGateComesFromTheConfigAndIsChecked) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <Eigen/Dense>
 #include <stdexcept>
 
@@ -178,6 +180,31 @@ TEST(TaskSpaceLaw, BadParametersNameTheField) {
   }
   teleop::testing::PlanarArm leader({1.0, 0.8}, {1.0, 1.0}, 0.0, 0.0);
   EXPECT_THROW(control::TaskSpaceLaw(leader, base_params(leader), all_subtasks(leader)), std::invalid_argument);
+}
+
+// NaN and infinity fail every range check (a NaN compares false both ways): found by the
+// scenario fuzz target, a theta0 entry of .nan loaded and reached the law.
+TEST(TaskSpaceLaw, NonFiniteParametersAreRefusedNamingTheField) {
+  const auto arm = follower_arm();
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const auto refused = [&](const char* field, auto&& mutate) {
+    for (const double bad : {nan, inf}) {
+      auto p = base_params(arm);
+      mutate(p, bad);
+      try {
+        control::TaskSpaceLaw law(arm, p);
+        ADD_FAILURE() << field << " = " << bad << " accepted";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find(std::string("control.") + field + ":"), std::string::npos) << e.what();
+      }
+    }
+  };
+  refused("theta0", [](control::LawParams& p, double v) { p.theta0[0] = v; });
+  refused("K", [](control::LawParams& p, double v) { p.K[1] = v; });
+  refused("lambda", [](control::LawParams& p, double v) { p.lambda = v; });
+  refused("k_r", [](control::LawParams& p, double v) { p.k_r = v; });
+  refused("k_J", [](control::LawParams& p, double v) { p.k_J = v; });
+  refused("robust.gamma", [](control::LawParams& p, double v) { p.robust.gamma = v; });
 }
 
 // K_sampled_cap lowers K only where the inertia at Theta^0 is too small for the tick

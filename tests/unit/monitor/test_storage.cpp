@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <random>
+
 #include "teleop/monitor/storage_assembler.hpp"
 #include "teleop/monitor/storage_terms.hpp"
 #include "two_mass_sim.hpp"
@@ -41,7 +44,8 @@ TEST(StorageTerms, LocalTermsFollowEquation411) {
   EXPECT_NEAR(t.zqz, zqz, 1e-12);
   EXPECT_NEAR(t.z2, s.squaredNorm() + 0.02 + 0.04 + 1.0, 1e-12);
   const auto packed = t.pack();
-  EXPECT_EQ(packed.size(), 8u);
+  EXPECT_EQ(packed.size(), 9u);
+  EXPECT_EQ(t.measurement, 0.0);  // measured exactly
   EXPECT_EQ(LocalTerms::unpack(packed).weighted, t.weighted);
 }
 
@@ -103,6 +107,65 @@ TEST(StorageFunction, PositiveVelocityFeedbackTriggersTheDissipationCheck) {
   EXPECT_GE(r.first_violation_t, 0.0);
   EXPECT_LT(r.first_violation_t, 0.05 + 0.2 + 0.01);
   EXPECT_EQ(r.first_cause, teleop::monitor::Cause::kDissipation);
+}
+
+TEST(StorageTerms, MeasurementAllowanceBoundsTheKineticTermsError) {
+  // |1/2 (s+n)^T M (s+n) - 1/2 s^T M s| <= allowance for every |n| <= 3 sigma, and it is tight
+  // to within Gershgorin's bound on lambda_max for n along M s.
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int n = 1 + trial % 4;
+    MatQ a = MatQ::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) a(i, j) = u(rng);
+    const MatQ m = a * a.transpose() + 0.1 * MatQ::Identity(n, n);
+    VecQ s(n), dir(n);
+    for (int i = 0; i < n; ++i) {
+      s[i] = u(rng);
+      dir[i] = u(rng);
+    }
+    const double sigma = 0.01 + 0.5 * (u(rng) + 1.0);
+    const double allowed = measurement_allowance(m, s, sigma);
+    const VecQ noise = 3.0 * sigma * std::abs(u(rng)) * dir.normalized();
+    const double err = 0.5 * (s + noise).dot(m * (s + noise)) - 0.5 * s.dot(m * s);
+    ASSERT_LE(std::abs(err), allowed * (1 + 1e-12)) << trial;
+  }
+  MatQ m = MatQ::Identity(2, 2) * 2.0;
+  VecQ s(2);
+  s << 0.3, 0.4;
+  EXPECT_DOUBLE_EQ(measurement_allowance(m, s, 0.1), 3.0 * 0.1 * 1.0 + 4.5 * 2.0 * 0.01);
+  EXPECT_EQ(measurement_allowance(m, s, 0.0), 0.0);
+}
+
+TEST(StorageFunction, MeasurementNoiseAloneViolatesUnlessItsAllowanceIsCounted) {
+  // The stable rig of DelayedCoupledMasses..., its monitors seeing velocities through noise of
+  // 0.05 m/s (E|n|) held at 120 Hz, as a motion-capture estimate. The loop is the same; only
+  // what the monitors see differs.
+  rig::Options o;
+  o.qdot_noise = 0.05;
+  o.report_noise = false;
+  const rig::Result blind = rig::run(o);
+  EXPECT_GT(blind.summary.dissipation_windows, 5000u);
+  EXPECT_GT(blind.summary.dissipation_windows_violated, 100u) << "the noise should show without its allowance";
+  std::printf("blind: %llu of %llu windows violated, worst ratio %.2f\n",
+              static_cast<unsigned long long>(blind.summary.dissipation_windows_violated),
+              static_cast<unsigned long long>(blind.summary.dissipation_windows),
+              blind.summary.dissipation_worst_ratio);
+  EXPECT_EQ(blind.summary.measurement_allowance_max, 0.0);
+  o.report_noise = true;
+  const rig::Result told = rig::run(o);
+  EXPECT_EQ(told.summary.dissipation_windows, blind.summary.dissipation_windows);
+  EXPECT_EQ(told.summary.dissipation_windows_violated, 0u) << "worst ratio " << told.summary.dissipation_worst_ratio;
+  EXPECT_GT(told.summary.measurement_allowance_max, 0.0);
+  std::printf("told: %llu of %llu windows violated, worst ratio %.2f\n",
+              static_cast<unsigned long long>(told.summary.dissipation_windows_violated),
+              static_cast<unsigned long long>(told.summary.dissipation_windows), told.summary.dissipation_worst_ratio);
+  // Still a detector: the destabilised loop trips it through the same noise and allowance.
+  o.K_sign = -1.0;
+  const rig::Result unstable = rig::run(o);
+  EXPECT_GT(unstable.summary.dissipation_windows_violated, 0u);
+  EXPECT_EQ(unstable.first_cause, teleop::monitor::Cause::kDissipation);
 }
 
 TEST(StorageFunction, DelayLongerThanTheMonitoredBoundTriggersTheDissipationCheck) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "teleop/model/types.hpp"
@@ -26,6 +27,11 @@ struct Options {
   double k_h = 20.0, b_h = 5.0;        // operator spring-damper toward a target
   double duration = 6.0;
   int substeps = 10;  // simulation steps per 1 ms monitor tick
+  // Measurement noise on the velocities both monitors see (the law uses the truth): white,
+  // E|n|^2 = qdot_noise^2, drawn at 120 Hz and held (as a motion-capture estimate);
+  // report_noise: the monitors are told its sigma (the measurement allowance).
+  double qdot_noise = 0.0;
+  bool report_noise = true;
 };
 
 struct Result {
@@ -74,6 +80,10 @@ inline Result run(const Options& o) {
     mon::LocalTerms terms;
   };
   std::vector<Pending> in_flight;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, o.qdot_noise / std::sqrt(2.0));  // per coordinate
+  VecX n_s = VecX::Zero(2), n_r = VecX::Zero(2);
+  const double sigma = o.report_noise ? o.qdot_noise : 0.0;
   std::size_t next_arrival = 0;
   Result res;
   MatQ Ms = MatQ::Identity(2, 2) * o.m_s, Mr = MatQ::Identity(2, 2) * o.m_r;
@@ -106,11 +116,19 @@ inline Result run(const Options& o) {
     xr[k + 1] = xr[k] + h * vr[k + 1];
     if (k % o.substeps != 0) continue;
     // Monitors at 1 kHz.
-    const VecQ ss = s_s, sr = s_r;
+    if (o.qdot_noise > 0 && (k / o.substeps) % 8 == 0) {
+      n_s << noise(rng), noise(rng);
+      n_r << noise(rng), noise(rng);
+    }
+    // Measured velocity: s = qdot - lambda e. The port's r = J s stays exact: the noise's part of
+    // int F^T r is not in the allowance (the rig's noisy side, the follower, measures no force).
+    const VecQ ss = s_s + n_s, sr = s_r + n_r;
+    const VecX vs_m = vs[k] + n_s, vr_m = vr[k] + n_r;
     const VecX zero = VecX::Zero(2);
-    const mon::LocalTerms& ts =
-        node_s.local_step(t, xs[k], mon::SideSignals{ss, Ms, Ds, e_s, ed_s, vs[k], s_s, zero, 0.0});
-    (void)node_r.local_step(t, xr[k], mon::SideSignals{sr, Mr, Dr, e_r, ed_r, vr[k], s_r, f_h, 0.0});
+    const mon::LocalTerms& ts = node_s.local_step(
+        t, xs[k], mon::SideSignals{ss, Ms, Ds, e_s, ed_s, vs_m, s_s, zero, 0.0, nullptr, nullptr, sigma});
+    (void)node_r.local_step(t, xr[k],
+                            mon::SideSignals{sr, Mr, Dr, e_r, ed_r, vr_m, s_r, f_h, 0.0, nullptr, nullptr, sigma});
     in_flight.push_back(Pending{t, xs[k], ts});
     while (next_arrival < in_flight.size() && in_flight[next_arrival].t + o.T_s <= t + 1e-9) {
       const Pending& pk = in_flight[next_arrival++];

@@ -47,7 +47,7 @@ struct NodeSide {
     const auto& lo = setup.side->step(0.0, r.q(), qdot, ref, 1e-3);
     VecQ applied = lo.tau;
     const VecX fin = leader ? r.force() : VecX(-r.force());
-    (void)sup->after_law(0.0, lo, r.q(), qdot, fin, node::PeerStatus{false, false}, applied);
+    (void)sup->after_law(0.0, lo, r.q(), qdot, 0.0, fin, node::PeerStatus{false, false}, applied);
     return {lo.tau, applied};
   }
   // One tick: law, supervision, command; returns the terms it would send.
@@ -59,7 +59,7 @@ struct NodeSide {
     tau = lo.tau;
     const VecX fin = leader ? r.force() : VecX(-r.force());
     Packet p;
-    const auto& terms = sup->after_law(t, lo, r.q(), r.qdot(), fin, node::PeerStatus{peer_alive, true}, tau);
+    const auto& terms = sup->after_law(t, lo, r.q(), r.qdot(), 0.0, fin, node::PeerStatus{peer_alive, true}, tau);
     std::copy(terms.begin(), terms.end(), p.storage.begin());
     p.stamp = t;
     p.e_in = sup->energy_in();
@@ -97,7 +97,7 @@ struct Pair {
       f.ref.Xdot = p.Xdot;
       f.sup->on_peer_energy(p.e_in);
       f.sup->on_peer_delay(0.3 + extra_delay_r);
-      (void)f.sup->on_peer_state(p.stamp, p.X, p.storage, 8);
+      (void)f.sup->on_peer_state(p.stamp, p.X, p.storage, node::NodeSupervision::kTerms);
       l2f.pop_front();
     }
     while (f2l.size() > static_cast<std::size_t>(d_s)) {
@@ -106,7 +106,7 @@ struct Pair {
       l.ref.Xdot = p.Xdot;
       l.sup->on_peer_energy(p.e_in);
       l.sup->on_peer_delay(0.4);
-      (void)l.sup->on_peer_state(p.stamp, p.X, p.storage, 8);
+      (void)l.sup->on_peer_state(p.stamp, p.X, p.storage, node::NodeSupervision::kTerms);
       f2l.pop_front();
     }
     t += 1e-3;
@@ -232,7 +232,7 @@ TEST(NodeSupervision, ReportCarriesModeAndStorage) {
   transport::MonitorReport r{};
   p.f.sup->fill_report(r);
   EXPECT_EQ(r.mode, static_cast<std::uint8_t>(monitor::Mode::kRun));
-  EXPECT_EQ(r.storage_count, 8);
+  EXPECT_EQ(r.storage_count, transport::kStorageTermsMax);
   EXPECT_GT(r.storage[0], 0.0);  // V_1
   EXPECT_EQ(r.transition_count, 1u);
   // The peer's report sets the other mode column of the log.
@@ -287,9 +287,9 @@ TEST(NodeSupervision, TickAllocatesNothing) {
     fin = -r.force();
     teleop::testing::AllocationScope scope;
     f.sup->on_peer_delay(0.3);
-    (void)f.sup->on_peer_state(pk.stamp, pk.X, pk.storage, 8);
+    (void)f.sup->on_peer_state(pk.stamp, pk.X, pk.storage, node::NodeSupervision::kTerms);
     tau = lo.tau;
-    (void)f.sup->after_law(t, lo, r.q(), r.qdot(), fin, node::PeerStatus{true, true}, tau);
+    (void)f.sup->after_law(t, lo, r.q(), r.qdot(), 0.0, fin, node::PeerStatus{true, true}, tau);
     f.sup->fill_report(rep);
     f.sup->on_peer_report(rep);
     (void)f.sup->coupling_allowed();

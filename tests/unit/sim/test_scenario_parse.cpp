@@ -54,6 +54,28 @@ TEST(ScenarioParse, WrongTypeNamesKeyAndExpectedType) {
   EXPECT_NE(err.find("scn.yaml: follower.robust.gamma: expected a number"), std::string::npos) << err;
 }
 
+// yaml-cpp reads .nan and .inf as numbers; the loader refuses them naming the field (the
+// scenario fuzz target found a theta0 of [.nan, ...] loaded: a NaN fails no range check).
+TEST(ScenarioParse, NonFiniteNumbersAreRefusedNamingTheField) {
+  for (const char* v : {".nan", ".inf", "-.inf"}) {
+    const std::string x(v);
+    EXPECT_NE(error_of(kMinimal, {"follower.theta0.0=" + x}).find("scn.yaml: follower.theta0: entry 0 is not a finite"),
+              std::string::npos)
+        << v;
+    EXPECT_NE(error_of(kMinimal, {"leader.q0.1=" + x}).find("scn.yaml: leader.q0: entry 1 is not a finite"),
+              std::string::npos)
+        << v;
+    EXPECT_NE(error_of(kMinimal, {"follower.K=" + x}).find("scn.yaml: follower.K: expected a number or a list"),
+              std::string::npos)
+        << v << ": " << error_of(kMinimal, {"follower.K=" + x});
+    EXPECT_NE(error_of(kMinimal, {"follower.robust.gamma=" + x})
+                  .find("scn.yaml: follower.robust.gamma: expected a "
+                        "number, got a non-finite value"),
+              std::string::npos)
+        << v;
+  }
+}
+
 TEST(ScenarioParse, SetOverridesDottedKeysAndListItems) {
   std::string text = std::string(kMinimal) +
                      "operator:\n  stiffness: 1\n  damping: 1\n  schedule:\n"

@@ -3,7 +3,7 @@
 // ends, R_rel = Rz(phi) Ry(theta) Rz(-phi) (4.2.1), either as (theta, phi) or as the bend
 // vector theta (cos phi, sin phi) (model/pcc_chart.hpp). Velocity: alpha-beta tracker on the
 // camera exposure times. Occlusion: hold the last estimate for hold_s, then report stale so
-// the supervisor holds. update() does not allocate.
+// the supervisor holds. Velocity noise: velocity_noise.hpp. update() does not allocate.
 #pragma once
 
 #include <array>
@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include "teleop/bridge/natnet_types.hpp"
+#include "teleop/bridge/velocity_noise.hpp"
 #include "teleop/model/pcc_chart.hpp"
 #include "teleop/model/types.hpp"
 
@@ -55,6 +56,8 @@ struct EstimatorTiming {
   // motion the arm can make between two frames (a relabelled or swapped marker). Such frames are
   // rejected; if they go on for hold_s the estimate is latched implausible (stale for good).
   double max_jump_rad{0};
+  // The velocity-noise estimate (velocity_noise.hpp) averages over about this long.
+  double noise_window_s{1.0};
 };
 
 enum class EstimateStatus : std::uint8_t { kNone, kFresh, kHeld, kStale };
@@ -70,6 +73,8 @@ struct ConfigurationEstimate {
   bool implausible{false};    // latched: jumps went on for hold_s (markers relabelled?); status stays stale
   int jump_index{-1};         // coordinate of q of the latest jump
   double jump_rad{0};         // its distance from the prediction
+  // sqrt(E|n|^2) of qdot's noise n, from the tracker's residuals (velocity_noise.hpp), rad/s.
+  double qdot_noise_std{0};
 };
 
 // Geometry, exposed for tests: q_i from a (lateral at start), b (backbone at start), c
@@ -108,6 +113,8 @@ class ConfigurationEstimator {
   int dof_{0};
   ConfigurationEstimate est_;
   model::VecQ meas_;
+  model::VecQ resid_;  // the tracker's residuals of the last update
+  VelocityNoise noise_;
   model::VecQ last_meas_, prev_meas_;  // raw measurements, for branch selection
   double last_meas_t_{0}, prev_meas_t_{0};
   bool have_{false};

@@ -53,6 +53,7 @@ class HardwarePort final : public RobotPort {
   void measure(double t_s) noexcept override;
   const model::VecQ& q() const noexcept override { return q_; }
   const model::VecQ& qdot() const noexcept override { return qdot_; }
+  double qdot_noise_std() const noexcept override { return qdot_noise_; }
   const model::VecX& X() const noexcept override { return data_.h; }
   const model::VecX& Xdot() const noexcept override { return Xdot_; }
   const model::VecX& force() const noexcept override { return force_; }  // no force sensor on the rig
@@ -84,6 +85,7 @@ class HardwarePort final : public RobotPort {
   std::unique_ptr<bridge::HardwarePlant> plant_;
   model::Data data_;
   model::VecQ q_, qdot_, tau_;
+  double qdot_noise_ = 0.0;
   model::VecX Xdot_, force_;
   std::array<double, TPU_MAX_SEGMENTS> tau_out_{};
   bool hold_ = true;

@@ -25,6 +25,9 @@ class RobotPort {
   virtual void measure(double t_s) noexcept = 0;
   [[nodiscard]] virtual const model::VecQ& q() const noexcept = 0;
   [[nodiscard]] virtual const model::VecQ& qdot() const noexcept = 0;
+  // sqrt(E|n|^2) of qdot's measurement noise n (rad/s), for the monitors' measurement allowance
+  // (monitor/storage_terms.hpp); 0: measured exactly (a simulated arm).
+  [[nodiscard]] virtual double qdot_noise_std() const noexcept { return 0.0; }
   [[nodiscard]] virtual const model::VecX& X() const noexcept = 0;
   [[nodiscard]] virtual const model::VecX& Xdot() const noexcept = 0;
   // Leader: the operator's force F_h; follower: the force on the environment F_e.

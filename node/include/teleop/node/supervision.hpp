@@ -76,9 +76,10 @@ class NodeSupervision {
 
   // After the law: steps the supervisor on what the monitor knew so far, applies the leader's
   // damping to tau (when applying), runs the local monitor on the applied torque. Returns the terms
-  // for the outgoing TaskSpaceState.storage. force_in: F_h (leader), -F_e (follower), (4.18).
+  // for the outgoing TaskSpaceState.storage. force_in: F_h (leader), -F_e (follower), (4.18);
+  // qdot_noise: the robot's RobotPort::qdot_noise_std (the measurement allowance).
   const std::array<double, kTerms>& after_law(double t, const control::LawOutput& law, const model::VecQ& q,
-                                              const model::VecQ& qdot, const model::VecX& force_in,
+                                              const model::VecQ& qdot, double qdot_noise, const model::VecX& force_in,
                                               const PeerStatus& peer, model::VecQ& tau) noexcept;
 
   // The reference gate may couple: the supervisor is in run/degraded, or (before its first

@@ -9,10 +9,11 @@
 
 namespace teleop::transport {
 
-inline constexpr std::size_t kTaskDimMax = 3;         // idl TASK_DIM_MAX
-inline constexpr std::size_t kStorageTermsMax = 8;    // idl STORAGE_TERMS_MAX
-inline constexpr std::size_t kModelNameMax = 63;      // idl MODEL_NAME_MAX (without the terminator)
-inline constexpr std::uint32_t kProtocolVersion = 2;  // 2: TaskSpaceState.energy_in, MonitorReport.inbound_delay_peak_s
+inline constexpr std::size_t kTaskDimMax = 3;       // idl TASK_DIM_MAX
+inline constexpr std::size_t kStorageTermsMax = 9;  // idl STORAGE_TERMS_MAX
+inline constexpr std::size_t kModelNameMax = 63;    // idl MODEL_NAME_MAX (without the terminator)
+// 2: TaskSpaceState.energy_in, MonitorReport.inbound_delay_peak_s; 3: storage[9] (the measurement allowance)
+inline constexpr std::uint32_t kProtocolVersion = 3;
 
 enum class Role : std::uint8_t { unknown = 0, leader = 1, follower = 2 };
 

@@ -76,6 +76,7 @@ struct MonitorSummary {
   std::uint64_t late_samples = 0;
   bool history_truncated = false;  // a window outgrew its buffer (max_delay_s too small)
   double inertia_uncertainty_r = 0.0, inertia_uncertainty_s = 0.0;  // as configured
+  double measurement_allowance_max = 0.0;  // J: largest measurement allowance of an assembled sample
   std::uint64_t dissipation_short_history = 0;
   // The local chatter check (chatter_check.hpp): windows checked, flagged, episodes.
   std::uint64_t chatter_windows = 0, chatter_windows_flagged = 0, chatter_episodes = 0;
@@ -101,10 +102,11 @@ enum ViolationBit : std::uint32_t {
   kBitSampledGain = 1u << 8,   // explicit law: dt lambda_max(M^-1 K) >= 2 (sampled-unstable)
 };
 
-// What MonitorReport carries from the monitor: storage[8] in this order, the flags, the count.
+// What MonitorReport carries from the monitor: storage[9] in this order, the flags, the count.
 struct MonitorReportValues {
-  // v1, v2, z^T Q z, ||z||, bound radius, late rate, lambda, (dV - int rhs) / tol of the last window
-  std::array<double, 8> storage{};
+  // v1, v2, z^T Q z, ||z||, bound radius, late rate, lambda, (dV - int rhs) / tol of the last window,
+  // the measurement allowance of the last assembled sample (J, storage_terms.hpp)
+  std::array<double, 9> storage{};
   std::uint32_t violation_flags = 0;
   std::uint32_t violation_count = 0;  // dissipation + bound episodes + precondition violations
 };
@@ -178,9 +180,11 @@ class NodeMonitor {
     sum_.v1_max = std::max(sum_.v1_max, v.v1);
     sum_.v1_last = v.v1;
     sum_.v2_last = v.v2;
+    sum_.measurement_allowance_max = std::max(sum_.measurement_allowance_max, v.measurement);
     last_ = v;
     // V_2: valid with or without external forces (their power terms cancel exactly).
-    const double allowance = cfg_.inertia_uncertainty_r * v.kinetic_r + cfg_.inertia_uncertainty_s * v.kinetic_s;
+    const double allowance =
+        cfg_.inertia_uncertainty_r * v.kinetic_r + cfg_.inertia_uncertainty_s * v.kinetic_s + v.measurement;
     last_diss_ = diss_.push(v.t, v.v2, v.zqz, cfg_.params.xi, v.unmodelled, valid, allowance);
     if (cfg_.law_covered) last_bound_ = bound_.push(v.t, v.z_norm);
     return a;
@@ -261,8 +265,8 @@ class NodeMonitor {
     const double tol_ratio = last_diss_.checked && last_diss_.tolerance > 0.0
                                  ? (last_diss_.dv - (last_diss_.allowed - last_diss_.tolerance)) / last_diss_.tolerance
                                  : 0.0;
-    r.storage = {last_.v1,        last_.v2,     last_.zqz,          last_.z_norm,
-                 bound_.radius(), late_.rate(), cfg_.params.lambda, tol_ratio};
+    r.storage = {last_.v1,     last_.v2,           last_.zqz, last_.z_norm,     bound_.radius(),
+                 late_.rate(), cfg_.params.lambda, tol_ratio, last_.measurement};
     const SupervisorInputs in = supervisor_inputs(true, true);
     if (last_diss_.violated) r.violation_flags |= kBitDissipation;
     if (last_bound_.violated) r.violation_flags |= kBitBound;

@@ -32,6 +32,7 @@ struct AssembledStorage {
   double unmodelled = 0.0;                  // unmodelled power reported by both sides, W
   double port = 0.0;                        // port_r + port_s
   double kinetic_r = 0.0, kinetic_s = 0.0;  // each side's 1/2 s^T M s (its part of the storage)
+  double measurement = 0.0;                 // both sides' measurement allowances, J (storage_terms.hpp)
 };
 
 enum class AssembleStatus : std::uint8_t { kOk, kTooOld, kTooNew, kEmpty, kNonFinite };
@@ -109,6 +110,7 @@ class StorageAssembler {
     v.zqz = mine.zqz + peer_terms.zqz;
     v.z_norm = std::sqrt(std::max(0.0, mine.z2 + peer_terms.z2));
     v.unmodelled = mine.unmodelled + peer_terms.unmodelled;
+    v.measurement = mine.measurement + peer_terms.measurement;
     (local_ == Side::kLeader ? v.kinetic_r : v.kinetic_s) = mine.kinetic;
     (local_ == Side::kLeader ? v.kinetic_s : v.kinetic_r) = peer_terms.kinetic;
     out.status = std::isfinite(v.v2) && std::isfinite(v.zqz) ? AssembleStatus::kOk : AssembleStatus::kNonFinite;

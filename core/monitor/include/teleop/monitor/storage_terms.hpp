@@ -1,5 +1,5 @@
 // The local terms of the storage functions V_1 (4.11) and V_2 (4.17) that one side
-// (leader r or follower s) computes from its own signals, small enough (8 doubles) to
+// (leader r or follower s) computes from its own signals, small enough (9 doubles) to
 // travel with its state message. The peer assembles the full V from both sides' terms
 // for the same instant plus the cross term (storage_assembler.hpp).
 //
@@ -14,11 +14,17 @@
 //   unmodelled = power the proof's closed loop does not contain, reported by the controller:
 //                1/2 |s_k^T (tau_k - tau_{k-1})|          (torque held over a tick: zero-order hold)
 //              + max(0, s_k^T (tau_applied,k - tau_law,k)) (torque/rate limits changed the law's torque)
+//   measurement = how far kinetic can be off because qdot is measured with noise n, sigma = sqrt(E|n|^2)
+//                 (hardware: the estimator's, bridge/configuration_estimator.hpp; simulation: 0):
+//                 |1/2 (s+n)^T M (s+n) - 1/2 s^T M s| <= |M s| |n| + 1/2 lambda_max(M) |n|^2, with
+//                 |n| <= 3 sigma: 3 sigma |M s| + 4.5 lambda_max(M) sigma^2 (lambda_max bounded by
+//                 Gershgorin's row sums). The dissipation check adds it at both window ends.
 // Tbar_i / T_i: the delay side i's own state suffers on its way to the peer (the follower's
 // X_s travels with T_s). The k_J window must equal the actual delay T_i for (4.16) to cancel;
 // with the playout buffer T_i = Tbar_i, which is the default.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -39,15 +45,16 @@ struct LocalTerms {
   double zqz = 0.0;
   double z2 = 0.0;
   double unmodelled = 0.0;
+  double measurement = 0.0;
 
-  static constexpr std::size_t kPacked = 8;
+  static constexpr std::size_t kPacked = 9;
   // This side's part of V_1 without the cross term.
   [[nodiscard]] double v1_local() const noexcept { return kinetic + coupling + weighted + plain; }
   [[nodiscard]] std::array<double, kPacked> pack() const noexcept {
-    return {kinetic, coupling, weighted, plain, port, zqz, z2, unmodelled};
+    return {kinetic, coupling, weighted, plain, port, zqz, z2, unmodelled, measurement};
   }
   [[nodiscard]] static LocalTerms unpack(const std::array<double, kPacked>& a) noexcept {
-    return LocalTerms{a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]};
+    return LocalTerms{a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8]};
   }
   [[nodiscard]] bool finite() const noexcept {
     for (double v : pack()) {
@@ -70,7 +77,17 @@ struct SideSignals {
   double unmodelled_power = 0.0;     // optional, W (see the header comment)
   const model::VecQ* tau = nullptr;  // the command applied this tick (chatter check); null: not checked
   const model::VecQ* q = nullptr;    // the measured q this tick (frozen-measurement check); null: not checked
+  double qdot_noise_std = 0.0;       // sigma of the measured qdot's error, sqrt(E|n|^2) (rad/s); 0: exact
 };
+
+// 3 sigma |M s| + 4.5 lambda_max(M) sigma^2 (see "measurement" above); 0 for sigma = 0.
+[[nodiscard]] inline double measurement_allowance(const model::MatQ& mass, const model::VecQ& s,
+                                                  double sigma) noexcept {
+  if (!(sigma > 0.0)) return 0.0;
+  double lambda_max = 0.0;  // Gershgorin: every eigenvalue lies below the largest absolute row sum
+  for (Eigen::Index i = 0; i < mass.rows(); ++i) lambda_max = std::max(lambda_max, mass.row(i).cwiseAbs().sum());
+  return 3.0 * sigma * (mass * s).norm() + 4.5 * lambda_max * sigma * sigma;
+}
 
 class SideStorage {
  public:
@@ -108,6 +125,7 @@ class SideStorage {
                  0.5 * p_.k_J * in.edot.squaredNorm() + p_.k_p * (1.0 - lam * p_.tbar()) * xd2;
     terms_.z2 = in.s.squaredNorm() + in.e.squaredNorm() + in.edot.squaredNorm() + xd2;
     terms_.unmodelled = in.unmodelled_power;
+    terms_.measurement = measurement_allowance(in.mass, in.s, in.qdot_noise_std);
     return terms_;
   }
 
