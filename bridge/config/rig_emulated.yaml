@@ -34,4 +34,7 @@ estimator:
   # The velocity's noise (for the monitors' measurement allowance, docs/monitor.md) is averaged
   # over this long; 1 s is the default.
   noise_window_s: 1.0
+  # Between frames the estimate is carried to the control tick with its velocity, by at most this
+  # long (0.025 s, three frames; 0: the law sees the frame-rate staircase).
+  extrapolate_s: 0.025
 command_rate_hz: 100

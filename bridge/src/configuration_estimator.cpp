@@ -54,6 +54,7 @@ ConfigurationEstimator::ConfigurationEstimator(PlanarEstimatorConfig cfg, Estima
     throw std::invalid_argument("planar estimator: lateral_side must be +1 or -1");
   dof_ = static_cast<int>(planar_cfg_.clusters.size()) - 1;
   est_.q.setZero(dof_);
+  est_.q_now.setZero(dof_);
   est_.qdot.setZero(dof_);
   meas_.setZero(dof_);
   resid_.setZero(dof_);
@@ -73,6 +74,7 @@ ConfigurationEstimator::ConfigurationEstimator(SpatialEstimatorConfig cfg, Estim
     throw std::invalid_argument("spatial estimator: body_to_backbone must be empty or one per rigid body");
   dof_ = 2 * (static_cast<int>(n) - 1);
   est_.q.setZero(dof_);
+  est_.q_now.setZero(dof_);
   est_.qdot.setZero(dof_);
   meas_.setZero(dof_);
   resid_.setZero(dof_);
@@ -233,8 +235,15 @@ void ConfigurationEstimator::update(const natnet::FrameOfData& frame, double t_s
 }
 
 const ConfigurationEstimate& ConfigurationEstimator::estimate(double now_s) noexcept {
-  if (!have_) return est_;
+  if (!have_) {
+    est_.q_now = est_.q;
+    return est_;
+  }
   est_.age_s = now_s - est_.stamp_s;
+  // Frames come at ~120 Hz, the control loop runs at 1 kHz: without this the law (and through
+  // the peer, the leader's force) would see a staircase stepping at the frame rate. It also
+  // makes up for the exposure-to-now latency.
+  est_.q_now = est_.q + std::clamp(est_.age_s, 0.0, timing_.extrapolate_s) * est_.qdot;
   if (est_.age_s > timing_.hold_s || est_.implausible) {
     est_.status = EstimateStatus::kStale;
   } else {

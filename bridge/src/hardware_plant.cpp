@@ -197,6 +197,9 @@ void read_estimator_timing(const Ctx& c, const YAML::Node& e, HardwarePlantConfi
   h.timing.noise_window_s = c.get<double>(e, "noise_window_s", "estimator.noise_window_s", 1.0);
   if (!(h.timing.noise_window_s > 0 && h.timing.noise_window_s <= 60))
     c.fail("estimator.noise_window_s", "must be in (0, 60] s");
+  h.timing.extrapolate_s = c.get<double>(e, "extrapolate_s", "estimator.extrapolate_s", 0.025);
+  if (!(h.timing.extrapolate_s >= 0 && h.timing.extrapolate_s <= 0.1))
+    c.fail("estimator.extrapolate_s", "must be in [0, 0.1] s (0: no extrapolation)");
 }
 
 }  // namespace
@@ -218,7 +221,7 @@ HardwarePlantConfig load_hardware_config(const std::string& path) {
   if (!e || !e.IsMap()) c.fail("estimator", "missing or not a map");
   c.keys(e, "estimator",
          {"kind", "clusters", "lateral_side", "rigid_bodies", "rigid_body_names", "alignment", "chart", "hold_s",
-          "alpha", "beta", "max_jump_rad", "noise_window_s"});
+          "alpha", "beta", "max_jump_rad", "noise_window_s", "extrapolate_s"});
   const std::string kind = c.need<std::string>(e, "kind", "estimator.kind");
   if (kind == "planar") {
     read_planar_estimator(c, e, h);

@@ -100,7 +100,7 @@ void HardwarePort::measure(double) noexcept {
   const bridge::ConfigurationEstimate& e = plant_->state();
   const bridge::HardwareStatus& s = plant_->status();
   if (e.status != bridge::EstimateStatus::kNone) {
-    q_ = e.q;
+    q_ = e.q_now;  // the frame's estimate carried to now (configuration_estimator.hpp)
     qdot_ = e.qdot;
     qdot_noise_ = e.qdot_noise_std;
   }

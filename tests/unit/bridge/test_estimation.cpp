@@ -126,6 +126,39 @@ TEST(PlanarEstimator, AlphaBetaVelocityConvergesOnARamp) {
   EXPECT_NEAR(e.q[0], -0.5 + rate * 239 * dt, 1e-3);
 }
 
+// Between 120 Hz frames the control loop asks at 1 kHz: q_now follows a ramp (no staircase),
+// stops after extrapolate_s, and equals q with extrapolation off.
+TEST(PlanarEstimator, QNowCarriesTheEstimateToTheTimeAskedWithinTheExtrapolationLimit) {
+  em::RigGeometry g;
+  tb::EstimatorTiming timing;
+  tb::ConfigurationEstimator est(planar_config(g, 1), timing);
+  timing.extrapolate_s = 0;
+  tb::ConfigurationEstimator flat(planar_config(g, 1), timing);
+  const double rate = 0.5, dt = 1.0 / 120.0;
+  double worst = 0, worst_flat = 0;
+  int k = 0;
+  for (; k < 240; ++k) {
+    const double q[1] = {-0.5 + rate * k * dt};
+    bn::FrameOfData f;
+    em::planar_frame(g, q, f);
+    est.update(f, k * dt);
+    flat.update(f, k * dt);
+    if (k < 120) continue;
+    for (int ms = 0; ms < 8; ++ms) {  // the loop's ticks until the next frame
+      const double t = k * dt + ms * 1e-3, truth = -0.5 + rate * t;
+      worst = std::max(worst, std::abs(est.estimate(t).q_now[0] - truth));
+      worst_flat = std::max(worst_flat, std::abs(flat.estimate(t).q_now[0] - truth));
+      EXPECT_EQ(flat.estimate(t).q_now[0], flat.estimate(t).q[0]);
+    }
+  }
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_GT(worst_flat, 0.5 * rate * 7e-3) << "the staircase the extrapolation removes";
+  // A frame late: carried on by at most extrapolate_s (0.025 s), then held.
+  const double last = (k - 1) * dt;
+  const auto& e = est.estimate(last + 0.1);
+  EXPECT_NEAR(e.q_now[0] - e.q[0], 0.025 * e.qdot[0], 1e-12);
+}
+
 TEST(PlanarEstimator, TracksThePneumaticPlantTruthWithMarkerNoise) {
   em::PneumaticPlantConfig pc;
   em::PneumaticPlant plant(pc);

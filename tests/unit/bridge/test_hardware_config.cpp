@@ -69,6 +69,20 @@ TEST(HardwareConfig, NoiseWindowComesFromTheConfigAndIsChecked) {
   }
 }
 
+TEST(HardwareConfig, ExtrapolationComesFromTheConfigAndIsChecked) {
+  auto p = config_with("extrapolate_s: 0.025", "extrapolate_s: 0");
+  EXPECT_EQ(tb::load_hardware_config(p).timing.extrapolate_s, 0.0);
+  std::filesystem::remove(p);
+  p = config_with("  extrapolate_s: 0.025\n", "");
+  EXPECT_EQ(tb::load_hardware_config(p).timing.extrapolate_s, 0.025);
+  std::filesystem::remove(p);
+  for (const char* v : {"-0.01", "0.2", ".nan"}) {
+    p = config_with("extrapolate_s: 0.025", std::string("extrapolate_s: ") + v);
+    const std::string e = error_of(p);
+    EXPECT_NE(e.find("estimator.extrapolate_s: must be in [0, 0.1] s"), std::string::npos) << v << ": " << e;
+  }
+}
+
 // The gate's threshold is the rig config's: absent means the default (on), 0 turns it off, and a
 // negative or absurd one is refused naming the field.
 TEST(HardwareConfig, PlausibilityGateComesFromTheConfigAndIsChecked) {

@@ -58,12 +58,16 @@ struct EstimatorTiming {
   double max_jump_rad{0};
   // The velocity-noise estimate (velocity_noise.hpp) averages over about this long.
   double noise_window_s{1.0};
+  // q_now extrapolates the last estimate with its velocity to the time asked, by at most this
+  // long (0: q_now = q, a staircase at the frame rate).
+  double extrapolate_s{0.025};
 };
 
 enum class EstimateStatus : std::uint8_t { kNone, kFresh, kHeld, kStale };
 
 struct ConfigurationEstimate {
-  model::VecQ q;
+  model::VecQ q;      // at stamp_s, the last frame's exposure
+  model::VecQ q_now;  // q + qdot min(age_s, extrapolate_s): at the time estimate() was asked for
   model::VecQ qdot;
   EstimateStatus status{EstimateStatus::kNone};
   double stamp_s{0};          // exposure time of the last fresh measurement
