@@ -21,6 +21,28 @@ TEST(TransportSpscRing, PopsInOrderAndRefusesWhenFull) {
   EXPECT_FALSE(r.try_pop(v));
 }
 
+TEST(TransportSpscRing, ConsumeInPlaceAndLatestReleaseWhatTheyRead) {
+  tp::SpscRing<int, 8> r;
+  int seen = -1;
+  EXPECT_FALSE(r.try_consume([&](const int& v) { seen = v; }));
+  EXPECT_FALSE(r.consume_latest([&](const int& v) { seen = v; }));
+  EXPECT_EQ(seen, -1);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(r.try_push(i));
+  ASSERT_TRUE(r.try_consume([&](const int& v) { seen = v; }));
+  EXPECT_EQ(seen, 0);
+  EXPECT_EQ(r.size(), 4u);
+  ASSERT_TRUE(r.consume_latest([&](const int& v) { seen = v; }));
+  EXPECT_EQ(seen, 4);
+  EXPECT_EQ(r.size(), 0u);
+  // Wrapped around the end: the newest is still the last pushed.
+  for (int i = 10; i < 17; ++i) ASSERT_TRUE(r.try_push(i));
+  ASSERT_TRUE(r.consume_latest([&](const int& v) { seen = v; }));
+  EXPECT_EQ(seen, 16);
+  EXPECT_TRUE(r.try_push(20));
+  ASSERT_TRUE(r.try_consume([&](const int& v) { seen = v; }));
+  EXPECT_EQ(seen, 20);
+}
+
 TEST(TransportSpscRing, TransfersEveryItemInOrderAcrossThreads) {
   tp::SpscRing<std::uint64_t, 64> r;
   constexpr std::uint64_t kN = 200000;

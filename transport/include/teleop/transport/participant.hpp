@@ -123,16 +123,11 @@ class Reader {
   // Loop side: oldest validated sample with its arrival, if any. Lock-free, no allocation, never blocks.
   [[nodiscard]] bool try_take(Sample<T>& out) noexcept { return core_->ring_.try_pop(out); }
   [[nodiscard]] bool try_take(T& out) noexcept {
-    if (!core_->ring_.try_pop(s_)) return false;
-    out = s_.msg;
-    return true;
+    return core_->ring_.try_consume([&out](const Sample<T>& s) { out = s.msg; });
   }
   // Loop side: drains the ring and keeps the newest; false when nothing was queued.
   [[nodiscard]] bool take_latest(T& out) noexcept {
-    bool any = false;
-    while (core_->ring_.try_pop(s_)) any = true;
-    if (any) out = s_.msg;
-    return any;
+    return core_->ring_.consume_latest([&out](const Sample<T>& s) { out = s.msg; });
   }
   // Samples queued and not yet taken (the taker's view; the listener may be adding one).
   [[nodiscard]] std::size_t pending() const noexcept { return core_->ring_.size(); }
@@ -152,7 +147,6 @@ class Reader {
   std::shared_ptr<detail::ParticipantCore> pcore_;
   std::unique_ptr<detail::EndpointShared> shared_;
   std::unique_ptr<detail::ReaderCore<T, Depth>> core_;
-  Sample<T> s_{};                                // the taker's scratch (try_take(T&), take_latest)
   std::unique_ptr<detail::BackendReader> impl_;  // destroyed first: no callback after this
 };
 

@@ -32,6 +32,27 @@ class SpscRing {
     tail_.store(tail + 1, std::memory_order_release);
     return true;
   }
+  // The oldest element handed to f(const T&) in place, then released: no copy of the whole
+  // element when the caller wants a part of it.
+  template <class F>
+  [[nodiscard]] bool try_consume(F&& f) noexcept {
+    const std::size_t tail = tail_.load(std::memory_order_relaxed);
+    if (tail == head_.load(std::memory_order_acquire)) return false;
+    f(static_cast<const T&>(slots_[tail & (N - 1)]));
+    tail_.store(tail + 1, std::memory_order_release);
+    return true;
+  }
+  // Releases everything queued and hands the newest to f(const T&) in place; false when empty.
+  // What the producer pushes meanwhile stays queued.
+  template <class F>
+  [[nodiscard]] bool consume_latest(F&& f) noexcept {
+    const std::size_t tail = tail_.load(std::memory_order_relaxed);
+    const std::size_t head = head_.load(std::memory_order_acquire);
+    if (tail == head) return false;
+    f(static_cast<const T&>(slots_[(head - 1) & (N - 1)]));
+    tail_.store(head, std::memory_order_release);
+    return true;
+  }
   [[nodiscard]] std::size_t size() const noexcept {
     return head_.load(std::memory_order_acquire) - tail_.load(std::memory_order_acquire);
   }
