@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("--dds", dds, "fastdds | cyclonedds")->required()->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--topic", topic, "topic name");
-  app.add_option("--count", count, "samples");
+  app.add_option("--count", count, "samples (at most the reader ring's 1024)")->check(CLI::Range(1, 1024));
   app.add_option("--timeout", timeout_s, "seconds before giving up");
   CLI11_PARSE(app, argc, argv);
 
@@ -60,7 +60,9 @@ int main(int argc, char** argv) {
     }
     tp::ReaderOptions ro;
     ro.rules.expected_role = tp::Role::leader;
-    auto r = p.make_reader<tp::TaskSpaceState>(topic, q, ro);
+    // 1024 deep: the 64 of the default ring hold 128 ms of this stream, and a loaded host stalls
+    // this process longer than that (the samples beyond were rejected as queue_full).
+    auto r = p.make_reader<tp::TaskSpaceState, 1024>(topic, q, ro);
     int received = 0;
     bool in_order = true;
     const auto end = std::chrono::steady_clock::now() + timeout;
