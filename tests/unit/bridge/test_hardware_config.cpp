@@ -50,58 +50,52 @@ TEST(HardwareConfig, ShippedEmulatorConfigLoads) {
   EXPECT_EQ(h.timing.max_jump_rad, 0.3);  // the rig's plausibility gate is on
 }
 
-// The velocity-noise window (the monitors' measurement allowance): shipped 1 s, absent the
-// default, zero, negative or beyond a minute refused naming the field.
-TEST(HardwareConfig, NoiseWindowComesFromTheConfigAndIsChecked) {
-  EXPECT_EQ(
-      tb::load_hardware_config(std::string(TELEOP_BRIDGE_CONFIG_DIR) + "/rig_emulated.yaml").timing.noise_window_s,
-      1.0);
-  auto p = config_with("  noise_window_s: 1.0\n", "");
-  EXPECT_EQ(tb::load_hardware_config(p).timing.noise_window_s, 1.0);
+namespace {
+
+// One estimator field of the shipped rig config (`line` as it is written there): absent means
+// `def`, each of `ok` loads as written, each of `bad` is refused with `why` naming the field.
+void check_estimator_field(const std::string& line, double tb::EstimatorTiming::*field, double def,
+                           std::initializer_list<std::pair<const char*, double>> ok,
+                           std::initializer_list<const char*> bad, const std::string& why) {
+  const std::string key = line.substr(0, line.find(':'));
+  auto p = config_with("  " + line + "\n", "");
+  {
+    std::ifstream in(p);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_EQ(text.find(key + ":"), std::string::npos) << "the field was removed";
+  }
+  EXPECT_EQ(tb::load_hardware_config(p).timing.*field, def) << key << " absent";
   std::filesystem::remove(p);
-  p = config_with("noise_window_s: 1.0", "noise_window_s: 2.5");
-  EXPECT_EQ(tb::load_hardware_config(p).timing.noise_window_s, 2.5);
-  std::filesystem::remove(p);
-  for (const char* v : {"0", "-1", "61", ".nan"}) {
-    p = config_with("noise_window_s: 1.0", std::string("noise_window_s: ") + v);
-    const std::string e = error_of(p);
-    EXPECT_NE(e.find("estimator.noise_window_s: must be in (0, 60] s"), std::string::npos) << v << ": " << e;
+  for (const auto& [text, want] : ok) {
+    p = config_with(line, key + ": " + text);
+    EXPECT_EQ(tb::load_hardware_config(p).timing.*field, want) << key << ": " << text;
+    std::filesystem::remove(p);
+  }
+  for (const char* v : bad) {
+    const std::string e = error_of(config_with(line, key + ": " + v));
+    EXPECT_NE(e.find("estimator." + key + ": " + why), std::string::npos) << v << ": " << e;
   }
 }
 
+}  // namespace
+
+// The velocity-noise window (the monitors' measurement allowance): 1 s, checked.
+TEST(HardwareConfig, NoiseWindowComesFromTheConfigAndIsChecked) {
+  check_estimator_field("noise_window_s: 1.0", &tb::EstimatorTiming::noise_window_s, 1.0, {{"2.5", 2.5}},
+                        {"0", "-1", "61", ".nan"}, "must be in (0, 60] s");
+}
+
+// The extrapolation between frames (q_now): 0.025 s, 0 turns it off.
 TEST(HardwareConfig, ExtrapolationComesFromTheConfigAndIsChecked) {
-  auto p = config_with("extrapolate_s: 0.025", "extrapolate_s: 0");
-  EXPECT_EQ(tb::load_hardware_config(p).timing.extrapolate_s, 0.0);
-  std::filesystem::remove(p);
-  p = config_with("  extrapolate_s: 0.025\n", "");
-  EXPECT_EQ(tb::load_hardware_config(p).timing.extrapolate_s, 0.025);
-  std::filesystem::remove(p);
-  for (const char* v : {"-0.01", "0.2", ".nan"}) {
-    p = config_with("extrapolate_s: 0.025", std::string("extrapolate_s: ") + v);
-    const std::string e = error_of(p);
-    EXPECT_NE(e.find("estimator.extrapolate_s: must be in [0, 0.1] s"), std::string::npos) << v << ": " << e;
-  }
+  check_estimator_field("extrapolate_s: 0.025", &tb::EstimatorTiming::extrapolate_s, 0.025, {{"0", 0.0}},
+                        {"-0.01", "0.2", ".nan"}, "must be in [0, 0.1] s");
 }
 
 // The gate's threshold is the rig config's: absent means the default (on), 0 turns it off, and a
 // negative or absurd one is refused naming the field.
 TEST(HardwareConfig, PlausibilityGateComesFromTheConfigAndIsChecked) {
-  auto p = config_with("  max_jump_rad: 0.3\n", "");
-  {
-    std::ifstream in(p);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    ASSERT_EQ(text.find("max_jump_rad:"), std::string::npos) << "the field was removed";
-  }
-  EXPECT_EQ(tb::load_hardware_config(p).timing.max_jump_rad, 0.3);
-  std::filesystem::remove(p);
-  p = config_with("max_jump_rad: 0.3", "max_jump_rad: 0");
-  EXPECT_EQ(tb::load_hardware_config(p).timing.max_jump_rad, 0.0);
-  std::filesystem::remove(p);
-  for (const char* v : {"-0.1", "11", ".nan"}) {
-    p = config_with("max_jump_rad: 0.3", std::string("max_jump_rad: ") + v);
-    const std::string e = error_of(p);
-    EXPECT_NE(e.find("estimator.max_jump_rad: must be in [0, 10] rad"), std::string::npos) << v << ": " << e;
-  }
+  check_estimator_field("max_jump_rad: 0.3", &tb::EstimatorTiming::max_jump_rad, 0.3, {{"0", 0.0}},
+                        {"-0.1", "11", ".nan"}, "must be in [0, 10] rad");
 }
 
 TEST(HardwareConfig, ErrorsNameFileAndField) {
