@@ -26,11 +26,7 @@ class SpscRing {
   }
   // Consumer side only.
   [[nodiscard]] bool try_pop(T& out) noexcept {
-    const std::size_t tail = tail_.load(std::memory_order_relaxed);
-    if (tail == head_.load(std::memory_order_acquire)) return false;
-    out = slots_[tail & (N - 1)];
-    tail_.store(tail + 1, std::memory_order_release);
-    return true;
+    return try_consume([&out](const T& v) { out = v; });
   }
   // The oldest element handed to f(const T&) in place, then released: no copy of the whole
   // element when the caller wants a part of it.
