@@ -32,6 +32,19 @@ RecorderOptions recorder_options(const NodeOptions& o, const NodeConfig& cfg) {
   return r;
 }
 
+// The transport's refusals of peer states (content, seq, a full ring), for a stream that never
+// started: the loop's own counts do not see them.
+std::string transport_rejects_said(const transport::RejectCounters& r) {
+  std::string why;
+  for (std::size_t i = 0; i < transport::kRejectReasonCount; ++i) {
+    const auto reason = static_cast<transport::RejectReason>(i);
+    if (const std::uint64_t k = r.count(reason))
+      why += std::string(why.empty() ? "" : ", ") + transport::to_string(reason) + " " + std::to_string(k);
+  }
+  return why.empty() ? std::string("; the transport refused none")
+                     : "; the transport refused " + std::to_string(r.total_rejected()) + ": " + why;
+}
+
 // The run and summary stages, once the peer is there and the clocks agree.
 int run_session(const NodeOptions& o, const Console& c, NodeConfig& cfg, DdsPeerLink& link, SessionClock& clock,
                 const transport::SessionAnnounce& peer_ann, const ClockSyncOutcome& clock_sync) {
@@ -50,8 +63,9 @@ int run_session(const NodeOptions& o, const Console& c, NodeConfig& cfg, DdsPeer
   const runtime::RealtimeReport rtr = runtime::apply_realtime(rto);
   if (!rtr.problems.empty()) c.err("warning: " + rtr.problems);
   TickLoop loop(o, cfg, link, *rec, clock, peer_ann);
-  const Stage ran = loop.run();
+  Stage ran = loop.run();
   rec->stop();
+  if (ran && ran->code == kExitNoPeer) ran->message += transport_rejects_said(link.state_rejects());
   if (ran) return finish(c, *ran);
   return finish(c, write_outputs(RunParts{o, cfg, link, clock, clock_sync, rtr, loop, *rec}, c));
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "teleop/node/compat.hpp"
 #include "teleop/runtime/shutdown.hpp"
@@ -95,8 +96,27 @@ Stage TickLoop::run() {
   wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (r == Tick::no_peer)
     return fail(kExitNoPeer, std::string("no state stream from the ") + cfg_.peer_name + " within " +
-                                 std::to_string(o_.peer_timeout_s) + " s");
+                                 std::to_string(o_.peer_timeout_s) + " s (" + arrivals_said() + ")");
   return std::nullopt;
+}
+
+// What did come, so a stream that never started says whether nothing arrived or everything
+// was refused (and why): the summary is not written on that path.
+std::string TickLoop::arrivals_said() const {
+  std::uint64_t refused = 0;
+  std::string why;
+  for (std::size_t i = 0; i < kStreamRejectCount; ++i) {
+    const auto r = static_cast<StreamReject>(i);
+    const std::uint64_t k = stream_.rejected(r);
+    refused += k;
+    if (k) why += std::string(why.empty() ? "" : ", ") + to_string(r) + " " + std::to_string(k);
+  }
+  const std::uint64_t arrived = refused + n_.accepted;
+  if (arrived == 0) return "no state arrived";
+  char age[64];
+  std::snprintf(age, sizeof age, "; the newest was %.3f s old on arrival", newest_age_s_);
+  return std::to_string(arrived) + " states arrived, " + std::to_string(n_.accepted) + " accepted" +
+         (why.empty() ? "" : ", refused: " + why) + age;
 }
 
 TickLoop::Tick TickLoop::tick(std::uint64_t n, std::int64_t deadline_ns) {
@@ -135,6 +155,7 @@ void TickLoop::drain_arrivals(std::int64_t now_rt) {
   while (link_.pop_state(a)) {
     const StreamVerdict v = stream_.accept(a.msg, a.arrival_ns);
     last_popped_ = a;
+    newest_age_s_ = v.age_s;
     if (!v.accepted) continue;
     ++n_.accepted;
     one_way_.add(v.age_s);

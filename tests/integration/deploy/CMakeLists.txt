@@ -22,5 +22,5 @@ if(TARGET teleop_leader AND TARGET teleop_follower AND TARGET teleop_delay_app)
   set_tests_properties(Deploy.ComposeCycle PROPERTIES
     LABELS "integration;compose" TIMEOUT 900 RUN_SERIAL TRUE)
   teleop_flaky(Deploy.ComposeCycle LABELS integration compose
-    REASON "four containers on 2 cores: under load the relay drops samples as too_late and the check fails; twice in one fresh-clone run (2026-12-25) the follower had no leader state before the leader was killed (the test now waits for both handshakes)")
+    REASON "first attempts: the follower had its handshake, then no leader state stream within 60 s (not diagnosed; a failing attempt now prints every container's log and keeps its output)")
 endif()

@@ -19,9 +19,25 @@ cleanup() {
   for n in $(podman network ls --format '{{.Name}}' | grep "^${PROJECT}_" || true); do
     podman network rm -f "$n" >/dev/null 2>&1 || true
   done
-  rm -rf "$OUT"
+  if [ "${failed:-0}" = 1 ]; then echo "kept the failed cycle's output in $OUT"; else rm -rf "$OUT"; fi
 }
 trap cleanup EXIT
+
+# A failing cycle keeps its output folder and prints each container's whole log with
+# timestamps, and the relay's statistics (it writes them when stopped): a first-attempt
+# failure that its retry hides must still be diagnosable from the CI log.
+fail() {
+  failed=1
+  log "FAIL: $*"
+  podman stop -t 5 "${PROJECT}_delay_1" >/dev/null 2>&1 || true
+  for svc in leader follower delay record; do
+    echo "---- ${svc} (podman logs -t)"
+    podman logs -t "${PROJECT}_${svc}_1" 2>&1 || true
+  done
+  echo "---- delay.json"
+  cat "$OUT/delay.json" 2>/dev/null || echo "(none)"
+  exit 1
+}
 
 if ! command -v podman >/dev/null || ! command -v podman-compose >/dev/null; then
   echo "SKIP: podman/podman-compose not installed (deploy/install-deps.sh installs them)"; exit 0
@@ -42,44 +58,53 @@ podman build -q -f "$SRC/deploy/Containerfile" --build-arg BASE=localhost/teleop
 
 chmod 777 "$OUT"
 export TELEOP_IMAGE=$IMAGE TELEOP_OUT=$OUT TELEOP_DURATION=${TELEOP_COMPOSE_DURATION:-15}
-export TELEOP_SCENARIO=/opt/teleop/share/teleop/sim/scenarios/spatial_rtsbt.yaml
+# The spatial scenario with the operator at rest (/out is the containers' view of $OUT): this
+# test is the deployment cycle and the hold, not tracking (tests/integration/node). With the
+# scenario's first push at 5 s, the kill had to land before it, and it did not when the
+# containers started slowly: on 2026-12-25 under load the kill came 6 s into the session, the
+# leader was killed mid-push and the follower held 1.3 m from the leader's last state (sync
+# error rms 0.58-0.61 m in 2 of 4 attempts: the test's timing failed, not the system).
+python3 - "$SRC/sim/scenarios/spatial_rtsbt.yaml" "$OUT/scenario.yaml" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+rest, n = re.subn(r"\n  schedule:\n(    - .*\n)+", "\n  schedule: []  # at rest (test_compose.sh)\n", text)
+if n != 1: sys.exit("test_compose.sh: no operator schedule found in " + sys.argv[1])
+open(sys.argv[2], "w").write(rest)
+PY
+export TELEOP_SCENARIO=/out/scenario.yaml
 log "up (duration ${TELEOP_DURATION} s)"
 "${COMPOSE[@]}" up -d >/dev/null 2>&1
 
-# The leader is killed about 4 s into the session, before the operator's first push at 5 s:
-# the point here is the deployment cycle and the hold; the node's own tracking is tested by
-# tests/integration/node. (It was also chosen when a follower crossing theta_1 = 0 at 5.9 s
-# diverged intermittently; the scenario's curvature limits fixed that, docs/control.md.)
-# Wait until the follower's session starts (it says so once the leader's announce is
-# compatible; its log file is written in large blocks, so its size says nothing early on).
-# Both handshakes done: the follower's alone is not enough, the leader's needs the follower's
-# first state through the relay, and its stream starts only then (twice on 2026-12-25 the leader
-# was killed before its first state reached the follower, which then waited for a stream).
+# The leader is killed a few seconds into the session. Wait until the follower's session starts
+# (it says so once the leader's announce is compatible; its log file is written in large blocks,
+# so its size says nothing early on) and the leader's too: the leader's handshake needs the
+# follower's first state through the relay, and its stream starts only then.
 started=0
 for _ in $(seq 1 120); do
   if podman logs "${PROJECT}_follower_1" 2>&1 | grep -q "leader compatible" &&
      podman logs "${PROJECT}_leader_1" 2>&1 | grep -q "follower compatible"; then started=1; break; fi
   sleep 1
 done
-[ "$started" = 1 ] || { log "FAIL: leader and follower never both started a session"; "${COMPOSE[@]}" logs 2>&1 | tail -40; exit 1; }
+[ "$started" = 1 ] || fail "leader and follower never both started a session"
 sleep "${TELEOP_COMPOSE_RUN_S:-3}"
 log "kill the leader container"
-podman kill "${PROJECT}_leader_1" >/dev/null || { log "FAIL: leader container not running"; podman ps -a; exit 1; }
+podman kill "${PROJECT}_leader_1" >/dev/null || { podman ps -a; fail "leader container not running"; }
 # The follower ends its session at --duration and writes its summary.
 for _ in $(seq 1 120); do
   [ -s "$OUT/follower/summary.json" ] && break
   sleep 1
 done
-[ -s "$OUT/follower/summary.json" ] || { log "FAIL: no follower summary"; "${COMPOSE[@]}" logs 2>&1 | tail -40; exit 1; }
+[ -s "$OUT/follower/summary.json" ] || fail "no follower summary"
 log "check the follower's summary"
-python3 - "$OUT/follower/summary.json" <<'PY'
+python3 - "$OUT/follower/summary.json" <<'PY' || fail "the follower's summary"
 import json, sys
 s = json.load(open(sys.argv[1]))
 node = s.get("node", {})
 errors = []
 sync = s["sync_error_m"]
-if not (sync["rms"] == sync["rms"] and sync["rms"] < 0.5):
-    errors.append(f"sync error rms {sync['rms']} not bounded below 0.5 m")
+# teleop_sim, same scenario and operator at rest, 15 s: rms 0.019 m, max 0.17 m (the start's offset).
+if not (sync["rms"] == sync["rms"] and sync["rms"] < 0.1):
+    errors.append(f"sync error rms {sync['rms']} not bounded below 0.1 m")
 d = node.get("one_way_delay_s") or {}
 p50 = d.get("p50") if isinstance(d, dict) else None
 if p50 is None or not (0.25 <= p50 <= 0.40):
@@ -106,9 +131,9 @@ log "down"
 "${COMPOSE[@]}" down -t 2 >/dev/null 2>&1
 # The record service closed its file on SIGTERM: an indexed MCAP holding both domains' states.
 log "check the recording"
-[ -s "$OUT/session.mcap" ] || { log "FAIL: no session.mcap from the record service"; exit 1; }
+[ -s "$OUT/session.mcap" ] || fail "no session.mcap from the record service"
 "$BUILD/tools/teleop_record/teleop_record" --export csv "$OUT/session.mcap" --out "$OUT/csv" > "$OUT/export.json"
-python3 - "$OUT/export.json" <<'PY'
+python3 - "$OUT/export.json" <<'PY' || fail "the recording"
 import json, sys
 e = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
 rows = e.get("rows", {})

@@ -248,3 +248,34 @@ TEST(TickLoop, APeerSampleThatComesBeforeOurTickWaitsForItAndIsAssembledOnce) {
   EXPECT_EQ(na["too_new"].get<std::uint64_t>(), 0u) << mon["checks"].dump();
   EXPECT_EQ(na["too_old"].get<std::uint64_t>(), 0u) << mon["checks"].dump();
 }
+
+// A stream that never starts ends the run with kExitNoPeer, and the message says whether
+// nothing came or what was refused: the summary is not written on that path, so a failing
+// deployment's log is all a reader has.
+TEST(TickLoop, AStreamThatNeverStartsSaysWhatArrivedAndWhy) {
+  {
+    Follower f(1.0);
+    f.o.peer_timeout_s = 0.2;
+    FakeLeader silent(f.clock, f.cfg.robot().X(), 30.0, f.cfg.period_ns, tn::preroll_s(f.peer_ann), 1.0);
+    tn::Recorder rec(f.cfg.sc, f.recorder());
+    tn::TickLoop loop(f.o, f.cfg, silent, rec, f.clock, f.peer_ann);
+    const tn::Stage s = loop.run();
+    ASSERT_TRUE(s.has_value());
+    EXPECT_EQ(s->code, tn::kExitNoPeer);
+    EXPECT_NE(s->message.find("no state arrived"), std::string::npos) << s->message;
+  }
+  {
+    Follower f(1.0);
+    f.o.peer_timeout_s = 0.2;
+    // Stamped 1 s in the follower's future: a clock offset far beyond the late margin.
+    FakeLeader ahead(f.clock, f.cfg.robot().X(), -1.0, f.cfg.period_ns, tn::preroll_s(f.peer_ann), 1.0);
+    tn::Recorder rec(f.cfg.sc, f.recorder());
+    tn::TickLoop loop(f.o, f.cfg, ahead, rec, f.clock, f.peer_ann);
+    const tn::Stage s = loop.run();
+    ASSERT_TRUE(s.has_value());
+    EXPECT_EQ(s->code, tn::kExitNoPeer);
+    EXPECT_NE(s->message.find(" accepted, refused: from_future "), std::string::npos) << s->message;
+    EXPECT_NE(s->message.find("the newest was -1.0"), std::string::npos) << s->message;
+    EXPECT_EQ(loop.counts().accepted, 0u);
+  }
+}

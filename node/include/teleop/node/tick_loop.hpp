@@ -91,6 +91,7 @@ class TickLoop {
 
  private:
   void drain_arrivals(std::int64_t now_rt);
+  [[nodiscard]] std::string arrivals_said() const;                           // for the no-stream failure
   [[nodiscard]] std::int64_t grid_of(std::int64_t stamp_ns) const noexcept;  // on the session grid
   void poll_peer_topics(std::uint64_t n);
   void start_session_if_due(std::int64_t now_rt);
@@ -128,7 +129,8 @@ class TickLoop {
   model::VecX force_in_, rX_, rXdot_, rF_, peer_X_;
   bool have_remote_ = false, peer_compatible_ = true;
   std::int64_t last_arrival_ns_ = 0;
-  Arrival last_popped_{};  // the newest arrival of this tick (msg.dim 0: none)
+  double newest_age_s_ = 0.0;  // arrival - stamp of the last state popped, accepted or not
+  Arrival last_popped_{};      // the newest arrival of this tick (msg.dim 0: none)
   control::StateMsg ref_;
   transport::TaskSpaceState out_{};
   transport::MonitorReport report_{};
