@@ -27,6 +27,10 @@ else
   flags="-O1 -g -fsanitize=thread -fno-omit-frame-pointer"
   export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/deploy/tsan.supp}
 fi
+# GCC 12's flow warnings see the sanitizers' instrumentation: -Warray-bounds fires on a plain
+# vector::insert of a 4-byte array (emulators/src/natnet_writer.cpp) under -fsanitize=thread -O1
+# and nowhere else. Still printed, not fatal here; the normal build keeps them errors.
+flags="$flags -Wno-error=array-bounds -Wno-error=stringop-overflow"
 BUILD_DIR=${BUILD_DIR:-build-$kind}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=None -DTELEOP_WARNINGS_AS_ERRORS=ON \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \

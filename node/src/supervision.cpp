@@ -197,6 +197,9 @@ const std::array<double, NodeSupervision::kTerms>& NodeSupervision::after_law(do
   Impl& m = *p_;
   const bool nf = !tau.allFinite() || !q.allFinite() || !qdot.allFinite();
   monitor::SupervisorInputs in = m.mon->supervisor_inputs(peer.alive, peer.synced, nf);
+  // The leader's mode as its last MonitorReport said (none yet: sync), and the gap to its tip.
+  const auto pm = peer_mode_ < 0 ? monitor::Mode::kSync : static_cast<monitor::Mode>(peer_mode_);
+  monitor::set_peer_inputs(in, pm, peer.X != nullptr, law.X, peer.X ? *peer.X : law.X);
   if (opt_.apply && !coupling_allowed()) {
     // Uncoupled (hold, sync after a hold) the checks of the coupled loop say nothing (||z|| holds
     // the distance to a leader moving freely); stale results must not block the recovery.

@@ -283,6 +283,7 @@ void TickLoop::control_step(std::int64_t g, double tk) {
   PeerStatus peer;
   peer.alive = have_remote_ && in.silence_s <= sopt_.peer_timeout_s && in.peer_matched && in.peer_alive;
   peer.synced = s_.have_epoch && peer_compatible_;
+  peer.X = have_remote_ ? &rX_ : nullptr;
   const GateOutput& gout = gate_.update(in, cfg_.dt);
   if (gout.changed) {
     record_event(gout.mode, gout.cause, in.silence_s);

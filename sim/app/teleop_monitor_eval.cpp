@@ -60,10 +60,16 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool unsupervised_only = false;
-  int max_starts = -1;
+  int max_starts = -1, only_start = -1;
+  std::string runs_out;
   app.add_option("suite", suite_file, "suite file (YAML; docs/monitor.md, \"Evaluation\")")->capture_default_str();
   app.add_option("--case", only, "run only these cases (by name)");
   app.add_option("--max-starts", max_starts, "at most this many perturbed starts per case (-1: the suite's)");
+  app.add_option("--start", only_start, "run only this start (0: the scenario's own, k: the k-th perturbed one)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--runs-out", runs_out,
+                 "also write each run's teleop_sim outputs (log.csv, summary.json, plots) into "
+                 "DIR/<case>-s<start>-<supervised|unsupervised>/");
   app.add_flag("--unsupervised-only", unsupervised_only, "skip the supervised runs");
   app.add_option("-j,--jobs", jobs, "runs in parallel")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--out", out_dir, "write runs.jsonl, totals.json and table.md into this directory");
@@ -71,7 +77,8 @@ int main(int argc, char** argv) {
   app.add_option("--label", label, "date, machine and load for the table's caption (default: today, cores)");
   app.footer(
       "Examples:\n  teleop_monitor_eval -j 2 --out runs/monitor-eval\n"
-      "  teleop_monitor_eval --case spatial --case delay_step_lambda12 --max-starts 1");
+      "  teleop_monitor_eval --case spatial --case delay_step_lambda12 --max-starts 1\n"
+      "  teleop_monitor_eval --case gilbert_elliott --start 4 --runs-out runs/ge   # one run's log and plots");
   CLI11_PARSE(app, argc, argv);
   if (label.empty()) label = default_label();
 
@@ -94,18 +101,29 @@ int main(int argc, char** argv) {
     suite.cases = keep;
   }
   std::vector<Job> work;
+  if (only_start >= 0)
+    for (const auto& c : suite.cases)
+      if (only_start > c.starts) {
+        std::fprintf(stderr, "teleop_monitor_eval: --start %d: case %s has starts 0..%d\n", only_start, c.name.c_str(),
+                     c.starts);
+        return 2;
+      }
   for (const auto& c : suite.cases) {
     const int starts = max_starts >= 0 ? std::min(max_starts, c.starts) : c.starts;
     for (int k = 0; k <= starts; ++k)
       for (bool sup : {false, true})
-        if (!sup || !unsupervised_only) work.push_back({&c, k, sup, {}});
+        if (only_start < 0 || k == only_start)
+          if (!sup || !unsupervised_only) work.push_back({&c, k, sup, {}});
   }
   std::atomic<std::size_t> next{0};
   std::mutex io;
   auto worker = [&] {
     for (std::size_t i; (i = next.fetch_add(1)) < work.size();) {
       Job& j = work[i];
-      j.run = sim::run_eval_case(suite, *j.c, j.start, j.supervised);
+      const std::string dir = runs_out.empty() ? std::string()
+                                               : runs_out + "/" + j.c->name + "-s" + std::to_string(j.start) +
+                                                     (j.supervised ? "-supervised" : "-unsupervised");
+      j.run = sim::run_eval_case(suite, *j.c, j.start, j.supervised, dir);
       std::lock_guard<std::mutex> lk(io);
       std::printf("%s\n", sim::to_json(j.run).dump().c_str());
       std::fflush(stdout);

@@ -100,7 +100,8 @@ std::string fmt(double v, const char* f) {
 
 }  // namespace
 
-EvalRun run_eval_case(const EvalSuite& suite, const EvalCase& c, int start, bool supervised) {
+EvalRun run_eval_case(const EvalSuite& suite, const EvalCase& c, int start, bool supervised,
+                      const std::string& run_dir) {
   EvalRun out;
   out.case_name = c.name;
   out.fault = c.fault;
@@ -117,6 +118,7 @@ EvalRun run_eval_case(const EvalSuite& suite, const EvalCase& c, int start, bool
     if (start > 0) perturb(sc, start, suite.perturbation_rad);
 
     RunOptions opt;
+    opt.out_dir = run_dir;
     opt.on_tick = [&](const TickRecord& r) {
       if (out.diverged) return;
       if (const char* why = diverging(r, suite.divergence)) {

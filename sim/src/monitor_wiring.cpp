@@ -91,7 +91,8 @@ struct TermsPacket {
   double stamp_s = 0.0;
   VecX X;
   std::array<double, monitor::LocalTerms::kPacked> terms{};
-  double e_in = 0.0;  // passivity observer: this side's E_in at stamp
+  double e_in = 0.0;                          // passivity observer: this side's E_in at stamp
+  monitor::Mode mode = monitor::Mode::kSync;  // the sender's supervisor at stamp (the nodes' MonitorReport.mode)
 };
 
 struct StateLerp {
@@ -115,8 +116,11 @@ struct Direction {
   std::unique_ptr<delay::PlayoutBuffer<control::StateMsg, StateLerp>> playout;
   control::StateMsg newest, out;
   double last_arrival_s = -1.0;
-  double peak_delay_s = 0.0;  // decaying peak of measured delays (lambda scheduler input)
-  double e_in_peer = 0.0;     // latest E_in received
+  double peak_delay_s = 0.0;                       // decaying peak of measured delays (lambda scheduler input)
+  double e_in_peer = 0.0;                          // latest E_in received
+  monitor::Mode peer_mode = monitor::Mode::kSync;  // latest sender mode received
+  VecX peer_X;                                     // latest sender tip received
+  bool have_peer_X = false;
 };
 
 monitor::Mode safe_mode(const monitor::Supervisor& s) { return s.mode(); }
@@ -163,6 +167,9 @@ struct SimMonitoring::Impl {
       d.last_arrival_s = now;
       d.peak_delay_s = std::max(d.peak_delay_s, delay);
       d.e_in_peer = r->sample.e_in;
+      d.peer_mode = r->sample.mode;
+      d.peer_X = r->sample.X;
+      d.have_peer_X = true;
       // The storage argument is that of the coupled loop: while a supervisor ramps the coupling
       // in (after sync or a hold) the reference and the torque are not the law's, so the
       // checks skip those samples, as they skip a moving lambda.
@@ -373,7 +380,9 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   const bool alive_at_l = m.f2l.last_arrival_s >= 0 && t - m.f2l.last_arrival_s <= to;
   const bool alive_at_f = m.l2f.last_arrival_s >= 0 && t - m.l2f.last_arrival_s <= to;
   const auto& sl = m.sup_l->step(t, m.dt, m.mon_l->supervisor_inputs(alive_at_l, true, nf_l));
-  const auto& sf = m.sup_f->step(t, m.dt, m.mon_f->supervisor_inputs(alive_at_f, true, nf_f));
+  monitor::SupervisorInputs in_f = m.mon_f->supervisor_inputs(alive_at_f, true, nf_f);
+  monitor::set_peer_inputs(in_f, m.l2f.peer_mode, m.l2f.have_peer_X, of.X, m.l2f.peer_X);
+  const auto& sf = m.sup_f->step(t, m.dt, in_f);
 
   // Passivity observer/controller on both ports: f = -taubar (force of the channel on the robot).
   VecX f_out;
@@ -450,10 +459,12 @@ const MonitorRecord& SimMonitoring::after_laws(double t, const SideTick& L, cons
   pk.X = ol.X;
   pk.terms = terms_l.pack();
   pk.e_in = m.pass_l.e_in();
+  pk.mode = sl.mode;
   (void)m.l2f.terms->push(to_ns(t), pk);
   pk.X = of.X;
   pk.terms = terms_f.pack();
   pk.e_in = m.pass_f.e_in();
+  pk.mode = sf.mode;
   (void)m.f2l.terms->push(to_ns(t), pk);
   m.tau_prev_l = tau_l;
   m.tau_prev_f = tau_f;

@@ -107,11 +107,11 @@ void parse_passivity(const YAML::Node& p, const Ctx& cp, MonitorSettings& m) {
 }
 
 void parse_supervisor(const YAML::Node& s, const Ctx& cs, SupervisorConfig& sc) {
-  check_keys(
-      s, cs,
-      {"sync_settle_s", "sync_settle_ms", "ramp_up_s", "ramp_up_ms", "ramp_down_s", "ramp_down_ms", "late_degrade",
-       "late_recover", "late_hold", "recover_clear_s", "recover_clear_ms", "degraded_min_s", "degraded_min_ms",
-       "violation_hold_s", "violation_hold_ms", "degrade_lambda_factor", "leader_damping", "degraded_leader_damping"});
+  check_keys(s, cs,
+             {"sync_settle_s", "sync_settle_ms", "ramp_up_s", "ramp_up_ms", "ramp_down_s", "ramp_down_ms",
+              "late_degrade", "late_recover", "late_hold", "recover_clear_s", "recover_clear_ms", "degraded_min_s",
+              "degraded_min_ms", "violation_hold_s", "violation_hold_ms", "degrade_lambda_factor", "leader_damping",
+              "degraded_leader_damping", "couple_gap_m"});
   time_field(s, cs, "sync_settle", sc.sync_settle_s);
   time_field(s, cs, "ramp_up", sc.ramp_up_s);
   time_field(s, cs, "ramp_down", sc.ramp_down_s);
@@ -126,6 +126,7 @@ void parse_supervisor(const YAML::Node& s, const Ctx& cs, SupervisorConfig& sc) 
   sc.degrade_lambda_factor = prob(s, cs, "degrade_lambda_factor", sc.degrade_lambda_factor);
   num_field(s, cs, "leader_damping", sc.leader_damping);
   num_field(s, cs, "degraded_leader_damping", sc.degraded_leader_damping);
+  num_field(s, cs, "couple_gap_m", sc.couple_gap_m, true);
 }
 
 }  // namespace

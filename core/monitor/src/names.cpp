@@ -43,6 +43,8 @@ std::string_view to_string(Cause c) noexcept {
       return "sensor_frozen";
     case Cause::kSampledUnstable:
       return "sampled_unstable";
+    case Cause::kPeerHolds:
+      return "peer_holds";
     case Cause::kRecovered:
       return "recovered";
     case Cause::kNonFinite:

@@ -39,6 +39,9 @@ const SupervisorOutputs& Supervisor::step(double t, double dt, const SupervisorI
   const Cause v = violation(in);
   const bool late_clear = in.late_rate < cfg_.late_recover;
   const bool all_clear = in.peer_alive && in.peer_synced && late_clear && v == Cause::kNone;
+  // The follower couples only while its leader does: a held leader is free in the operator's
+  // hand, and a follower still running would follow it without the operator feeling anything.
+  const bool follower = cfg_.role == Role::kFollower;
   if (in.non_finite && out_.mode != Mode::kFault) go(t, Mode::kFault, Cause::kNonFinite);
   if (in.sensor_frozen && out_.mode != Mode::kFault) go(t, Mode::kFault, Cause::kSensorFrozen);
   // Not a degraded mode: no lambda makes a sampled-unstable velocity feedback stable, and the
@@ -46,7 +49,7 @@ const SupervisorOutputs& Supervisor::step(double t, double dt, const SupervisorI
   if (in.sampled_unstable && out_.mode != Mode::kFault) go(t, Mode::kFault, Cause::kSampledUnstable);
   switch (out_.mode) {
     case Mode::kSync:
-      if (in.peer_alive && in.peer_synced) {
+      if (in.peer_alive && in.peer_synced && (!follower || (!in.peer_holds && in.peer_gap_m <= cfg_.couple_gap_m))) {
         if (ready_since_ < 0.0) ready_since_ = t;
         if (t - ready_since_ >= cfg_.sync_settle_s) go(t, Mode::kRun, Cause::kPeerReady);
       } else {
@@ -56,6 +59,8 @@ const SupervisorOutputs& Supervisor::step(double t, double dt, const SupervisorI
     case Mode::kRun:
       if (!in.peer_alive)
         go(t, Mode::kHold, Cause::kPeerLost);
+      else if (follower && in.peer_holds)
+        go(t, Mode::kHold, Cause::kPeerHolds);
       else if (in.late_rate >= cfg_.late_hold)
         go(t, Mode::kHold, Cause::kLateRate);
       else if (in.late_rate >= cfg_.late_degrade)
@@ -66,6 +71,10 @@ const SupervisorOutputs& Supervisor::step(double t, double dt, const SupervisorI
     case Mode::kDegraded:
       if (!in.peer_alive) {
         go(t, Mode::kHold, Cause::kPeerLost);
+        break;
+      }
+      if (follower && in.peer_holds) {
+        go(t, Mode::kHold, Cause::kPeerHolds);
         break;
       }
       if (in.late_rate >= cfg_.late_hold) {

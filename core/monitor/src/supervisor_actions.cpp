@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace teleop::monitor {
 
@@ -22,6 +23,13 @@ double applied_unmodelled_power(const model::VecQ& s, const model::VecQ& tau, co
   double u = std::max(0.0, s.dot(tau - tau_raw));
   if (tau_prev != nullptr) u += 0.5 * std::abs(s.dot(tau - *tau_prev));
   return u;
+}
+
+void set_peer_inputs(SupervisorInputs& in, Mode peer_mode, bool have_peer_X, const model::VecX& X,
+                     const model::VecX& peer_X) noexcept {
+  in.peer_holds = peer_mode == Mode::kHold || peer_mode == Mode::kFault;
+  in.peer_gap_m =
+      have_peer_X && peer_X.size() == X.size() ? (X - peer_X).norm() : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace teleop::monitor

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "teleop/sim/evaluation.hpp"
 #include "teleop/sim/scenario.hpp"
@@ -33,6 +34,13 @@ cases:
      set: ["follower.sensor_fault={freeze_at_s: 22, freeze_for_s: 2}"]}
   - {name: explicit_k25, scenario: ../spatial_rtsbt.yaml, kind: fault, fault: explicit K 25, duration_s: 3,
      set: ["discretization=explicit", "follower.K=25"]}
+  - name: bursts
+    scenario: ../spatial_rtsbt.yaml
+    kind: fault
+    fault: Gilbert-Elliott bursts
+    duration_s: 60
+    starts: 4
+    set: ["link={leader_to_follower: {delay_ms: 300, loss: {kind: gilbert_elliott, p_good_bad: 0.0005, p_bad_good: 0.002, loss_good: 0.0, loss_bad: 1.0}}, follower_to_leader: {delay_ms: 400, loss: {kind: gilbert_elliott, p_good_bad: 0.0005, p_bad_good: 0.002, loss_good: 0.0, loss_bad: 1.0}}}"]
 )",
                           kSuiteFile);
 }
@@ -146,4 +154,24 @@ TEST(MonitorEval, SuiteAndSensorFaultErrorsNameFileAndField) {
   s.cases[0].scenario = "../no_such_file.yaml";
   const EvalRun r = run_eval_case(s, s.cases[0], 0, false);
   EXPECT_NE(r.error.find("no_such_file.yaml: cannot open"), std::string::npos) << r.error;
+}
+
+// Under Gilbert-Elliott bursts the supervised follower used to re-couple to a leader metres away
+// (free in the operator's hand while it held) and whip: starts 1 and 4 of the suite's case, at
+// 57.9 s and 52.6 s. A follower now couples only while its leader does and near its tip. The run
+// also writes its teleop_sim outputs when asked (--runs-out).
+TEST(MonitorEval, UnderLossBurstsTheSupervisedFollowerNeverReCouplesFarFromItsLeader) {
+  const EvalSuite s = suite();
+  const auto dir = std::filesystem::temp_directory_path() / "teleop_monitor_eval_bursts";
+  std::filesystem::remove_all(dir);
+  for (int start : {1, 4}) {
+    const EvalRun v = run_eval_case(s, s.cases[5], start, true, start == 4 ? dir.string() : std::string());
+    ASSERT_TRUE(v.error.empty()) << v.error;
+    EXPECT_FALSE(v.diverged) << "start " << start << ": " << v.divergence_reason << " at " << v.divergence_t_s << ": "
+                             << v.modes;
+    EXPECT_GT(v.alarms, 0) << v.modes;  // the bursts are seen
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "log.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "summary.json"));
+  std::filesystem::remove_all(dir);
 }

@@ -26,7 +26,7 @@ bound: {transient_s: 3, dwell_ms: 200, with_forces: true}
 late_window: 500
 lambda_scheduler: {enabled: false, margin: 0.1, accel: 5}
 passivity: {enabled: true, alpha_max: 50, observer_only: true}
-supervisor: {ramp_up_ms: 1500, late_degrade: 0.1, late_recover: 0.02, leader_damping: 30}
+supervisor: {ramp_up_ms: 1500, late_degrade: 0.1, late_recover: 0.02, leader_damping: 30, couple_gap_m: 0.4}
 )"),
                                         "s.yaml", "monitor");
   EXPECT_FALSE(m.model_is_truth);
@@ -41,6 +41,7 @@ supervisor: {ramp_up_ms: 1500, late_degrade: 0.1, late_recover: 0.02, leader_dam
   EXPECT_FALSE(m.passivity.control);
   EXPECT_DOUBLE_EQ(m.supervisor.ramp_up_s, 1.5);
   EXPECT_DOUBLE_EQ(m.supervisor.leader_damping, 30.0);
+  EXPECT_DOUBLE_EQ(m.supervisor.couple_gap_m, 0.4);
 }
 
 TEST(MonitorSettings, AbsentSectionGivesDefaults) {
@@ -57,6 +58,8 @@ TEST(MonitorSettings, ErrorsNameFileFieldAndReason) {
   EXPECT_NE(
       error_of("supervisor: {late_degrade: 0.01, late_recover: 0.05}").find("must be < late_degrade (hysteresis)"),
       std::string::npos);
+  EXPECT_NE(error_of("supervisor: {couple_gap_m: 0}").find("monitor.supervisor.couple_gap_m: must be > 0"),
+            std::string::npos);
   EXPECT_NE(error_of("lambda_scheduler: {margin: 1.5}").find("monitor.lambda_scheduler.margin: must be < 1"),
             std::string::npos);
   EXPECT_NE(error_of("late_window: -3").find("monitor.late_window: expected a non-negative integer"),

@@ -165,3 +165,68 @@ TEST(Supervisor, TransitionLogKeepsTheNewestWhenFull) {
   for (std::size_t i = 1; i < d.sup.log_size(); ++i) EXPECT_GE(d.sup.log(i).t, d.sup.log(i - 1).t);
   EXPECT_NEAR(d.sup.log(d.sup.log_size() - 1).t, d.t, 0.0035);
 }
+
+// A follower couples only while its leader does, and only near the leader's tip: a held leader
+// is free in the operator's hand, and a follower re-coupled metres from it winds up reaching for
+// it (two of five supervised Gilbert-Elliott runs whipped that way, docs/monitor.md).
+TEST(Supervisor, FollowerCouplesOnlyNearACoupledLeaderAndHoldsWhileItsLeaderHolds) {
+  SupervisorConfig c;
+  c.couple_gap_m = 0.25;
+  Driver d(c);
+  SupervisorInputs far = healthy();
+  far.peer_gap_m = 0.4;
+  d.run_for(3.0, far);
+  EXPECT_EQ(d.sup.mode(), Mode::kSync);  // alive and synced, but 0.4 m away
+  SupervisorInputs near = healthy();
+  near.peer_gap_m = 0.2;
+  d.run_for(0.45, near);
+  EXPECT_EQ(d.sup.mode(), Mode::kSync);  // the settle time counts from when it came near
+  d.run_for(0.1, near);
+  ASSERT_EQ(d.sup.mode(), Mode::kRun);
+  EXPECT_EQ(d.sup.log(0).cause, Cause::kPeerReady);
+  // In run the gap may grow (the operator pushes): no hold for that alone.
+  far.peer_gap_m = 1.5;
+  d.run_for(1.0, far);
+  EXPECT_EQ(d.sup.mode(), Mode::kRun);
+  // The leader reports hold: the follower holds at once, by its reference (follower_hold).
+  SupervisorInputs leader_holds = far;
+  leader_holds.peer_holds = true;
+  d.run_for(0.001, leader_holds);
+  EXPECT_EQ(d.sup.mode(), Mode::kHold);
+  EXPECT_EQ(d.sup.log(d.sup.log_size() - 1).cause, Cause::kPeerHolds);
+  EXPECT_TRUE(d.sup.outputs().follower_hold);
+  // Clear for recover_clear_s -> sync; it stays there while the leader holds or is far.
+  d.run_for(c.recover_clear_s + 0.1, far);
+  EXPECT_EQ(d.sup.mode(), Mode::kSync);
+  d.run_for(2.0, leader_holds);
+  EXPECT_EQ(d.sup.mode(), Mode::kSync);
+  SupervisorInputs near_holding = near;
+  near_holding.peer_holds = true;
+  d.run_for(2.0, near_holding);
+  EXPECT_EQ(d.sup.mode(), Mode::kSync);
+  d.run_for(0.6, near);
+  EXPECT_EQ(d.sup.mode(), Mode::kRun);
+  // Degraded too: a holding leader takes the follower to hold.
+  SupervisorInputs late = near;
+  late.late_rate = 0.06;
+  d.run_for(0.01, late);
+  ASSERT_EQ(d.sup.mode(), Mode::kDegraded);
+  late.peer_holds = true;
+  d.run_for(0.001, late);
+  EXPECT_EQ(d.sup.mode(), Mode::kHold);
+}
+
+// The leader's rules do not change: it couples to a held follower at any distance (its law pulls
+// it to the follower's hold point), and a holding follower does not take it to hold.
+TEST(Supervisor, LeaderCouplesAtAnyGapAndIgnoresAHoldingFollower) {
+  SupervisorConfig c;
+  c.role = Role::kLeader;
+  Driver d(c);
+  SupervisorInputs in = healthy();
+  in.peer_gap_m = 3.0;
+  in.peer_holds = true;
+  d.run_for(0.6, in);
+  EXPECT_EQ(d.sup.mode(), Mode::kRun);
+  d.run_for(1.0, in);
+  EXPECT_EQ(d.sup.mode(), Mode::kRun);
+}

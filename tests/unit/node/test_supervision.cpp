@@ -59,7 +59,8 @@ struct NodeSide {
     tau = lo.tau;
     const VecX fin = leader ? r.force() : VecX(-r.force());
     Packet p;
-    const auto& terms = sup->after_law(t, lo, r.q(), r.qdot(), 0.0, fin, node::PeerStatus{peer_alive, true}, tau);
+    const auto& terms =
+        sup->after_law(t, lo, r.q(), r.qdot(), 0.0, fin, node::PeerStatus{peer_alive, true, &ref.X}, tau);
     std::copy(terms.begin(), terms.end(), p.storage.begin());
     p.stamp = t;
     p.e_in = sup->energy_in();
@@ -289,7 +290,7 @@ TEST(NodeSupervision, TickAllocatesNothing) {
     f.sup->on_peer_delay(0.3);
     (void)f.sup->on_peer_state(pk.stamp, pk.X, pk.storage, node::NodeSupervision::kTerms);
     tau = lo.tau;
-    (void)f.sup->after_law(t, lo, r.q(), r.qdot(), 0.0, fin, node::PeerStatus{true, true}, tau);
+    (void)f.sup->after_law(t, lo, r.q(), r.qdot(), 0.0, fin, node::PeerStatus{true, true, &f.ref.X}, tau);
     f.sup->fill_report(rep);
     f.sup->on_peer_report(rep);
     (void)f.sup->coupling_allowed();

@@ -37,6 +37,9 @@ struct SupervisionOptions {
 struct PeerStatus {
   bool alive = false;   // an accepted sample within peer_timeout_s, writer matched, session compatible
   bool synced = false;  // session epoch known, announce compatible
+  // The peer's newest tip as it arrived (the law's remote X; null before the first): the
+  // follower couples only within couple_gap_m of it (supervisor.hpp).
+  const model::VecX* X = nullptr;
 };
 
 class NodeSupervision {

@@ -73,7 +73,9 @@ struct EvalRun {
 
 // Runs one case from one start (0 = the file's q0), supervised or not. Never throws: a
 // scenario error is reported in EvalRun::error.
-[[nodiscard]] EvalRun run_eval_case(const EvalSuite& suite, const EvalCase& c, int start, bool supervised);
+// run_dir: also write that run's teleop_sim outputs (log.csv, summary.json, plots) there.
+[[nodiscard]] EvalRun run_eval_case(const EvalSuite& suite, const EvalCase& c, int start, bool supervised,
+                                    const std::string& run_dir = "");
 
 [[nodiscard]] nlohmann::json to_json(const EvalRun& r);
 

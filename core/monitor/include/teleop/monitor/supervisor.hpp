@@ -4,7 +4,8 @@
 //   degraded -> premises strained (late samples, a monitor violation): lambda reduced,
 //               leader damped, coupling still on
 //   hold     -> peer lost or link unusable: follower holds (zero flow / hold torque),
-//               leader damped only; returns through sync
+//               leader damped only; returns through sync. A follower also holds while its
+//               leader holds, and leaves sync only within couple_gap_m of the leader's tip.
 //   fault    -> non-finite values: latched until reset()
 // Entering run/degraded ramps the coupling in with a C^1 ramp factor 0..1 the controller
 // multiplies in; hold/sync ramp it out. Thresholds have hysteresis and dwell times.
@@ -33,6 +34,7 @@ enum class Cause : std::uint8_t {
   kChatter,          // the command chatters tick to tick (sampled-data instability)
   kSensorFrozen,     // the measurement stopped following the robot (frozen_check.hpp): fault
   kSampledUnstable,  // explicit law past its sampled-data premise (sampled_gain_check.hpp): fault
+  kPeerHolds,        // follower: the leader reports hold or fault (the coupling is bilateral or off)
 };
 
 [[nodiscard]] std::string_view to_string(Mode m) noexcept;
@@ -53,6 +55,11 @@ struct SupervisorConfig {
   double violation_hold_s = 3.0;  // a violation lasting this long in degraded -> hold
   double degrade_lambda_factor = 0.7;
   double leader_damping = 20.0;  // N s/m in hold/sync (leader)
+  // Follower: couple (sync -> run) only within this distance of the leader's tip as it arrives.
+  // A held leader is free in the operator's hand; re-coupled metres away, the soft arm winds up
+  // reaching for it and whips (teleop_monitor_eval, Gilbert-Elliott bursts). The leader couples
+  // first and its law pulls it to the held follower.
+  double couple_gap_m = 0.25;
   double degraded_leader_damping = 5.0;
 };
 
@@ -67,6 +74,8 @@ struct SupervisorInputs {
   bool non_finite = false;        // any NaN/Inf in state, command or monitor terms
   bool sensor_frozen = false;     // local: the measured q stopped following a moving reference
   bool sampled_unstable = false;  // local: explicit law with dt lambda_max(M^-1 K) >= 2
+  bool peer_holds = false;        // the peer's last report: hold or fault (used by the follower)
+  double peer_gap_m = 0.0;        // follower: |X - X_leader| of the leader's newest state
 };
 
 struct SupervisorOutputs {

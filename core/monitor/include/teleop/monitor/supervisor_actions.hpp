@@ -6,6 +6,7 @@
 
 #include "teleop/model/model.hpp"
 #include "teleop/model/types.hpp"
+#include "teleop/monitor/supervisor.hpp"
 
 namespace teleop::monitor {
 
@@ -18,5 +19,11 @@ void apply_leader_coupling(const model::Model& ctrl, model::Data& d, double ramp
 // max(0, s^T (tau - tau_raw)) + 1/2 |s^T (tau - tau_prev)| (the second term only with a previous tick).
 [[nodiscard]] double applied_unmodelled_power(const model::VecQ& s, const model::VecQ& tau, const model::VecQ& tau_raw,
                                               const model::VecQ* tau_prev) noexcept;
+
+// What a follower's supervisor knows of its leader (supervisor.hpp: peer_holds, peer_gap_m):
+// the leader's last reported mode, and the distance from the follower's tip X to the leader's
+// newest one (infinite before the first: a follower does not couple to a leader it has not seen).
+void set_peer_inputs(SupervisorInputs& in, Mode peer_mode, bool have_peer_X, const model::VecX& X,
+                     const model::VecX& peer_X) noexcept;
 
 }  // namespace teleop::monitor
