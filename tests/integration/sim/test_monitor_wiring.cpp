@@ -117,10 +117,10 @@ TEST(MonitorWiring, DelayStepBeyondBoundsIsDetectedAndSupervised) {
 // checked). lambda = 8-10 with the same step diverged from some starts and not from others:
 // past the premise the delayed loop is chaotic. Supervised: the precondition check degrades
 // lambda from the start (scheduler: lambda Tbar < 0.95), the persisting violation holds both
-// sides until lambda is down (3.8-7.4 s), and after the step the late samples put them in hold
-// within Tbar_i + peer_timeout (0.25 s); the follower then holds its position, bounded, for the
-// rest of the run. (With the explicit law a step to 1.5 s at lambda = 5 was enough; the implicit
-// law rides that out.)
+// sides until lambda is down (3.8-7.4 s), and after the step the silence puts the leader in hold
+// within Tbar_s + peer_timeout (0.25 s); the follower, which waits in sync for its leader to stop
+// holding, is uncoupled by Tbar_r + 0.25 s and holds its position, bounded, for the rest of the run. (With the explicit
+// law a step to 1.5 s at lambda = 5 was enough; the implicit law rides that out.)
 TEST(MonitorWiring, DelayStepThatDestabilisesTheUnsupervisedRunIsHeldBySupervisor) {
   const std::string step3 =
       "link={leader_to_follower: {trace: {file: traces/step_300_to_3000ms.txt, loop: false}},"
@@ -140,14 +140,28 @@ TEST(MonitorWiring, DelayStepThatDestabilisesTheUnsupervisedRunIsHeldBySuperviso
           });
   ASSERT_FALSE(sup.diverged) << sup.divergence_reason;
   const auto& m = sup.summary["monitor"];
-  const double hold_f = first_change(m, "follower", "hold", 8.0);
-  EXPECT_GE(hold_f, 8.0);
-  EXPECT_LE(hold_f, 8.0 + 0.3 + 0.25 + 0.002);
+  // The follower is uncoupled (hold, or sync: ramp 0, held by its reference) from at most
+  // Tbar_r + peer timeout after the step to the end. It may never have re-coupled after its
+  // first hold: it couples only once its leader reports it no longer holds, and the step comes
+  // before that (a follower couples only while its leader does, supervisor.hpp).
+  const double uncoupled_by = 8.0 + 0.3 + 0.25 + 0.002;
+  std::string mode_f = "sync";
+  std::string changes;
+  for (const auto& c : m["mode_changes"]) {
+    if (c["side"] != "follower") continue;
+    changes += std::to_string(c["t_s"].get<double>()) + " " + c["to"].get<std::string>() + "; ";
+    if (c["t_s"].get<double>() <= uncoupled_by)
+      mode_f = c["to"];
+    else
+      EXPECT_TRUE(c["to"] == "hold" || c["to"] == "sync") << changes;
+  }
+  EXPECT_TRUE(mode_f == "hold" || mode_f == "sync") << mode_f << " at " << uncoupled_by << " s: " << changes;
   const double degraded_f = first_change(m, "follower", "degraded");  // precondition lambda Tbar >= 1, at once
   EXPECT_GE(degraded_f, 0.0);
   EXPECT_LT(degraded_f, 1.0);
   EXPECT_LT(max_tip_after, 2.0);
-  std::printf("unsupervised: %s; supervised: hold at %.3f s, bounded\n", un.divergence_reason.c_str(), hold_f);
+  std::printf("unsupervised: %s; supervised: follower %s at %.3f s, bounded\n", un.divergence_reason.c_str(),
+              mode_f.c_str(), uncoupled_by);
 }
 
 // Jitter (normal, clipped so every delay stays below its bound) and 2 % loss on both
