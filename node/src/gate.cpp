@@ -51,6 +51,17 @@ HoldGate::HoldGate(const GateConfig& c, int task_dim) : c_(c) {
   held_ = model::VecX::Zero(task_dim);
   offset_ = model::VecX::Zero(task_dim);
   remote0_ = model::VecX::Zero(task_dim);
+  brake_v0_ = model::VecX::Zero(task_dim);
+  brake_s_ = 1e300;  // nothing to brake
+}
+
+void HoldGate::brake(double dt) noexcept {
+  const double ramp = std::max(c_.resync_ramp_s, dt);
+  brake_v_.setZero(brake_v0_.size());
+  if (brake_s_ >= ramp) return;
+  brake_s_ = std::min(brake_s_ + dt, ramp);
+  const double tau = brake_s_ / ramp;
+  brake_v_ = (1.0 - tau * tau * (3.0 - 2.0 * tau)) * brake_v0_;
 }
 
 void HoldGate::enter(GateMode m, GateCause c) noexcept {
@@ -63,6 +74,7 @@ void HoldGate::start(const model::VecX& own_X, bool joined_late) noexcept {
   held_ = own_X;
   out_.X_ref = own_X;
   out_.Xdot_ref.setZero();
+  brake_s_ = 1e300;
   if (joined_late)
     enter(GateMode::hold, GateCause::late_join);
   else
@@ -87,8 +99,11 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
                           : !in.peer_alive   ? GateCause::peer_not_alive
                           : !live            ? GateCause::peer_silent
                                              : GateCause::supervisor;
-    // Hold where we are now (not where the last reference was): no step in position.
+    // Hold where we are now (not where the last reference was): no step in position; and brake
+    // the reference velocity of the last tick to 0 (brake()): no step in velocity either.
     held_ = in.own_X != nullptr ? *in.own_X : out_.X_ref;
+    brake_v0_ = out_.Xdot_ref;
+    brake_s_ = c_.hold_tracks_self ? 1e300 : 0.0;
     enter(GateMode::hold, why);
   } else if (out_.mode == GateMode::hold && couple && !in.shutdown) {
     offset_ = held_ - *in.remote_X;  // the reference starts where the hold left it: no jump
@@ -104,10 +119,15 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
       break;
     case GateMode::hold:
       if (c_.hold_tracks_self && in.own_X != nullptr) held_ = *in.own_X;
+      brake(dt);
+      held_.noalias() += brake_v_ * dt;
       out_.X_ref = held_;
-      out_.Xdot_ref.setZero();
+      out_.Xdot_ref = brake_v_;
       break;
     case GateMode::resync: {
+      // A hold shorter than the brake: what is left of it moves the offset (and is in Xdot_ref).
+      brake(dt);
+      offset_.noalias() += brake_v_ * dt;
       // Relative to the peer, the offset closes on a trapezoidal speed profile: accelerate to the
       // resync speed in resync_ramp_s, brake on sqrt(2 a d) so the last step lands at about
       // 2 a dt (1 mm/s at the defaults) instead of switching the closing speed off at once.
@@ -135,6 +155,7 @@ const GateOutput& HoldGate::update(const GateInput& in, double dt) noexcept {
       }
       out_.Xdot_ref.noalias() -= (1.0 - w) * *in.remote_Xdot;
       out_.Xdot_ref.noalias() += w_dot * (*in.remote_X - remote0_);
+      out_.Xdot_ref.noalias() += brake_v_;
       held_ = remote0_ + w * (*in.remote_X - remote0_) + offset_;
       out_.X_ref = held_;
       break;

@@ -56,6 +56,54 @@ TEST(HoldGate, SilenceBeyondTheTimeoutHoldsAtTheOwnPosition) {
   EXPECT_TRUE(r.tick(1.0).X_ref.isApprox(v3(0, 0, -1)));
 }
 
+// A hold entered while the peer moves brakes the reference velocity it found to 0 over
+// resync_ramp_s instead of switching it off (a velocity step times the law's damping is a torque
+// step: 0.146 Nm per 10 ms in the fault campaign's stop_follower_0.05, 2026-12-25); the hold
+// point moves by v0 ramp / 2 while it brakes, then stays.
+TEST(HoldGate, HoldBrakesTheReferenceVelocityItFoundWithoutAStep) {
+  Rig r;
+  r.rXd = v3(0.06, 0, 0);
+  for (int k = 0; k < 10; ++k) {
+    r.rX += r.rXd * 1e-3;
+    (void)r.tick(0.001);
+  }
+  VecX prev = r.rXd, last_X = r.own;  // run passed the peer's velocity through
+  double max_dv = 0.0;
+  const VecX at_entry = r.own;
+  for (int k = 0; k < 400; ++k) {
+    const auto& o = r.tick(1.0);
+    ASSERT_EQ(o.mode, node::GateMode::hold);
+    max_dv = std::max(max_dv, (o.Xdot_ref - prev).norm());
+    prev = o.Xdot_ref;
+    last_X = o.X_ref;
+  }
+  EXPECT_LE(max_dv, 1.5 * 0.06 * 1e-3 / r.cfg.resync_ramp_s + 1e-12);  // smoothstep's steepest slope
+  EXPECT_EQ(prev.norm(), 0.0);
+  const VecX drift = last_X - at_entry;
+  EXPECT_NEAR(drift[0], 0.06 * r.cfg.resync_ramp_s / 2.0, 1e-4);
+  EXPECT_TRUE(r.tick(1.0).X_ref.isApprox(at_entry + drift));
+}
+
+// A hold shorter than the brake (a 50 ms stall): the resync carries what is left of it, so the
+// reference velocity has no step at the hold's end either.
+TEST(HoldGate, AHoldShorterThanTheBrakeResyncsWithoutAVelocityStep) {
+  Rig r;
+  r.rXd = v3(0.06, 0, 0);
+  VecX prev = r.rXd;
+  double max_dv = 0.0;
+  int ticks = 0;
+  for (; ticks < 100000; ++ticks) {
+    r.rX += r.rXd * 1e-3;
+    const double silence = ticks >= 10 && ticks < 60 ? 1.0 : 0.0;
+    const auto& o = r.tick(silence);
+    if (ticks > 0) max_dv = std::max(max_dv, (o.Xdot_ref - prev).norm());
+    prev = o.Xdot_ref;
+    if (ticks > 60 && o.mode == node::GateMode::run) break;
+  }
+  ASSERT_EQ(r.gate->mode(), node::GateMode::run);
+  EXPECT_LE(max_dv, 3.0e-3) << "largest change of Xdot_ref in one tick";
+}
+
 TEST(HoldGate, LostMatchHoldsWithItsCause) {
   Rig r;
   EXPECT_EQ(r.tick(0.0, false).cause, node::GateCause::peer_unmatched);

@@ -40,7 +40,8 @@ struct GateConfig {
   // the peer's own motion is blended in: the reference's velocity is continuous when resync
   // starts and ends (a velocity step times the law's damping is a torque step: 0.05-0.09 Nm per
   // 10 ms at a resync start or end in the fault campaign, with the velocity switched at once).
-  // Resync then lasts |gap| / speed + this.
+  // Resync then lasts |gap| / speed + this. A hold brakes the reference velocity it found to 0
+  // over the same time (0.146 Nm per 10 ms when a stalled follower's hold switched 0.06 m/s off).
   double resync_ramp_s = 0.2;
   bool hold_tracks_self = false;  // leader: hold reference follows its own tip (no coupling force)
 };
@@ -90,6 +91,11 @@ class HoldGate final : public SafetyGate {
   model::VecX remote0_;         // resync: the peer's state when it began (its motion since is blended in)
   double closing_speed_ = 0.0;  // resync: the offset's closing speed now (trapezoidal profile)
   double blend_s_ = 0.0;        // resync: time since it began, up to resync_ramp_s
+  // Hold entry: the reference velocity the hold found, braked to 0 on a smoothstep over
+  // resync_ramp_s (the hold point moves with it: v0 ramp / 2 at most) instead of switched off.
+  void brake(double dt) noexcept;
+  model::VecX brake_v0_, brake_v_;  // at hold entry; now
+  double brake_s_ = 0.0;
 };
 
 }  // namespace teleop::node
