@@ -249,33 +249,39 @@ TEST(TickLoop, APeerSampleThatComesBeforeOurTickWaitsForItAndIsAssembledOnce) {
   EXPECT_EQ(na["too_old"].get<std::uint64_t>(), 0u) << mon["checks"].dump();
 }
 
+namespace {
+// A follower whose leader streams with this delay (negative: stamped in the follower's future),
+// run until its 0.2 s stream wait ends.
+struct NoStream {
+  tn::Stage stage;
+  std::uint64_t accepted = 0;
+};
+NoStream run_without_a_usable_stream(double delay_s) {
+  Follower f(1.0);
+  f.o.peer_timeout_s = 0.2;
+  FakeLeader leader(f.clock, f.cfg.robot().X(), delay_s, f.cfg.period_ns, tn::preroll_s(f.peer_ann), 1.0);
+  tn::Recorder rec(f.cfg.sc, f.recorder());
+  tn::TickLoop loop(f.o, f.cfg, leader, rec, f.clock, f.peer_ann);
+  NoStream out;
+  out.stage = loop.run();
+  out.accepted = loop.counts().accepted;
+  return out;
+}
+}  // namespace
+
 // A stream that never starts ends the run with kExitNoPeer, and the message says whether
 // nothing came or what was refused: the summary is not written on that path, so a failing
 // deployment's log is all a reader has.
 TEST(TickLoop, AStreamThatNeverStartsSaysWhatArrivedAndWhy) {
-  {
-    Follower f(1.0);
-    f.o.peer_timeout_s = 0.2;
-    FakeLeader silent(f.clock, f.cfg.robot().X(), 30.0, f.cfg.period_ns, tn::preroll_s(f.peer_ann), 1.0);
-    tn::Recorder rec(f.cfg.sc, f.recorder());
-    tn::TickLoop loop(f.o, f.cfg, silent, rec, f.clock, f.peer_ann);
-    const tn::Stage s = loop.run();
-    ASSERT_TRUE(s.has_value());
-    EXPECT_EQ(s->code, tn::kExitNoPeer);
-    EXPECT_NE(s->message.find("no state arrived"), std::string::npos) << s->message;
-  }
-  {
-    Follower f(1.0);
-    f.o.peer_timeout_s = 0.2;
-    // Stamped 1 s in the follower's future: a clock offset far beyond the late margin.
-    FakeLeader ahead(f.clock, f.cfg.robot().X(), -1.0, f.cfg.period_ns, tn::preroll_s(f.peer_ann), 1.0);
-    tn::Recorder rec(f.cfg.sc, f.recorder());
-    tn::TickLoop loop(f.o, f.cfg, ahead, rec, f.clock, f.peer_ann);
-    const tn::Stage s = loop.run();
-    ASSERT_TRUE(s.has_value());
-    EXPECT_EQ(s->code, tn::kExitNoPeer);
-    EXPECT_NE(s->message.find(" accepted, refused: from_future "), std::string::npos) << s->message;
-    EXPECT_NE(s->message.find("the newest was -1.0"), std::string::npos) << s->message;
-    EXPECT_EQ(loop.counts().accepted, 0u);
-  }
+  const NoStream silent = run_without_a_usable_stream(30.0);  // nothing arrives within the wait
+  ASSERT_TRUE(silent.stage.has_value());
+  EXPECT_EQ(silent.stage->code, tn::kExitNoPeer);
+  EXPECT_NE(silent.stage->message.find("no state arrived"), std::string::npos) << silent.stage->message;
+  // Stamped 1 s in the follower's future: a clock offset far beyond the late margin.
+  const NoStream ahead = run_without_a_usable_stream(-1.0);
+  ASSERT_TRUE(ahead.stage.has_value());
+  EXPECT_EQ(ahead.stage->code, tn::kExitNoPeer);
+  EXPECT_NE(ahead.stage->message.find(" accepted, refused: from_future "), std::string::npos) << ahead.stage->message;
+  EXPECT_NE(ahead.stage->message.find("the newest was -1.0"), std::string::npos) << ahead.stage->message;
+  EXPECT_EQ(ahead.accepted, 0u);
 }
