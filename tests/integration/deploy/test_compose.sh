@@ -75,10 +75,9 @@ export TELEOP_SCENARIO=/out/scenario.yaml
 log "up (duration ${TELEOP_DURATION} s)"
 "${COMPOSE[@]}" up -d >/dev/null 2>&1
 
-# The leader is killed a few seconds into the session. Wait until the follower's session starts
-# (it says so once the leader's announce is compatible; its log file is written in large blocks,
-# so its size says nothing early on) and the leader's too: the leader's handshake needs the
-# follower's first state through the relay, and its stream starts only then.
+# The leader is killed a few seconds into the session. Wait until the follower's handshake is
+# done (it says so once the leader's announce is compatible) and the leader's too: the leader's
+# handshake needs the follower's first state through the relay, and its stream starts only then.
 started=0
 for _ in $(seq 1 120); do
   if podman logs "${PROJECT}_follower_1" 2>&1 | grep -q "leader compatible" &&
@@ -86,7 +85,19 @@ for _ in $(seq 1 120); do
   sleep 1
 done
 [ "$started" = 1 ] || fail "leader and follower never both started a session"
-sleep "${TELEOP_COMPOSE_RUN_S:-3}"
+# And until the leader's stream has reached the follower: its log.csv gets a row per instant
+# with both sides' states, and goes to disk once a second. Both handshakes are not enough: in
+# three first attempts on 2026-12-25 the follower had its handshake and then never got a leader
+# state ("no state stream from the leader within 60 s"); a kill 3 s after the handshakes can come
+# before the relay's reader on the leader's side has matched the leader's writer. Waiting for
+# the stream makes the kill test the hold; a stream that never comes is its own failure below.
+streaming=0
+for _ in $(seq 1 60); do
+  if [ "$(wc -l < "$OUT/follower/log.csv" 2>/dev/null || echo 0)" -ge 3 ]; then streaming=1; break; fi
+  sleep 0.5
+done
+[ "$streaming" = 1 ] || fail "the leader's states did not reach the follower within 30 s of both handshakes"
+sleep "${TELEOP_COMPOSE_RUN_S:-2}"
 log "kill the leader container"
 podman kill "${PROJECT}_leader_1" >/dev/null || { podman ps -a; fail "leader container not running"; }
 # The follower ends its session at --duration and writes its summary.
