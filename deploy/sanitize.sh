@@ -21,7 +21,11 @@ esac
 bash deploy/install-deps.sh
 if [ "$kind" = asan ]; then
   flags="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
-  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=1}
+  # new_delete_type_mismatch=0: Debian's Fast DDS 2.9 allocates a 64-byte object in
+  # StatisticsReaderImpl and deletes it as a 56-byte one in ~RTPSReader, both inside the library,
+  # whenever a participant with a reader is destroyed (docs/development.md). ASan cannot suppress
+  # it per library; the project's own sized deletes are then not checked either.
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=1:new_delete_type_mismatch=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 else
   flags="-O1 -g -fsanitize=thread -fno-omit-frame-pointer"
