@@ -114,7 +114,9 @@ std::string TickLoop::arrivals_said() const {
   const std::uint64_t arrived = refused + n_.accepted;
   if (arrived == 0) return "no state arrived";
   char age[64];
-  std::snprintf(age, sizeof age, "; the newest was %.3f s old on arrival", newest_age_s_);
+  // The last state popped, accepted or not (its dim is cleared each tick, its stamps are kept).
+  const double newest_age_s = static_cast<double>(last_popped_.arrival_ns - last_popped_.msg.stamp_ns) * 1e-9;
+  std::snprintf(age, sizeof age, "; the newest was %.3f s old on arrival", newest_age_s);
   return std::to_string(arrived) + " states arrived, " + std::to_string(n_.accepted) + " accepted" +
          (why.empty() ? "" : ", refused: " + why) + age;
 }
@@ -155,7 +157,6 @@ void TickLoop::drain_arrivals(std::int64_t now_rt) {
   while (link_.pop_state(a)) {
     const StreamVerdict v = stream_.accept(a.msg, a.arrival_ns);
     last_popped_ = a;
-    newest_age_s_ = v.age_s;
     if (!v.accepted) continue;
     ++n_.accepted;
     one_way_.add(v.age_s);

@@ -129,8 +129,7 @@ class TickLoop {
   model::VecX force_in_, rX_, rXdot_, rF_, peer_X_;
   bool have_remote_ = false, peer_compatible_ = true;
   std::int64_t last_arrival_ns_ = 0;
-  double newest_age_s_ = 0.0;  // arrival - stamp of the last state popped, accepted or not
-  Arrival last_popped_{};      // the newest arrival of this tick (msg.dim 0: none)
+  Arrival last_popped_{};  // the newest arrival of this tick (msg.dim 0: none)
   control::StateMsg ref_;
   transport::TaskSpaceState out_{};
   transport::MonitorReport report_{};
